@@ -1,0 +1,39 @@
+// usvs slice: the B-scan at a probe pose, as PNG.
+#include <iostream>
+#include <memory>
+
+#include <opencv2/imgcodecs.hpp>
+
+#include "commands.h"
+#include "usvs/Error.h"
+#include "usvs/Simulator.h"
+
+namespace usvs::app {
+
+void addSliceCommand(CLI::App& app, Action& action) {
+  auto* cmd = app.add_subcommand("slice", "write the B-scan that the probe sees at a pose as a PNG image");
+  auto options = std::make_shared<ConfigOptions>();
+  auto pose = std::make_shared<std::string>();
+  auto out = std::make_shared<std::string>();
+  auto clean = std::make_shared<bool>(false);
+  options->add(*cmd);
+  cmd->add_option("--pose", *pose, "probe pose in the world frame, x_mm,y_mm,z_mm,rx_deg,ry_deg,rz_deg "
+                                   "(theta-u in degrees); default: probe.desired")
+      ->type_name("POSE");
+  cmd->add_option("--out", *out, "output PNG file")->required()->type_name("IMAGE.png");
+  cmd->add_flag("--no-noise", *clean, "leave out the per-frame acquisition noise");
+  cmd->callback([=, &action] {
+    action = [=] {
+      const Config config = options->load();
+      const Pose wPp = pose->empty() ? config.probe.desired : parsePose(*pose, "--pose");
+      Simulator simulator(config, &std::cerr);
+      BScan image(config.image);
+      if (*clean) simulator.slicer().slice(wPp.matrix(), image);
+      else simulator.slicer().acquire(wPp.matrix(), image);
+      if (!cv::imwrite(*out, image.pixels)) throw InputError("--out " + *out, "a writable .png path");
+      return 0;
+    };
+  });
+}
+
+}  // namespace usvs::app

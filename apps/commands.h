@@ -1,0 +1,30 @@
+#pragma once
+// The subcommands of the usvs program: each file cmd_*.cpp parses its options and wires
+// library objects; the method itself lives in the library.
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+#include "usvs/Config.h"
+
+namespace usvs::app {
+
+/** What a subcommand runs once the command line is parsed; returns the exit status. */
+using Action = std::function<int()>;
+
+/** The config positional argument and the --set option shared by every subcommand. */
+struct ConfigOptions {
+  std::string path = defaultConfigPath();
+  std::vector<std::string> overrides;
+
+  /** Adds CONFIG.yaml (positional unless \p as_option) and --set KEY=VALUE to \p cmd. */
+  void add(CLI::App& cmd, bool as_option = false);
+  Config load() const { return loadConfig(path, overrides); }
+};
+
+void addSliceCommand(CLI::App& app, Action& action);
+void addVolumeCommand(CLI::App& app, Action& action);
+
+}  // namespace usvs::app

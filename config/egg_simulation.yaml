@@ -1,0 +1,63 @@
+# The paper's simulation (Mebarki, Krupa, Collewet, MICCAI 2008, Fig. 2): an egg-shaped
+# hypoechoic object in speckled tissue, an ellipsoid model fitted roughly to it,
+# lambda = 0.3 at 25 Hz, a large initial error. The default of every usvs command.
+# Units are in the key names (mm, deg, MHz, dB); rotations are theta-u vectors.
+# World frame = volume frame; probe frame: x lateral, y depth, z elevation.
+
+seed: 1                       # seeds the speckle and the per-frame acquisition noise
+
+object:                       # the true object (ground truth; never seen by the controller)
+  shape: egg                  # ellipsoid | egg | lobed
+  center_mm: [0, 40, 0]
+  semi_axes_mm: [20, 12, 10]  # a, b, c along the object's x', y', z'
+  rotation_deg: [0, 0, 0]     # theta-u of the object axes in the world frame
+  egg_k: 0.25                 # egg asymmetry: (y'/b)^2 + (z'/c)^2 <= (1 - (x'/a)^2)(1 + k x'/a)^2
+  lobes: 3                    # lobed only: lobes around z'
+  lobe_amplitude: 0.25        # lobed only: relative radial modulation, 0..0.6
+
+model:                        # the estimated (pre-operative) ellipsoid behind L's normals
+  kind: ellipsoid             # ellipsoid | online
+  center_mm: [1, 39, 0.5]     # fitted roughly: off by about 1 mm
+  semi_axes_mm: [21, 12.5, 10.5]
+  rotation_deg: [0, 0, 3]
+
+probe:                        # world-frame poses of the probe (origin: middle of the transducer face)
+  desired: {position_mm: [0, 5, 4], rotation_deg: [4, -6, 0]}    # taught by showing
+  initial: {position_mm: [3, 3, 1], rotation_deg: [-6, 6, 10]}   # where servoing starts
+
+image:
+  width_px: 256
+  height_px: 256
+  pixel_mm: 0.2               # x = (u - (width_px-1)/2) * pixel, y = v * pixel
+
+ultrasound:                   # convolution-model simulator
+  center_frequency_mhz: 7.5
+  fractional_bandwidth: 0.6   # -6 dB bandwidth over centre frequency
+  lateral_fwhm_mm: 0.5        # -6 dB width of the lateral PSF
+  elevation_fwhm_mm: 1.0      # -6 dB slice thickness
+  speed_of_sound_m_s: 1540
+  attenuation_db_cm_mhz: 0.5  # one way
+  tgc_compensation: 0.9       # fraction of the round-trip attenuation undone by the TGC
+  dynamic_range_db: 50        # log compression range onto grey levels 0..255
+  display_top_db: 18          # white: this many dB above the RMS echo of 0 dB tissue
+  background_echogenicity_db: 0     # tissue around the object (<= -60 for anechoic water)
+  object_echogenicity_db: -12       # hypoechoic object
+  shadow_db: 0                # extra attenuation behind the object (0: no acoustic shadow)
+  frame_noise_gray: 3         # per-frame acquisition noise, std in grey levels (0: off)
+
+volume:
+  source: synthetic           # synthetic | png_stack | mhd
+  path: ""                    # mhd: the .mhd file; png_stack: a folder of equally sized PNG slices
+  min_mm: [-35, 0, -25]       # synthetic volume extent, world frame
+  max_mm: [35, 66, 25]
+  voxel_mm: [0.15, 0.05, 0.3] # x lateral, y axial, z elevation: fine enough to resolve the PSF
+  stack_pixel_mm: [0.2, 0.2]  # png_stack: column and row size (world x and y)
+  stack_spacing_mm: 0.5       # png_stack: distance between slices (world z)
+  stack_origin_mm: [0, 0, 0]  # png_stack: world position of pixel (0,0) of the first slice
+  cache_dir: .usvs_cache      # synthetic volumes are cached here, keyed by their parameters
+  max_memory_mb: 2048         # a volume larger than this is refused before allocation
+
+servo:
+  gain: 0.3                   # lambda [1/s]
+  rate_hz: 25
+  max_iterations: 2000

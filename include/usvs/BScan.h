@@ -1,0 +1,31 @@
+#pragma once
+/** \file BScan.h
+ *  An 8-bit B-mode image together with its geometry in the probe frame. */
+#include <opencv2/core.hpp>
+
+#include "usvs/ImageGeometry.h"
+
+namespace usvs {
+
+/** A B-mode image: 8-bit log-compressed echo amplitude, height × width, with the
+ *  geometry that maps its pixels to the probe plane. */
+struct BScan {
+  cv::Mat1b pixels;
+  ImageGeometry geometry;
+
+  BScan() = default;
+  explicit BScan(const ImageGeometry& g) : pixels(g.height, g.width, uchar(0)), geometry(g) {}
+  BScan(cv::Mat1b p, const ImageGeometry& g) : pixels(std::move(p)), geometry(g) {}
+};
+
+/** A real-valued image on the same pixel grid (a coverage mask, a gradient map, ...). */
+struct FloatImage {
+  cv::Mat1f pixels;
+  ImageGeometry geometry;
+
+  FloatImage() = default;
+  explicit FloatImage(const ImageGeometry& g) : pixels(g.height, g.width, 0.f), geometry(g) {}
+  FloatImage(cv::Mat1f p, const ImageGeometry& g) : pixels(std::move(p)), geometry(g) {}
+};
+
+}  // namespace usvs

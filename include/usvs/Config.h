@@ -1,0 +1,113 @@
+#pragma once
+/** \file Config.h
+ *  The immutable configuration of a run, read from YAML (../shared/contract.md).
+ *  Files are for people: millimetres and degrees, the unit in the key name. The
+ *  structs hold SI values (m, rad, s); conversion happens here and only here. */
+#include <cstdint>
+#include <set>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "usvs/ImageGeometry.h"
+#include "usvs/Pose.h"
+
+namespace usvs {
+
+/** The true object in the simulated volume (world frame). */
+struct ObjectConfig {
+  std::string shape = "egg";                                  ///< ellipsoid | egg | lobed
+  Eigen::Vector3d center_m{0.0, 0.040, 0.0};                  ///< key center_mm
+  Eigen::Vector3d semi_axes_m{0.020, 0.012, 0.010};           ///< key semi_axes_mm: a, b, c
+  Eigen::Vector3d rotation_rad = Eigen::Vector3d::Zero();     ///< key rotation_deg: θu of the object axes
+  double egg_k = 0.25;            ///< egg: (y'/b)² + (z'/c)² ≤ (1 − (x'/a)²)(1 + k·x'/a)²
+  int lobes = 3;                  ///< lobed: number of lobes around z'
+  double lobe_amplitude = 0.25;   ///< lobed: relative radial modulation, in [0, 0.6]
+};
+
+/** Where the interaction matrix takes its surface normals from. */
+struct ModelConfig {
+  std::string kind = "ellipsoid";                             ///< ellipsoid | online
+  Eigen::Vector3d center_m{0.0, 0.040, 0.0};                  ///< key center_mm
+  Eigen::Vector3d semi_axes_m{0.020, 0.012, 0.010};           ///< key semi_axes_mm
+  Eigen::Vector3d rotation_rad = Eigen::Vector3d::Zero();     ///< key rotation_deg
+};
+
+/** Desired (teach-by-showing) and initial probe poses in the world frame. */
+struct ProbeConfig {
+  Pose desired;
+  Pose initial;
+};
+
+/** Convolution-model B-mode simulator parameters (../shared/method.md, last section). */
+struct UltrasoundConfig {
+  double center_frequency_hz = 7.5e6;     ///< key center_frequency_mhz
+  double fractional_bandwidth = 0.6;      ///< −6 dB bandwidth / centre frequency
+  double lateral_fwhm_m = 0.5e-3;         ///< key lateral_fwhm_mm: −6 dB width of the lateral PSF
+  double elevation_fwhm_m = 1.0e-3;       ///< key elevation_fwhm_mm
+  double speed_of_sound_m_s = 1540.0;
+  double attenuation_db_cm_mhz = 0.5;     ///< one-way attenuation slope
+  double tgc_compensation = 0.9;          ///< fraction of the round-trip attenuation undone by TGC, [0, 1]
+  double dynamic_range_db = 50.0;         ///< log-compression range mapped onto 0..255
+  double display_top_db = 18.0;           ///< white level, dB above the RMS echo of 0 dB tissue
+  double background_echogenicity_db = 0.0;///< medium around the object (≤ −60: anechoic water)
+  double object_echogenicity_db = -12.0;  ///< inside the object
+  double shadow_db = 0.0;                 ///< extra attenuation behind the object along depth (0: off)
+  double frame_noise_gray = 3.0;          ///< per-frame acquisition noise std [grey levels] (0: off)
+};
+
+/** The B-mode volume: synthetic (built and cached) or loaded from files. */
+struct VolumeConfig {
+  std::string source = "synthetic";                 ///< synthetic | png_stack | mhd
+  std::string path;                                 ///< mhd: the .mhd file; png_stack: folder of PNG slices
+  Eigen::Vector3d min_m{-0.035, 0.0, -0.025};       ///< key min_mm: synthetic extent, world frame
+  Eigen::Vector3d max_m{0.035, 0.066, 0.025};       ///< key max_mm
+  Eigen::Vector3d voxel_m{0.15e-3, 0.05e-3, 0.3e-3};///< key voxel_mm: synthetic voxel size (x, y, z)
+  Eigen::Vector2d stack_pixel_m{0.2e-3, 0.2e-3};    ///< key stack_pixel_mm: png_stack column, row size
+  double stack_spacing_m = 0.5e-3;                  ///< key stack_spacing_mm: png_stack slice spacing (z)
+  Eigen::Vector3d stack_origin_m = Eigen::Vector3d::Zero(); ///< key stack_origin_mm: first pixel of first slice
+  std::string cache_dir = ".usvs_cache";            ///< synthetic volumes are cached here, keyed by parameters
+  double max_memory_mb = 2048.0;                    ///< volumes larger than this are refused before allocation
+};
+
+/** Visual servoing loop parameters. */
+struct ServoConfig {
+  double gain = 0.3;          ///< λ of v = −λ L̂⁺ (s − s*) [1/s]
+  double rate_hz = 25.0;      ///< control and image rate
+  int max_iterations = 2000;
+};
+
+/** The whole configuration of one run. */
+struct Config {
+  std::uint64_t seed = 1;
+  ObjectConfig object;
+  ModelConfig model;
+  ProbeConfig probe;
+  ImageGeometry image;
+  UltrasoundConfig ultrasound;
+  VolumeConfig volume;
+  ServoConfig servo;
+
+  /** Where the values came from (for messages): the file, and the keys set by --set. */
+  std::string source_file;
+};
+
+/** The default config of every command: config/egg_simulation.yaml of the source tree
+ *  (or of the installed share folder). */
+std::string defaultConfigPath();
+
+/** Loads a config: the built-in defaults, overlaid with the YAML file \p path, then with
+ *  each "dotted.key=yaml-value" of \p overrides (the --set options), then validated.
+ *  \throws InputError naming the file, the key and what was expected, for a missing or
+ *  malformed file, an unknown key, a wrong type or an out-of-range value. */
+Config loadConfig(const std::string& path, const std::vector<std::string>& overrides = {});
+
+/** The full config as YAML in file units (mm, deg), every key present: what config.yaml holds. */
+std::string toYaml(const Config& config);
+
+/** YAML of the parameters that determine a synthetic volume (seed, object, ultrasound
+ *  and volume geometry): equal text, equal volume. The cache key is its hash. */
+std::string volumeKeyYaml(const Config& config);
+
+}  // namespace usvs

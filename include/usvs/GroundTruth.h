@@ -1,0 +1,32 @@
+#pragma once
+/** \file GroundTruth.h
+ *  The true cross-section of the simulated object at a probe pose: for tests, logs and
+ *  figures only, never for the controller. */
+#include <optional>
+
+#include <visp3/core/vpHomogeneousMatrix.h>
+
+#include "usvs/BScan.h"
+#include "usvs/Moments.h"
+#include "usvs/ObjectShape.h"
+
+namespace usvs {
+
+/** The true section S of the object by the image plane. */
+struct TrueSection {
+  FloatImage coverage;   ///< fraction of each pixel inside S, in [0, 1]
+  Moments moments;       ///< exact for an ellipsoid (closed form), else from dense sampling
+  Features features;
+  bool cuts = false;     ///< whether the plane cuts the object inside the image at all
+};
+
+/** The true section at probe pose wMp on the image grid. An ellipsoid uses its closed
+ *  form for the moments; other shapes sample the implicit surface on a
+ *  supersample × supersample grid per pixel. */
+TrueSection trueSection(const ObjectShape& object, const vpHomogeneousMatrix& wMp, const ImageGeometry& image,
+                        int supersample = 4);
+
+/** Dice overlap 2|A∩B| / (|A| + |B|) of two coverage images of equal geometry. */
+double dice(const FloatImage& a, const FloatImage& b);
+
+}  // namespace usvs

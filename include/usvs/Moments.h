@@ -1,0 +1,53 @@
+#pragma once
+/** \file Moments.h
+ *  Image moments of a cross-section and the five visual features s = (xg, yg, α, a, l1)
+ *  (../shared/method.md, "Features"). All quantities are metric, in the probe plane. */
+#include <array>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "usvs/BScan.h"
+
+namespace usvs {
+
+/** Raw moments m_ij = ∬_S x^i y^j dx dy of a planar region S, i + j ≤ 2 [m^(2+i+j)]. */
+struct Moments {
+  double m00 = 0, m10 = 0, m01 = 0, m20 = 0, m11 = 0, m02 = 0;
+
+  /** Centred moments μ20, μ11, μ02 [m⁴]: μ_ij = ∬ (x − xg)^i (y − yg)^j. */
+  double mu20() const { return m20 - m10 * m10 / m00; }
+  double mu11() const { return m11 - m10 * m01 / m00; }
+  double mu02() const { return m02 - m01 * m01 / m00; }
+
+  /** Exact moments of a simple polygon by Green's theorem (shoelace-type sums);
+   *  either orientation. Vertices in metres, probe plane. */
+  static Moments ofPolygon(const std::vector<Eigen::Vector2d>& xy);
+  /** Moments of a coverage image (each pixel's value in [0, 1] is the fraction of
+   *  its area inside S); a pixel counts as a uniform square, so its own second
+   *  moment s⁴/12 is included. */
+  static Moments ofCoverage(const FloatImage& coverage);
+};
+
+/** The five features s = (xg, yg, α, a, l1), SI units:
+ *  xg, yg [m] centroid; α [rad] orientation, ½ atan2(2μ11, μ20 − μ02) ∈ (−π/2, π/2];
+ *  a [m²] area; l1 [m] major semi-axis of the equivalent ellipse,
+ *  sqrt(2(μ20 + μ02 + sqrt((μ20 − μ02)² + 4μ11²)) / a). */
+struct Features {
+  static constexpr int size = 5;
+  double xg = 0, yg = 0, alpha = 0, a = 0, l1 = 0;
+
+  static Features of(const Moments& m);
+  Eigen::Matrix<double, 5, 1> vector() const { return {xg, yg, alpha, a, l1}; }
+  static Features fromVector(const Eigen::Matrix<double, 5, 1>& s) { return {s(0), s(1), s(2), s(3), s(4)}; }
+  /** Names of the five features in log and JSON order. */
+  static const std::array<const char*, 5>& names();
+};
+
+/** Wraps an orientation difference into (−π/2, π/2]: α is defined modulo π. */
+double wrapAlpha(double dalpha);
+
+/** s − s* with the α component wrapped modulo π. */
+Eigen::Matrix<double, 5, 1> featureError(const Features& s, const Features& s_star);
+
+}  // namespace usvs

@@ -1,0 +1,89 @@
+#pragma once
+/** \file ObjectShape.h
+ *  The true object of the simulated volume: an implicit surface F(P) = 0 in the world
+ *  frame (F < 0 inside). Ground truth only: the controller never sees it. */
+#include <memory>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include "usvs/Config.h"
+#include "usvs/Ellipsoid.h"
+
+namespace usvs {
+
+/** A closed, star-shaped object placed in the world by wMo (object axes x', y', z'). */
+class ObjectShape {
+ public:
+  virtual ~ObjectShape() = default;
+  /** Implicit function of the world point [m]: < 0 inside, 0 on the surface, > 0 outside. */
+  double F(const Eigen::Vector3d& wP) const { return Fo(oMw_ * wP); }
+  bool contains(const Eigen::Vector3d& wP) const { return F(wP) < 0.0; }
+  /** A world-frame box that contains the object [m]. */
+  Eigen::AlignedBox3d bounds() const;
+  /** The exact ellipsoid when the object is one, to use closed-form sections. */
+  virtual const Ellipsoid* ellipsoid() const { return nullptr; }
+
+ protected:
+  ObjectShape(const Eigen::Vector3d& center_m, const Eigen::Vector3d& semi_axes_m, const Eigen::Matrix3d& wRo,
+              double bound_scale);
+  /** Implicit function in the object frame. */
+  virtual double Fo(const Eigen::Vector3d& oP) const = 0;
+  const Eigen::Vector3d& semiAxes() const { return axes_; }
+
+ private:
+  Eigen::Isometry3d oMw_;
+  Eigen::Vector3d axes_;
+  Eigen::Matrix3d wRo_;
+  Eigen::Vector3d center_;
+  double bound_scale_;
+};
+
+/** (x'/a)² + (y'/b)² + (z'/c)² ≤ 1. */
+class EllipsoidShape : public ObjectShape {
+ public:
+  EllipsoidShape(const Eigen::Vector3d& center_m, const Eigen::Vector3d& semi_axes_m, const Eigen::Matrix3d& wRo);
+  const Ellipsoid* ellipsoid() const override { return &ellipsoid_; }
+
+ protected:
+  double Fo(const Eigen::Vector3d& oP) const override;
+
+ private:
+  Ellipsoid ellipsoid_;
+};
+
+/** The egg of the contract: (y'/b)² + (z'/c)² ≤ (1 − (x'/a)²)(1 + k·x'/a)². */
+class EggShape : public ObjectShape {
+ public:
+  EggShape(const Eigen::Vector3d& center_m, const Eigen::Vector3d& semi_axes_m, const Eigen::Matrix3d& wRo, double k);
+
+ protected:
+  double Fo(const Eigen::Vector3d& oP) const override;
+
+ private:
+  double k_;
+};
+
+/** A heart-like lobed object, star-shaped about its centre: the ellipsoid's radius along
+ *  each unit direction d, modulated as r(d) = r_ellipsoid(d)·(1 + A·Re((dx + i·dy)^n)),
+ *  n lobes around z' with relative amplitude A; F = |P'|/r(d) − 1. */
+class LobedShape : public ObjectShape {
+ public:
+  LobedShape(const Eigen::Vector3d& center_m, const Eigen::Vector3d& semi_axes_m, const Eigen::Matrix3d& wRo,
+             int lobes, double amplitude);
+
+ protected:
+  double Fo(const Eigen::Vector3d& oP) const override;
+
+ private:
+  int lobes_;
+  double amplitude_;
+};
+
+/** The true object that the config describes. */
+std::unique_ptr<ObjectShape> makeObject(const ObjectConfig& config);
+
+/** The estimated ellipsoid model of the config (model.kind ellipsoid). */
+Ellipsoid makeModelEllipsoid(const ModelConfig& config);
+
+}  // namespace usvs

@@ -1,0 +1,425 @@
+#include "usvs/Config.h"
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <limits>
+#include <sstream>
+
+#include <yaml-cpp/yaml.h>
+
+#include "usvs/Error.h"
+
+namespace usvs {
+namespace {
+
+constexpr double kMm = 1e-3;
+constexpr double kDeg = M_PI / 180.0;
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+/** An allowed interval of a number, and how to say it to a person. */
+struct Range {
+  double lo = -kInf, hi = kInf;
+  bool lo_open = false, hi_open = false;
+
+  bool contains(double x) const {
+    if (!std::isfinite(x)) return false;
+    if (lo_open ? x <= lo : x < lo) return false;
+    if (hi_open ? x >= hi : x > hi) return false;
+    return true;
+  }
+  std::string text() const {
+    std::ostringstream os;
+    os << "a finite number";
+    if (std::isfinite(lo) && std::isfinite(hi))
+      os << " in " << (lo_open ? "(" : "[") << lo << ", " << hi << (hi_open ? ")" : "]");
+    else if (std::isfinite(lo))
+      os << (lo_open ? " > " : " >= ") << lo;
+    else if (std::isfinite(hi))
+      os << (hi_open ? " < " : " <= ") << hi;
+    return os.str();
+  }
+};
+const Range kAny{};
+const Range kPositive{0, kInf, true, false};
+const Range kNonNegative{0, kInf, false, false};
+Range closed(double lo, double hi) { return {lo, hi, false, false}; }
+
+std::string joinPath(const std::vector<std::string>& path, const std::string& key) {
+  std::string s;
+  for (const auto& p : path) s += p + ".";
+  return s + key;
+}
+
+/** Reads a YAML tree into the config structs; every key read is recorded, and any key
+ *  left unread in a mapping is an error, so that a typo never passes silently. */
+class Reader {
+ public:
+  Reader(const YAML::Node& root, std::string file, std::set<std::string> overridden)
+      : file_(std::move(file)), overridden_(std::move(overridden)) {
+    nodes_.push_back(root);
+    read_.emplace_back();
+  }
+
+  /** Checks the top-level mapping for unknown keys; call after reading everything. */
+  void finish() const { checkUnknownKeys(); }
+
+  template <class Body>
+  void section(const char* key, Body body) {
+    const YAML::Node child = nodes_.back()[key];
+    markRead(key);
+    if (child.IsDefined() && !child.IsNull() && !child.IsMap()) fail(key, "a mapping of keys");
+    path_.push_back(key);
+    nodes_.push_back(child.IsMap() ? child : YAML::Node(YAML::NodeType::Map));
+    read_.emplace_back();
+    body();
+    checkUnknownKeys();
+    read_.pop_back();
+    nodes_.pop_back();
+    path_.pop_back();
+  }
+
+  void number(const char* key, double& x, const Range& r, double scale = 1.0) {
+    const YAML::Node n = get(key);
+    if (!n) return;
+    const double v = scalarNumber(key, n, r.text());
+    if (!r.contains(v)) fail(key, r.text(), n.Scalar());
+    x = v * scale;
+  }
+  void integer(const char* key, int& x, int lo, int hi) {
+    const YAML::Node n = get(key);
+    if (!n) return;
+    const std::string expected = "an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
+    long long v = 0;
+    if (!n.IsScalar() || !YAML::convert<long long>::decode(n, v) || v < lo || v > hi)
+      fail(key, expected, describe(n));
+    x = static_cast<int>(v);
+  }
+  void seed(const char* key, std::uint64_t& x) {
+    const YAML::Node n = get(key);
+    if (!n) return;
+    long long v = -1;
+    if (!n.IsScalar() || !YAML::convert<long long>::decode(n, v) || v < 0)
+      fail(key, "a non-negative integer", describe(n));
+    x = static_cast<std::uint64_t>(v);
+  }
+  void choice(const char* key, std::string& x, const std::vector<std::string>& choices) {
+    const YAML::Node n = get(key);
+    if (!n) return;
+    std::string expected = "one of";
+    for (const auto& c : choices) expected += " " + c;
+    if (!n.IsScalar()) fail(key, expected, describe(n));
+    for (const auto& c : choices)
+      if (n.Scalar() == c) {
+        x = c;
+        return;
+      }
+    fail(key, expected, "'" + n.Scalar() + "'");
+  }
+  void text(const char* key, std::string& x) {
+    const YAML::Node n = get(key);
+    if (!n) return;
+    if (!n.IsScalar()) fail(key, "a string", describe(n));
+    x = n.Scalar();
+  }
+  template <int N>
+  void vector(const char* key, Eigen::Matrix<double, N, 1>& x, const Range& r, double scale = 1.0) {
+    const YAML::Node n = get(key);
+    if (!n) return;
+    const std::string expected = "a list of " + std::to_string(N) + " numbers, each " + r.text();
+    if (!n.IsSequence() || n.size() != static_cast<std::size_t>(N)) fail(key, expected, describe(n));
+    for (int i = 0; i < N; ++i) {
+      const double v = scalarNumber(key, n[i], expected);
+      if (!r.contains(v)) fail(key, expected, n[i].Scalar());
+      x(i) = v * scale;
+    }
+  }
+  void pose(const char* key, Pose& p) {
+    section(key, [&] {
+      vector<3>("position_mm", p.t_m, kAny, kMm);
+      vector<3>("rotation_deg", p.thetau_rad, kAny, kDeg);
+    });
+  }
+
+  /** Whether the dotted key was given (in the file or by --set). */
+  bool had(const std::string& dotted) const { return given_.count(dotted) > 0; }
+  [[noreturn]] void fail(const std::string& key, const std::string& expected, const std::string& got = "") const {
+    const std::string dotted = joinPath(path_, key);
+    const std::string where = overridden_.count(dotted) ? "--set " + dotted : file_ + ": " + dotted;
+    throw InputError(where, expected, got);
+  }
+
+ private:
+  YAML::Node get(const char* key) {
+    markRead(key);
+    const YAML::Node n = nodes_.back()[key];
+    if (!n.IsDefined()) return YAML::Node(YAML::NodeType::Undefined);
+    given_.insert(joinPath(path_, key));
+    if (n.IsNull()) fail(key, "a value", "nothing");
+    return n;
+  }
+  void markRead(const char* key) { read_.back().insert(key); }
+  double scalarNumber(const char* key, const YAML::Node& n, const std::string& expected) const {
+    double v = 0;
+    if (!n.IsScalar() || !YAML::convert<double>::decode(n, v)) fail(key, expected, describe(n));
+    if (!std::isfinite(v)) fail(key, expected, n.Scalar());
+    return v;
+  }
+  static std::string describe(const YAML::Node& n) {
+    if (n.IsScalar()) return "'" + n.Scalar() + "'";
+    if (n.IsSequence()) return "a list of " + std::to_string(n.size());
+    if (n.IsMap()) return "a mapping";
+    return "nothing";
+  }
+  void checkUnknownKeys() const {
+    for (const auto& kv : nodes_.back()) {
+      const std::string key = kv.first.as<std::string>();
+      if (!read_.back().count(key)) {
+        std::string known;
+        for (const auto& k : read_.back()) known += (known.empty() ? "" : ", ") + k;
+        const std::string dotted = joinPath(path_, key);
+        const std::string where = overridden_.count(dotted) ? "--set " + dotted : file_ + ": " + dotted;
+        throw InputError(where, "a known key (" + known + ")", "unknown key '" + key + "'");
+      }
+    }
+  }
+
+  std::string file_;
+  std::set<std::string> overridden_;
+  std::vector<YAML::Node> nodes_;
+  std::vector<std::string> path_;
+  std::vector<std::set<std::string>> read_;
+  std::set<std::string> given_;
+};
+
+/** Writes the config structs as YAML in file units; the mirror of Reader. */
+class Writer {
+ public:
+  Writer() { out_ << YAML::BeginMap; }
+  std::string str() {
+    out_ << YAML::EndMap;
+    return std::string(out_.c_str()) + "\n";
+  }
+  template <class Body>
+  void section(const char* key, Body body) {
+    out_ << YAML::Key << key << YAML::Value << YAML::BeginMap;
+    body();
+    out_ << YAML::EndMap;
+  }
+  void number(const char* key, double& x, const Range&, double scale = 1.0) {
+    out_ << YAML::Key << key << YAML::Value << clean(x / scale);
+  }
+  void integer(const char* key, int& x, int, int) { out_ << YAML::Key << key << YAML::Value << x; }
+  void seed(const char* key, std::uint64_t& x) { out_ << YAML::Key << key << YAML::Value << x; }
+  void choice(const char* key, std::string& x, const std::vector<std::string>&) { text(key, x); }
+  void text(const char* key, std::string& x) {
+    out_ << YAML::Key << key << YAML::Value << YAML::DoubleQuoted << x;
+  }
+  template <int N>
+  void vector(const char* key, Eigen::Matrix<double, N, 1>& x, const Range&, double scale = 1.0) {
+    out_ << YAML::Key << key << YAML::Value << YAML::Flow << YAML::BeginSeq;
+    for (int i = 0; i < N; ++i) out_ << clean(x(i) / scale);
+    out_ << YAML::EndSeq;
+  }
+  void pose(const char* key, Pose& p) {
+    section(key, [&] {
+      vector<3>("position_mm", p.t_m, kAny, kMm);
+      vector<3>("rotation_deg", p.thetau_rad, kAny, kDeg);
+    });
+  }
+
+ private:
+  /** Rounds away the last bits of a unit conversion (0.30000000000000004 → 0.3). */
+  static double clean(double v) {
+    std::ostringstream os;
+    os.precision(12);
+    os << v;
+    return std::stod(os.str());
+  }
+  YAML::Emitter out_;
+};
+
+template <class Archive>
+void describeObject(Archive& ar, ObjectConfig& c) {
+  ar.choice("shape", c.shape, {"ellipsoid", "egg", "lobed"});
+  ar.template vector<3>("center_mm", c.center_m, kAny, kMm);
+  ar.template vector<3>("semi_axes_mm", c.semi_axes_m, kPositive, kMm);
+  ar.template vector<3>("rotation_deg", c.rotation_rad, kAny, kDeg);
+  ar.number("egg_k", c.egg_k, closed(-0.9, 0.9));
+  ar.integer("lobes", c.lobes, 2, 8);
+  ar.number("lobe_amplitude", c.lobe_amplitude, closed(0.0, 0.6));
+}
+
+template <class Archive>
+void describeModel(Archive& ar, ModelConfig& c) {
+  ar.choice("kind", c.kind, {"ellipsoid", "online"});
+  ar.template vector<3>("center_mm", c.center_m, kAny, kMm);
+  ar.template vector<3>("semi_axes_mm", c.semi_axes_m, kPositive, kMm);
+  ar.template vector<3>("rotation_deg", c.rotation_rad, kAny, kDeg);
+}
+
+template <class Archive>
+void describeUltrasound(Archive& ar, UltrasoundConfig& c) {
+  ar.number("center_frequency_mhz", c.center_frequency_hz, closed(0.5, 50.0), 1e6);
+  ar.number("fractional_bandwidth", c.fractional_bandwidth, closed(0.1, 1.5));
+  ar.number("lateral_fwhm_mm", c.lateral_fwhm_m, closed(0.05, 10.0), kMm);
+  ar.number("elevation_fwhm_mm", c.elevation_fwhm_m, closed(0.05, 10.0), kMm);
+  ar.number("speed_of_sound_m_s", c.speed_of_sound_m_s, closed(1000.0, 2000.0));
+  ar.number("attenuation_db_cm_mhz", c.attenuation_db_cm_mhz, closed(0.0, 5.0));
+  ar.number("tgc_compensation", c.tgc_compensation, closed(0.0, 1.0));
+  ar.number("dynamic_range_db", c.dynamic_range_db, closed(10.0, 120.0));
+  ar.number("display_top_db", c.display_top_db, closed(-60.0, 60.0));
+  ar.number("background_echogenicity_db", c.background_echogenicity_db, closed(-120.0, 40.0));
+  ar.number("object_echogenicity_db", c.object_echogenicity_db, closed(-120.0, 40.0));
+  ar.number("shadow_db", c.shadow_db, closed(0.0, 60.0));
+  ar.number("frame_noise_gray", c.frame_noise_gray, closed(0.0, 64.0));
+}
+
+template <class Archive>
+void describeVolume(Archive& ar, VolumeConfig& c) {
+  ar.choice("source", c.source, {"synthetic", "png_stack", "mhd"});
+  ar.text("path", c.path);
+  ar.template vector<3>("min_mm", c.min_m, kAny, kMm);
+  ar.template vector<3>("max_mm", c.max_m, kAny, kMm);
+  ar.template vector<3>("voxel_mm", c.voxel_m, closed(0.005, 10.0), kMm);
+  ar.template vector<2>("stack_pixel_mm", c.stack_pixel_m, closed(0.005, 10.0), kMm);
+  ar.number("stack_spacing_mm", c.stack_spacing_m, closed(0.005, 50.0), kMm);
+  ar.template vector<3>("stack_origin_mm", c.stack_origin_m, kAny, kMm);
+  ar.text("cache_dir", c.cache_dir);
+  ar.number("max_memory_mb", c.max_memory_mb, kPositive);
+}
+
+template <class Archive>
+void describeImage(Archive& ar, ImageGeometry& c) {
+  ar.integer("width_px", c.width, 16, 4096);
+  ar.integer("height_px", c.height, 16, 4096);
+  ar.number("pixel_mm", c.pixel_m, closed(0.005, 10.0), kMm);
+}
+
+template <class Archive>
+void describeServo(Archive& ar, ServoConfig& c) {
+  ar.number("gain", c.gain, kPositive);
+  ar.number("rate_hz", c.rate_hz, closed(0.1, 10000.0));
+  ar.integer("max_iterations", c.max_iterations, 1, 10000000);
+}
+
+template <class Archive>
+void describe(Archive& ar, Config& c) {
+  ar.seed("seed", c.seed);
+  ar.section("object", [&] { describeObject(ar, c.object); });
+  ar.section("model", [&] { describeModel(ar, c.model); });
+  ar.section("probe", [&] {
+    ar.pose("desired", c.probe.desired);
+    ar.pose("initial", c.probe.initial);
+  });
+  ar.section("image", [&] { describeImage(ar, c.image); });
+  ar.section("ultrasound", [&] { describeUltrasound(ar, c.ultrasound); });
+  ar.section("volume", [&] { describeVolume(ar, c.volume); });
+  ar.section("servo", [&] { describeServo(ar, c.servo); });
+}
+
+/** Sets root[k1][k2]...[kn] = value, creating mappings on the way. */
+void setPath(YAML::Node node, const std::vector<std::string>& keys, std::size_t i, const YAML::Node& value,
+             const std::string& argument) {
+  if (i + 1 == keys.size()) {
+    node[keys[i]] = value;
+    return;
+  }
+  YAML::Node child = node[keys[i]];
+  if (!child.IsDefined() || child.IsNull()) node[keys[i]] = YAML::Node(YAML::NodeType::Map);
+  else if (!child.IsMap())
+    throw InputError(argument, "a key path through mappings ('" + keys[i] + "' holds a value, not keys)");
+  setPath(node[keys[i]], keys, i + 1, value, argument);
+}
+
+std::set<std::string> applyOverrides(YAML::Node root, const std::vector<std::string>& overrides) {
+  std::set<std::string> keys;
+  for (const std::string& o : overrides) {
+    const std::string argument = "--set " + o;
+    const auto eq = o.find('=');
+    if (eq == std::string::npos || eq == 0) throw InputError(argument, "KEY=VALUE with a dotted KEY");
+    const std::string dotted = o.substr(0, eq);
+    std::vector<std::string> parts;
+    std::stringstream ss(dotted);
+    for (std::string p; std::getline(ss, p, '.');) {
+      if (p.empty()) throw InputError(argument, "KEY=VALUE with a dotted KEY such as servo.gain");
+      parts.push_back(p);
+    }
+    YAML::Node value;
+    try {
+      value = YAML::Load(o.substr(eq + 1));
+    } catch (const YAML::Exception& e) {
+      throw InputError(argument, "a VALUE in YAML syntax", e.msg);
+    }
+    setPath(root, parts, 0, value, argument);
+    keys.insert(dotted);
+  }
+  return keys;
+}
+
+void validate(const Config& c, const Reader& r) {
+  if (c.model.kind == "ellipsoid")
+    for (const char* key : {"center_mm", "semi_axes_mm"})
+      if (!r.had(std::string("model.") + key))
+        r.fail("model." + std::string(key), "a value: model.kind ellipsoid needs the estimated ellipsoid");
+  for (int i = 0; i < 3; ++i)
+    if (!(c.volume.max_m(i) > c.volume.min_m(i)))
+      r.fail("volume.max_mm", "each component greater than volume.min_mm's");
+  if (c.volume.source != "synthetic" && c.volume.path.empty())
+    r.fail("volume.path", "the file or folder to load when volume.source is " + c.volume.source);
+}
+
+}  // namespace
+
+std::string defaultConfigPath() {
+  const std::filesystem::path source = std::filesystem::path(USVS_SOURCE_DIR) / "config" / "egg_simulation.yaml";
+  return source.string();
+}
+
+Config loadConfig(const std::string& path, const std::vector<std::string>& overrides) {
+  if (!std::filesystem::is_regular_file(path)) throw InputError(path, "an existing YAML config file", "no such file");
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(path);
+  } catch (const YAML::Exception& e) {
+    throw InputError(path, "valid YAML", "line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
+  }
+  if (root.IsNull()) root = YAML::Node(YAML::NodeType::Map);
+  if (!root.IsMap()) throw InputError(path, "a YAML mapping of config keys at the top level");
+  const std::set<std::string> overridden = applyOverrides(root, overrides);
+  Config config;
+  config.source_file = path;
+  Reader reader(root, path, overridden);
+  describe(reader, config);
+  reader.finish();
+  validate(config, reader);
+  return config;
+}
+
+std::string toYaml(const Config& config) {
+  Config c = config;
+  Writer w;
+  describe(w, c);
+  return w.str();
+}
+
+std::string volumeKeyYaml(const Config& config) {
+  Config c = config;
+  Writer w;
+  w.seed("seed", c.seed);
+  w.section("object", [&] { describeObject(w, c.object); });
+  w.section("ultrasound", [&] {
+    UltrasoundConfig u = c.ultrasound;
+    u.frame_noise_gray = 0;  // per-frame noise is applied when slicing, not stored
+    describeUltrasound(w, u);
+  });
+  w.section("volume", [&] {
+    w.vector<3>("min_mm", c.volume.min_m, kAny, kMm);
+    w.vector<3>("max_mm", c.volume.max_m, kAny, kMm);
+    w.vector<3>("voxel_mm", c.volume.voxel_m, kAny, kMm);
+  });
+  return w.str();
+}
+
+}  // namespace usvs

@@ -1,0 +1,73 @@
+#include "usvs/ObjectShape.h"
+
+#include <cmath>
+#include <complex>
+
+#include <visp3/core/vpRotationMatrix.h>
+
+namespace usvs {
+namespace {
+
+Eigen::Matrix3d rotationOf(const Eigen::Vector3d& thetau) {
+  return toEigen(vpRotationMatrix(vpThetaUVector(thetau.x(), thetau.y(), thetau.z())));
+}
+
+}  // namespace
+
+ObjectShape::ObjectShape(const Eigen::Vector3d& center_m, const Eigen::Vector3d& semi_axes_m,
+                         const Eigen::Matrix3d& wRo, double bound_scale)
+    : axes_(semi_axes_m), wRo_(wRo), center_(center_m), bound_scale_(bound_scale) {
+  Eigen::Isometry3d wMo = Eigen::Isometry3d::Identity();
+  wMo.linear() = wRo;
+  wMo.translation() = center_m;
+  oMw_ = wMo.inverse();
+}
+
+Eigen::AlignedBox3d ObjectShape::bounds() const {
+  // The object lies inside the box of semi-axes bound_scale·(a, b, c) in its own frame.
+  const Eigen::Vector3d half = (wRo_.cwiseAbs() * axes_) * bound_scale_;
+  return Eigen::AlignedBox3d(center_ - half, center_ + half);
+}
+
+EllipsoidShape::EllipsoidShape(const Eigen::Vector3d& center_m, const Eigen::Vector3d& semi_axes_m,
+                               const Eigen::Matrix3d& wRo)
+    : ObjectShape(center_m, semi_axes_m, wRo, 1.0), ellipsoid_(center_m, semi_axes_m, wRo) {}
+
+double EllipsoidShape::Fo(const Eigen::Vector3d& oP) const { return oP.cwiseQuotient(semiAxes()).squaredNorm() - 1.0; }
+
+EggShape::EggShape(const Eigen::Vector3d& center_m, const Eigen::Vector3d& semi_axes_m, const Eigen::Matrix3d& wRo,
+                   double k)
+    : ObjectShape(center_m, semi_axes_m, wRo, 1.0 + std::abs(k)), k_(k) {}
+
+double EggShape::Fo(const Eigen::Vector3d& oP) const {
+  const Eigen::Vector3d q = oP.cwiseQuotient(semiAxes());
+  const double t = q.x();
+  const double profile = (1.0 - t * t) * (1.0 + k_ * t) * (1.0 + k_ * t);
+  return q.y() * q.y() + q.z() * q.z() - profile;
+}
+
+LobedShape::LobedShape(const Eigen::Vector3d& center_m, const Eigen::Vector3d& semi_axes_m,
+                       const Eigen::Matrix3d& wRo, int lobes, double amplitude)
+    : ObjectShape(center_m, semi_axes_m, wRo, 1.0 + amplitude), lobes_(lobes), amplitude_(amplitude) {}
+
+double LobedShape::Fo(const Eigen::Vector3d& oP) const {
+  const double r = oP.norm();
+  if (r == 0.0) return -1.0;
+  const Eigen::Vector3d d = oP / r;
+  const double r_ellipsoid = 1.0 / d.cwiseQuotient(semiAxes()).norm();
+  const double lobe = std::pow(std::complex<double>(d.x(), d.y()), lobes_).real();
+  return r / (r_ellipsoid * (1.0 + amplitude_ * lobe)) - 1.0;
+}
+
+std::unique_ptr<ObjectShape> makeObject(const ObjectConfig& c) {
+  const Eigen::Matrix3d wRo = rotationOf(c.rotation_rad);
+  if (c.shape == "ellipsoid") return std::make_unique<EllipsoidShape>(c.center_m, c.semi_axes_m, wRo);
+  if (c.shape == "egg") return std::make_unique<EggShape>(c.center_m, c.semi_axes_m, wRo, c.egg_k);
+  return std::make_unique<LobedShape>(c.center_m, c.semi_axes_m, wRo, c.lobes, c.lobe_amplitude);
+}
+
+Ellipsoid makeModelEllipsoid(const ModelConfig& c) {
+  return Ellipsoid(c.center_m, c.semi_axes_m, rotationOf(c.rotation_rad));
+}
+
+}  // namespace usvs

@@ -1,0 +1,11 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+# One executable per test file; each test case is a ctest test.
+file(GLOB USVS_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
+foreach(test_source ${USVS_TEST_SOURCES})
+  get_filename_component(test_name ${test_source} NAME_WE)
+  add_executable(${test_name} ${test_source})
+  target_link_libraries(${test_name} PRIVATE usvs_lib GTest::gtest GTest::gtest_main)
+  gtest_discover_tests(${test_name} DISCOVERY_TIMEOUT 60
+    PROPERTIES ENVIRONMENT "USVS_TEST_DATA=${CMAKE_CURRENT_BINARY_DIR}")
+endforeach()
