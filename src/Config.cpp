@@ -145,9 +145,7 @@ class Reader {
   /** Whether the dotted key was given (in the file or by --set). */
   bool had(const std::string& dotted) const { return given_.count(dotted) > 0; }
   [[noreturn]] void fail(const std::string& key, const std::string& expected, const std::string& got = "") const {
-    const std::string dotted = joinPath(path_, key);
-    const std::string where = overridden_.count(dotted) ? "--set " + dotted : file_ + ": " + dotted;
-    throw InputError(where, expected, got);
+    throw InputError(where(joinPath(path_, key)), expected, got);
   }
 
  private:
@@ -160,6 +158,12 @@ class Reader {
     return n;
   }
   void markRead(const char* key) { read_.back().insert(key); }
+  /** "--set KEY" when an override set this key, a key under it or above it; else "file: key". */
+  std::string where(const std::string& dotted) const {
+    for (const std::string& k : overridden_)
+      if (k == dotted || k.rfind(dotted + ".", 0) == 0 || dotted.rfind(k + ".", 0) == 0) return "--set " + k;
+    return file_ + ": " + dotted;
+  }
   double scalarNumber(const char* key, const YAML::Node& n, const std::string& expected) const {
     double v = 0;
     if (!n.IsScalar() || !YAML::convert<double>::decode(n, v)) fail(key, expected, describe(n));
@@ -178,9 +182,7 @@ class Reader {
       if (!read_.back().count(key)) {
         std::string known;
         for (const auto& k : read_.back()) known += (known.empty() ? "" : ", ") + k;
-        const std::string dotted = joinPath(path_, key);
-        const std::string where = overridden_.count(dotted) ? "--set " + dotted : file_ + ": " + dotted;
-        throw InputError(where, "a known key (" + known + ")", "unknown key '" + key + "'");
+        throw InputError(where(joinPath(path_, key)), "a known key (" + known + ")", "unknown key '" + key + "'");
       }
     }
   }

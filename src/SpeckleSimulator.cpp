@@ -72,7 +72,8 @@ std::vector<float> gaussianKernel(double fwhm_m, double voxel_m) {
 }
 
 /** The echogenicity amplitude gain of each voxel of one z slice (object map, depth
- *  attenuation after TGC, shadow behind the object), padded by (px, py) voxels. */
+ *  attenuation after TGC, shadow behind the object), padded by (px, py) voxels. The
+ *  volume is insonified from the plane y = 0 along +y: depth is the world y. */
 class EchoMap {
  public:
   EchoMap(const ObjectShape* object, const UltrasoundConfig& us, const VolumeGeometry& g)
@@ -90,8 +91,9 @@ class EchoMap {
     const int nx = g_.size.x() + 2 * px, ny = g_.size.y() + 2 * py;
     gain.resize(std::size_t(nx) * ny);
     std::vector<float> shadowed(nx, 1.0f);
+    if (object_ && shadow_ < 1.0f) shadowAbove(k, px, shadowed);
     for (int j = 0; j < ny; ++j) {
-      const double depth = std::max(0.0, (j - py) * g_.spacing_m.y());
+      const double depth = std::max(0.0, g_.origin_m.y() + (j - py) * g_.spacing_m.y());
       const float attenuation = float(std::pow(10.0, -residual_db_per_m_ * depth / 20.0));
       float* row = gain.data() + std::size_t(j) * nx;
       for (int i = 0; i < nx; ++i) {
@@ -107,6 +109,20 @@ class EchoMap {
   }
 
  private:
+  /** Marks the columns whose ray from the transducer plane y = 0 down to the top of the
+   *  volume crosses the object. */
+  void shadowAbove(int k, int px, std::vector<float>& shadowed) const {
+    const double step = g_.spacing_m.y();
+    for (std::size_t i = 0; i < shadowed.size(); ++i)
+      for (double y = 0.0; y < g_.origin_m.y(); y += step) {
+        const Eigen::Vector3d P = g_.toWorld(Eigen::Vector3d(double(i) - px, 0, k));
+        if (object_->contains({P.x(), y, P.z()})) {
+          shadowed[i] = shadow_;
+          break;
+        }
+      }
+  }
+
   const ObjectShape* object_;
   VolumeGeometry g_;
   Eigen::AlignedBox3d box_;
@@ -151,6 +167,11 @@ std::uint8_t logCompress(double amplitude, const UltrasoundConfig& us) {
 
 double logExpand(double gray, const UltrasoundConfig& us) {
   return std::pow(10.0, (gray * us.dynamic_range_db / 255.0 + us.display_top_db - us.dynamic_range_db) / 20.0);
+}
+
+double expectedCnr(const UltrasoundConfig& us) {
+  constexpr double kLogSpeckleStdDb = 5.57;  // std of 20 log10 of a Rayleigh envelope
+  return std::abs(us.object_echogenicity_db - us.background_echogenicity_db) / (std::sqrt(2.0) * kLogSpeckleStdDb);
 }
 
 Volume simulateBMode(const ObjectShape* object, const UltrasoundConfig& us, const VolumeGeometry& geometry,

@@ -40,6 +40,11 @@ std::uint8_t logCompress(double amplitude, const UltrasoundConfig& us);
 /** The envelope amplitude of a grey level (inverse of logCompress inside the range). */
 double logExpand(double gray, const UltrasoundConfig& us);
 
+/** Contrast-to-noise ratio of the object against the background in the log-compressed
+ *  image, |Δ echogenicity| / sqrt(2 · 5.57²), when both lie inside the display range:
+ *  5.57 dB is the log-domain std of fully developed speckle. */
+double expectedCnr(const UltrasoundConfig& us);
+
 /** Builds the B-mode volume of \p object (null: homogeneous background) on \p geometry.
  *  Deterministic for a given seed. Memory: the volume plus a few slices of complex field. */
 Volume simulateBMode(const ObjectShape* object, const UltrasoundConfig& us, const VolumeGeometry& geometry,

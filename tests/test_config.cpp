@@ -1,0 +1,130 @@
+// Config loading: defaults, --set overrides, and every kind of bad input (issue 2).
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+
+#include "usvs/Config.h"
+#include "usvs/Error.h"
+
+using namespace usvs;
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string writeTemp(const std::string& name, const std::string& text) {
+  const char* dir = std::getenv("USVS_TEST_DATA");
+  const fs::path path = fs::path(dir ? dir : fs::temp_directory_path().string()) / name;
+  std::ofstream(path) << text;
+  return path.string();
+}
+
+/** The message of the InputError that loading throws ("" when it loads). */
+std::string loadError(const std::string& yaml, const std::vector<std::string>& overrides = {}) {
+  const std::string path = writeTemp("bad_config.yaml", yaml);
+  try {
+    loadConfig(path, overrides);
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+const char* kModel = "model: {kind: ellipsoid, center_mm: [0, 40, 0], semi_axes_mm: [20, 12, 10]}\n";
+
+}  // namespace
+
+TEST(Config, DefaultConfigLoadsInSI) {
+  const Config c = loadConfig(defaultConfigPath());
+  EXPECT_EQ(c.object.shape, "egg");
+  EXPECT_NEAR(c.object.center_m.y(), 0.040, 1e-12);
+  EXPECT_NEAR(c.servo.gain, 0.3, 1e-12);
+  EXPECT_NEAR(c.servo.rate_hz, 25, 1e-12);
+  EXPECT_NEAR(c.image.pixel_m, 0.2e-3, 1e-15);
+  EXPECT_NEAR(c.ultrasound.center_frequency_hz, 7.5e6, 1e-6);
+}
+
+TEST(Config, SetOverridesByDottedPath) {
+  const Config c = loadConfig(defaultConfigPath(), {"servo.gain=0.1", "probe.initial.position_mm=[5,-3,4]",
+                                                    "object.shape=lobed", "probe.desired.rotation_deg=[90, 0, 0]"});
+  EXPECT_NEAR(c.servo.gain, 0.1, 1e-12);
+  EXPECT_NEAR(c.probe.initial.t_m.y(), -3e-3, 1e-15);
+  EXPECT_NEAR(c.probe.desired.thetau_rad.x(), M_PI / 2, 1e-12);
+  EXPECT_EQ(c.object.shape, "lobed");
+}
+
+TEST(Config, YamlOfTheConfigLoadsBackToTheSameConfig) {
+  const Config a = loadConfig(defaultConfigPath(), {"servo.gain=0.123", "seed=42"});
+  const Config b = loadConfig(writeTemp("roundtrip.yaml", toYaml(a)));
+  EXPECT_EQ(toYaml(a), toYaml(b));
+  EXPECT_NEAR(b.servo.gain, 0.123, 1e-12);
+  EXPECT_EQ(b.seed, 42u);
+}
+
+TEST(Config, VolumeKeyDependsOnVolumeParametersOnly) {
+  const Config a = loadConfig(defaultConfigPath());
+  EXPECT_EQ(volumeKeyYaml(a), volumeKeyYaml(loadConfig(defaultConfigPath(), {"servo.gain=0.2"})));
+  EXPECT_EQ(volumeKeyYaml(a), volumeKeyYaml(loadConfig(defaultConfigPath(), {"ultrasound.frame_noise_gray=0"})));
+  EXPECT_NE(volumeKeyYaml(a), volumeKeyYaml(loadConfig(defaultConfigPath(), {"seed=2"})));
+  EXPECT_NE(volumeKeyYaml(a), volumeKeyYaml(loadConfig(defaultConfigPath(), {"object.egg_k=0.2"})));
+}
+
+struct BadCase {
+  const char* name;
+  std::string yaml;
+  std::vector<std::string> overrides;
+  std::vector<std::string> message_has;  ///< the key and what was expected
+};
+
+void PrintTo(const BadCase& c, std::ostream* os) { *os << c.name; }
+
+class BadConfig : public ::testing::TestWithParam<BadCase> {};
+
+TEST_P(BadConfig, StopsWithAMessageNamingFileKeyAndExpectation) {
+  const BadCase& c = GetParam();
+  const std::string message = loadError(c.yaml, c.overrides);
+  ASSERT_FALSE(message.empty()) << c.name << " loaded without error";
+  for (const auto& part : c.message_has) EXPECT_NE(message.find(part), std::string::npos) << c.name << ": " << message;
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Cases, BadConfig,
+    ::testing::Values(
+        BadCase{"malformed_yaml", "servo: {gain: [0.3\n", {}, {"bad_config.yaml", "valid YAML", "line"}},
+        BadCase{"unknown_top_key", std::string(kModel) + "sevro: {gain: 1}\n", {}, {"sevro", "unknown key"}},
+        BadCase{"unknown_nested_key", std::string(kModel) + "servo: {gian: 1}\n", {}, {"servo.gian", "gain"}},
+        BadCase{"wrong_type", std::string(kModel) + "servo: {gain: fast}\n", {}, {"servo.gain", "number", "fast"}},
+        BadCase{"nan", std::string(kModel) + "servo: {gain: .nan}\n", {}, {"servo.gain", "finite"}},
+        BadCase{"infinite", std::string(kModel) + "image: {pixel_mm: .inf}\n", {}, {"image.pixel_mm", "finite"}},
+        BadCase{"zero_gain", std::string(kModel) + "servo: {gain: 0}\n", {}, {"servo.gain", "> 0"}},
+        BadCase{"negative_gain", std::string(kModel) + "servo: {gain: -0.3}\n", {}, {"servo.gain", "> 0"}},
+        BadCase{"zero_rate", std::string(kModel) + "servo: {rate_hz: 0}\n", {}, {"servo.rate_hz", "[0.1"}},
+        BadCase{"negative_size", std::string(kModel) + "image: {width_px: -5}\n", {}, {"image.width_px", "integer"}},
+        BadCase{"fractional_size", std::string(kModel) + "image: {height_px: 12.5}\n", {}, {"image.height_px"}},
+        BadCase{"zero_axes", "model: {kind: ellipsoid, center_mm: [0,40,0], semi_axes_mm: [20, 0, 10]}\n", {},
+                {"model.semi_axes_mm", "3 numbers"}},
+        BadCase{"short_vector", std::string(kModel) + "object: {center_mm: [0, 40]}\n", {}, {"object.center_mm", "3"}},
+        BadCase{"bad_choice", std::string(kModel) + "object: {shape: cube}\n", {}, {"object.shape", "egg", "cube"}},
+        BadCase{"section_not_map", std::string(kModel) + "servo: 3\n", {}, {"servo", "mapping"}},
+        BadCase{"model_missing", "servo: {gain: 0.3}\n", {}, {"model.center_mm", "ellipsoid"}},
+        BadCase{"empty_value", std::string(kModel) + "servo: {gain: }\n", {}, {"servo.gain"}},
+        BadCase{"negative_seed", std::string(kModel) + "seed: -1\n", {}, {"seed", "non-negative"}},
+        BadCase{"inverted_extent", std::string(kModel) + "volume: {min_mm: [0,0,0], max_mm: [1,-1,1]}\n", {},
+                {"volume.max_mm"}},
+        BadCase{"file_source_without_path", std::string(kModel) + "volume: {source: mhd}\n", {}, {"volume.path"}},
+        BadCase{"set_unknown_key", kModel, {"servo.speed=1"}, {"--set servo.speed", "unknown key"}},
+        BadCase{"set_bad_value", kModel, {"servo.gain=-1"}, {"--set servo.gain", "> 0"}},
+        BadCase{"set_without_equals", kModel, {"servo.gain"}, {"--set servo.gain", "KEY=VALUE"}},
+        BadCase{"set_through_value", kModel, {"servo.gain.x=1"}, {"--set servo.gain.x", "mapping"}},
+        BadCase{"top_level_list", "- 1\n- 2\n", {}, {"mapping"}}),
+    [](const ::testing::TestParamInfo<BadCase>& info) { return std::string(info.param.name); });
+
+TEST(Config, MissingFileNamesIt) {
+  try {
+    loadConfig("/nonexistent/usvs.yaml");
+    FAIL() << "loaded a missing file";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("/nonexistent/usvs.yaml"), std::string::npos);
+  }
+}

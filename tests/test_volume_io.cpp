@@ -1,0 +1,151 @@
+// Volume files: MetaImage and PNG stacks round-trip; corrupt files are refused (issue 2).
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+
+#include <opencv2/imgcodecs.hpp>
+
+#include "usvs/Error.h"
+#include "usvs/Simulator.h"
+#include "usvs/VolumeIO.h"
+
+using namespace usvs;
+namespace fs = std::filesystem;
+
+namespace {
+
+fs::path scratch(const std::string& name) {
+  const char* dir = std::getenv("USVS_TEST_DATA");
+  const fs::path p = fs::path(dir ? dir : fs::temp_directory_path().string()) / "volume_io" / name;
+  fs::remove_all(p);
+  fs::create_directories(p);
+  return p;
+}
+
+Volume patterned() {
+  VolumeGeometry g;
+  g.size = {23, 17, 9};
+  g.spacing_m = {0.15e-3, 0.05e-3, 0.3e-3};
+  g.origin_m = {-1.5e-3, 2e-3, -0.75e-3};
+  Volume v(g);
+  for (std::size_t q = 0; q < g.voxelCount(); ++q) v.data()[q] = static_cast<std::uint8_t>((q * 37) % 251);
+  return v;
+}
+
+void expectSame(const Volume& a, const Volume& b) {
+  EXPECT_EQ(a.geometry().size, b.geometry().size);
+  EXPECT_LT((a.geometry().spacing_m - b.geometry().spacing_m).norm(), 1e-12);
+  EXPECT_LT((a.geometry().origin_m - b.geometry().origin_m).norm(), 1e-12);
+  EXPECT_TRUE(std::equal(a.data(), a.data() + a.geometry().voxelCount(), b.data()));
+}
+
+std::string errorOf(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+constexpr double kMax = 1e9;
+
+}  // namespace
+
+TEST(MetaImage, RoundTrip) {
+  const fs::path dir = scratch("mhd");
+  const Volume v = patterned();
+  writeMetaImage((dir / "v.mhd").string(), v);
+  EXPECT_TRUE(fs::exists(dir / "v.raw"));
+  expectSame(v, readMetaImage((dir / "v.mhd").string(), kMax));
+}
+
+TEST(MetaImage, RefusesCorruptFiles) {
+  const fs::path dir = scratch("corrupt");
+  writeMetaImage((dir / "v.mhd").string(), patterned());
+  std::string header;
+  {
+    std::ifstream in(dir / "v.mhd");
+    header.assign(std::istreambuf_iterator<char>(in), {});
+  }
+  auto variant = [&](const std::string& from, const std::string& to) {
+    std::string h = header;
+    h.replace(h.find(from), from.size(), to);
+    std::ofstream(dir / "w.mhd") << h;
+    return errorOf([&] { readMetaImage((dir / "w.mhd").string(), kMax); });
+  };
+  EXPECT_NE(variant("DimSize = 23 17 9", "DimSize = 23 17").find("DimSize"), std::string::npos);
+  EXPECT_NE(variant("DimSize = 23 17 9", "DimSize = 23 17 10").find("bytes"), std::string::npos);
+  EXPECT_NE(variant("MET_UCHAR", "MET_FLOAT").find("ElementType"), std::string::npos);
+  EXPECT_NE(variant("CompressedData = False", "CompressedData = True").find("CompressedData"), std::string::npos);
+  EXPECT_NE(variant("TransformMatrix = 1 0 0 0 1 0 0 0 1", "TransformMatrix = 0 1 0 1 0 0 0 0 1").find("TransformMatrix"),
+            std::string::npos);
+  EXPECT_NE(variant("ElementDataFile = v.raw", "ElementDataFile = missing.raw").find("ElementDataFile"),
+            std::string::npos);
+  EXPECT_NE(variant("NDims = 3", "Garbage line").find("Key = Value"), std::string::npos);
+  EXPECT_NE(errorOf([&] { readMetaImage((dir / "absent.mhd").string(), kMax); }).find("absent.mhd"),
+            std::string::npos);
+  // Too large for the memory limit: refused from the header, before allocating.
+  EXPECT_NE(variant("DimSize = 23 17 9", "DimSize = 100000 100000 100000").find("max_memory_mb"),
+            std::string::npos);
+}
+
+TEST(PngStack, RoundTripOfParallelSlices) {
+  const fs::path dir = scratch("stack");
+  const Volume v = patterned();
+  const VolumeGeometry& g = v.geometry();
+  for (int k = 0; k < g.size.z(); ++k) {
+    cv::Mat1b slice(g.size.y(), g.size.x());
+    for (int j = 0; j < g.size.y(); ++j)
+      for (int i = 0; i < g.size.x(); ++i) slice(j, i) = v.at(i, j, k);
+    char name[32];
+    std::snprintf(name, sizeof name, "scan_%03d.png", k);
+    cv::imwrite((dir / name).string(), slice);
+  }
+  const Volume w = readPngStack(dir.string(), {g.spacing_m.x(), g.spacing_m.y()}, g.spacing_m.z(), g.origin_m, kMax);
+  expectSame(v, w);
+}
+
+TEST(PngStack, RefusesMismatchedSizesNamingTheFile) {
+  const fs::path dir = scratch("mismatch");
+  cv::imwrite((dir / "a.png").string(), cv::Mat1b(10, 12, uchar(5)));
+  cv::imwrite((dir / "b.png").string(), cv::Mat1b(11, 12, uchar(5)));
+  const std::string e = errorOf([&] { readPngStack(dir.string(), {1e-4, 1e-4}, 1e-4, {0, 0, 0}, kMax); });
+  EXPECT_NE(e.find("b.png"), std::string::npos) << e;
+  EXPECT_NE(e.find("12×10"), std::string::npos) << e;
+}
+
+TEST(PngStack, RefusesEmptyFolderAndCorruptPng) {
+  const fs::path dir = scratch("empty");
+  EXPECT_NE(errorOf([&] { readPngStack(dir.string(), {1e-4, 1e-4}, 1e-4, {0, 0, 0}, kMax); }).find("no .png"),
+            std::string::npos);
+  std::ofstream(dir / "broken.png") << "not a png";
+  EXPECT_NE(errorOf([&] { readPngStack(dir.string(), {1e-4, 1e-4}, 1e-4, {0, 0, 0}, kMax); }).find("broken.png"),
+            std::string::npos);
+}
+
+TEST(VolumeCache, BuildsOnceThenLoadsTheSameVolume) {
+  Config c = loadConfig(defaultConfigPath(), {"volume.min_mm=[-3, 30, -2]", "volume.max_mm=[3, 34, 2]"});
+  c.volume.cache_dir = scratch("cache").string();
+  const auto object = makeObject(c.object);
+  double build_s = 0, load_s = 0;
+  const Volume built = obtainVolume(c, object.get(), nullptr, &build_s, &load_s);
+  EXPECT_GT(build_s, 0.0);
+  EXPECT_TRUE(fs::exists(volumeCachePath(c)));
+  const Volume loaded = obtainVolume(c, object.get(), nullptr, &build_s, &load_s);
+  EXPECT_EQ(build_s, 0.0);
+  EXPECT_GT(load_s, 0.0);
+  expectSame(built, loaded);
+  // Other parameters, another cache entry.
+  Config d = c;
+  d.seed = 99;
+  EXPECT_NE(volumeCachePath(c), volumeCachePath(d));
+}
+
+TEST(VolumeCache, RefusesAVolumeTooLargeForMemoryBeforeBuilding) {
+  Config c = loadConfig(defaultConfigPath(), {"volume.voxel_mm=[0.01, 0.01, 0.01]", "volume.max_memory_mb=512"});
+  const std::string e = errorOf([&] { obtainVolume(c, nullptr, nullptr); });
+  EXPECT_NE(e.find("max_memory_mb"), std::string::npos) << e;
+}
