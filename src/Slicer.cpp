@@ -10,6 +10,7 @@ namespace usvs {
 namespace {
 
 constexpr std::size_t kNoiseTableSize = std::size_t(1) << 20;
+constexpr double kOne = 65536.0;  // 16.16 fixed point
 
 /** splitmix64: a fast, well-mixed step for the per-frame noise offset. */
 std::uint64_t splitmix64(std::uint64_t& x) {
@@ -19,17 +20,17 @@ std::uint64_t splitmix64(std::uint64_t& x) {
   return z ^ (z >> 31);
 }
 
-/** The interval [lo, hi] of u where lo_bound ≤ a + b·u < hi_bound; intersected into (ulo, uhi). */
+/** Narrows [ulo, uhi] to the u where eps ≤ a + b·u ≤ hi_bound − eps. */
 void clipInterval(double a, double b, double hi_bound, double& ulo, double& uhi) {
-  const double eps = 1e-6;
+  const double eps = 0.01;  // voxels: covers the fixed-point drift along a row (< 0.004)
   if (std::abs(b) < 1e-12) {
-    if (a < 0.0 || a >= hi_bound - eps) {
+    if (a < eps || a >= hi_bound - eps) {
       ulo = 1.0;
       uhi = 0.0;
     }
     return;
   }
-  double t0 = (0.0 - a) / b, t1 = (hi_bound - eps - a) / b;
+  double t0 = (eps - a) / b, t1 = (hi_bound - eps - a) / b;
   if (t0 > t1) std::swap(t0, t1);
   ulo = std::max(ulo, t0);
   uhi = std::min(uhi, t1);
@@ -60,6 +61,7 @@ void Slicer::slice(const vpHomogeneousMatrix& wMp, BScan& out) const {
   const int n[3] = {g.size.x(), g.size.y(), g.size.z()};
   const std::size_t sy = std::size_t(n[0]), sz = std::size_t(n[0]) * n[1];
   const std::uint8_t* vol = volume_.data();
+  std::vector<std::int32_t> offset(image_.width), wx(image_.width), wy(image_.width), wz(image_.width);
 
   for (int v = 0; v < image_.height; ++v) {
     std::uint8_t* row = out.pixels.ptr<std::uint8_t>(v);
@@ -69,20 +71,30 @@ void Slicer::slice(const vpHomogeneousMatrix& wMp, BScan& out) const {
     const int u_begin = std::max(0, int(std::ceil(ulo)));
     const int u_end = std::min(image_.width, int(std::floor(uhi)) + 1);
     std::fill(row, row + std::max(0, std::min(u_begin, image_.width)), 0);
-    const float qx = float(q0.x()), qy = float(q0.y()), qz = float(q0.z());
-    const float dx = float(du.x()), dy = float(du.y()), dz = float(du.z());
-    for (int u = u_begin; u < u_end; ++u) {
-      const float x = qx + dx * u, y = qy + dy * u, z = qz + dz * u;
-      const int i = int(x), j = int(y), k = int(z);
-      const float fx = x - i, fy = y - j, fz = z - k;
-      const std::uint8_t* p = vol + (k * sz + j * sy + i);
-      const float c00 = p[0] + fx * (p[1] - p[0]);
-      const float c10 = p[sy] + fx * (p[sy + 1] - p[sy]);
-      const float c01 = p[sz] + fx * (p[sz + 1] - p[sz]);
-      const float c11 = p[sz + sy] + fx * (p[sz + sy + 1] - p[sz + sy]);
-      const float c0 = c00 + fy * (c10 - c00);
-      const float c1 = c01 + fy * (c11 - c01);
-      row[u] = static_cast<std::uint8_t>(c0 + fz * (c1 - c0) + 0.5f);
+    // 16.16 fixed point along the row, 12-bit interpolation weights; first the voxel
+    // offsets and weights of the row (vectorisable), then the gathers.
+    std::int32_t X = std::int32_t(std::lround((q0.x() + du.x() * u_begin) * kOne));
+    std::int32_t Y = std::int32_t(std::lround((q0.y() + du.y() * u_begin) * kOne));
+    std::int32_t Z = std::int32_t(std::lround((q0.z() + du.z() * u_begin) * kOne));
+    const std::int32_t DX = std::int32_t(std::lround(du.x() * kOne)), DY = std::int32_t(std::lround(du.y() * kOne)),
+                       DZ = std::int32_t(std::lround(du.z() * kOne));
+    const int count = u_end - u_begin;
+    for (int n = 0; n < count; ++n, X += DX, Y += DY, Z += DZ) {
+      offset[n] = (Z >> 16) * std::int32_t(sz) + (Y >> 16) * std::int32_t(sy) + (X >> 16);
+      wx[n] = (X & 0xFFFF) >> 4;
+      wy[n] = (Y & 0xFFFF) >> 4;
+      wz[n] = (Z & 0xFFFF) >> 4;
+    }
+    for (int n = 0; n < count; ++n) {
+      const std::uint8_t* p = vol + offset[n];
+      const std::int32_t fx = wx[n], fy = wy[n], fz = wz[n];
+      const std::int32_t c00 = (p[0] << 12) + fx * (p[1] - p[0]);
+      const std::int32_t c10 = (p[sy] << 12) + fx * (p[sy + 1] - p[sy]);
+      const std::int32_t c01 = (p[sz] << 12) + fx * (p[sz + 1] - p[sz]);
+      const std::int32_t c11 = (p[sz + sy] << 12) + fx * (p[sz + sy + 1] - p[sz + sy]);
+      const std::int32_t c0 = c00 + ((fy * (c10 - c00)) >> 12);
+      const std::int32_t c1 = c01 + ((fy * (c11 - c01)) >> 12);
+      row[u_begin + n] = static_cast<std::uint8_t>((c0 + ((fz * (c1 - c0)) >> 12) + 2048) >> 12);
     }
     std::fill(row + std::max(u_begin, u_end), row + image_.width, 0);
   }

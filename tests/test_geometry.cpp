@@ -53,7 +53,8 @@ TEST(Pose, MatrixRoundTrip) {
 namespace {
 
 /** A volume holding the linear ramp V(i, j, k) = 10 + i + 2 j + k: trilinear interpolation
- *  reproduces it exactly. */
+ *  reproduces it exactly, up to the rounding to 8 bits and the slicer's 1/4096-voxel
+ *  fixed-point weights. */
 Volume rampVolume() {
   VolumeGeometry g;
   g.size = {60, 60, 50};
@@ -91,11 +92,12 @@ TEST(Slicer, LinearRampComesBackExactly) {
       for (int u = 0; u < image.width; ++u) {
         const Eigen::Vector3d wP = transformPoint(wMp, {image.x(u), image.y(v), 0});
         const Eigen::Vector3d q = g.toVoxel(wP);
-        const bool in = (q.array() >= 0).all() && (q.array() < (g.size.cast<double>().array() - 1)).all();
+        // The slicer keeps 0.01 voxel inside the grid for its fixed-point arithmetic.
+        const bool in = (q.array() >= 0.01).all() && (q.array() <= (g.size.cast<double>().array() - 1.01)).all();
         if (in) {
           ++inside;
           EXPECT_NEAR(volume.sample(wP), ramp(g, wP), 2e-4) << "pose " << pose.t_m.transpose();
-          ASSERT_NEAR(b.pixels(v, u), ramp(g, wP), 0.5 + 1e-3) << "pixel " << u << "," << v;
+          ASSERT_NEAR(b.pixels(v, u), ramp(g, wP), 0.5 + 0.01) << "pixel " << u << "," << v;
         } else if ((q.array() < -0.01).any() || (q.array() > g.size.cast<double>().array() - 0.99).any()) {
           ++outside;
           ASSERT_EQ(b.pixels(v, u), 0) << "outside the volume must be black, pixel " << u << "," << v;
