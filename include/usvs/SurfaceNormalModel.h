@@ -1,0 +1,39 @@
+#pragma once
+/** \file SurfaceNormalModel.h
+ *  Where the interaction matrix takes the organ's surface normals from
+ *  (../shared/method.md, "Interaction matrix"): an estimated model, never the true object. */
+#include <cstddef>
+
+#include <Eigen/Core>
+
+#include "usvs/Ellipsoid.h"
+
+namespace usvs {
+
+/** A source of unit surface normals at the points of the segmented contour. */
+class SurfaceNormalModel {
+ public:
+  virtual ~SurfaceNormalModel() = default;
+  /** The unit surface normal n (world frame, dimensionless) at contour point \p index,
+   *  whose position lifted to the world frame is \p wP [m]. Its sign is irrelevant
+   *  (the interaction matrix is even in n). The zero vector when the model has no
+   *  normal there; the interaction matrix then treats the point as grazing. */
+  virtual Eigen::Vector3d normal(const Eigen::Vector3d& wP, std::size_t index) const = 0;
+};
+
+/** The normals of an ellipsoid model F(P) = (P − c)ᵀ Q (P − c) − 1:
+ *  n = ∇F / ‖∇F‖ with ∇F = 2 Q (P − c), evaluated at P itself even when P is off the
+ *  model's surface (the model is only an estimate of the organ). */
+class EllipsoidNormalModel : public SurfaceNormalModel {
+ public:
+  explicit EllipsoidNormalModel(const Ellipsoid& model) : model_(model) {}
+  /** \copydoc SurfaceNormalModel::normal
+   *  Zero only at the centre c, where ∇F vanishes; \p index is unused. */
+  Eigen::Vector3d normal(const Eigen::Vector3d& wP, std::size_t index) const override;
+  const Ellipsoid& ellipsoid() const { return model_; }
+
+ private:
+  Ellipsoid model_;
+};
+
+}  // namespace usvs
