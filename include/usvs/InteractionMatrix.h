@@ -1,0 +1,124 @@
+#pragma once
+/** \file InteractionMatrix.h
+ *  The interaction matrix L of the features s = (xg, yg, α, a, l1), ṡ = L v
+ *  (../shared/method.md, "Interaction matrix"; Mebarki, Krupa, Collewet, MICCAI 2008,
+ *  eq. (3) for the in-plane block). v = (vx, vy, vz, ωx, ωy, ωz) is the probe's velocity
+ *  screw in the probe frame [m/s, rad/s], ViSP's column order; the rows are
+ *  (xg, yg, α, a, l1). Everything is SI: L's rows are in [1], [1], [1/m], [m], [1] per
+ *  m/s in the translation columns and [m], [m], [1], [m²], [m] per rad/s in the rotation
+ *  columns. */
+#include <cstddef>
+#include <utility>
+#include <vector>
+
+#include <Eigen/Core>
+#include <visp3/core/vpHomogeneousMatrix.h>
+
+#include "usvs/Moments.h"
+#include "usvs/SurfaceNormalModel.h"
+
+namespace usvs {
+
+/** A 5×6 interaction matrix of s = (xg, yg, α, a, l1): rows xg, yg, alpha, area, l1;
+ *  columns vx, vy, vz, ωx, ωy, ωz. */
+using FeaturesInteraction = Eigen::Matrix<double, 5, 6>;
+
+/** The 6×6 interaction matrix of the raw moments m00, m10, m01, m20, m11, m02 (rows,
+ *  in that order; row k is the moment of order momentOrder(k)); same columns. */
+using MomentsInteraction = Eigen::Matrix<double, 6, 6>;
+
+/** (i, j) of row k of a MomentsInteraction: (0,0), (1,0), (0,1), (2,0), (1,1), (0,2). */
+std::pair<int, int> momentOrder(int k);
+
+/** Default grazing threshold: a contour point grazes when sqrt(nx² + ny²) < 1e-2, i.e.
+ *  when its model normal is within 0.57° of the probe's z axis (image plane tangent to
+ *  the surface). There |K| would exceed 1/threshold = 100. */
+constexpr double kDefaultGrazingThreshold = 1e-2;
+
+/** Slopes of the surface at the contour points (method.md):
+ *  K = (Kx, Ky) = (nx·nz, ny·nz) / max(nx² + ny², τ²), n the model normal rotated into
+ *  the probe frame, τ the grazing threshold. Dimensionless, one per contour point. */
+struct SurfaceSlopes {
+  std::vector<Eigen::Vector2d> K;
+  std::size_t grazing_points = 0;   ///< points where nx² + ny² < τ² (K regularised there)
+};
+
+/** The slopes K at each contour point (x, y) [m] of the probe plane, the point lifted to
+ *  the world by wMp and its normal asked from \p model with the point's index.
+ *  \param tau grazing threshold τ > 0 on sqrt(nx² + ny²), dimensionless. */
+SurfaceSlopes surfaceSlopes(const std::vector<Eigen::Vector2d>& contour, const vpHomogeneousMatrix& wMp,
+                            const SurfaceNormalModel& model, double tau = kDefaultGrazingThreshold);
+
+/** The in-plane columns (vx, vy, ωz) of the moments' interaction, exact from the moments:
+ *  m_vx = −i m_{i−1,j},  m_vy = −j m_{i,j−1},  m_ωz = i m_{i−1,j+1} − j m_{i+1,j−1}.
+ *  The other columns are zero. */
+MomentsInteraction inPlaneMomentsInteraction(const Moments& m);
+
+/** The out-of-plane columns (vz, ωx, ωy) of the moments' interaction as contour integrals,
+ *  f = x^i y^j, along the contour oriented to a positive signed area:
+ *  m_vz = −∮ f (Kx dy − Ky dx),  m_ωx = −∮ f y (Kx dy − Ky dx),  m_ωy = ∮ f x (Kx dy − Ky dx),
+ *  by the trapezoidal rule on the closed polygon (spectrally accurate on a smooth curve
+ *  sampled regularly). \p slopes has one K per contour point. The other columns are zero. */
+MomentsInteraction outOfPlaneMomentsInteraction(const std::vector<Eigen::Vector2d>& contour,
+                                                const SurfaceSlopes& slopes);
+
+/** The centred moments' rows (μ20, μ11, μ02) from the raw moments' rows (chain rule):
+ *  L_μ20 = L_m20 − 2 xg L_m10 + xg² L_m00,  L_μ02 = L_m02 − 2 yg L_m01 + yg² L_m00,
+ *  L_μ11 = L_m11 − yg L_m10 − xg L_m01 + xg yg L_m00. */
+Eigen::Matrix<double, 3, 6> centredMomentsInteraction(const Moments& m, const MomentsInteraction& Lm);
+
+/** L_xg = (L_m10 − xg L_m00) / a  (and L_yg likewise with m01, yg). */
+Eigen::Matrix<double, 1, 6> L_xg(const Moments& m, const MomentsInteraction& Lm);
+Eigen::Matrix<double, 1, 6> L_yg(const Moments& m, const MomentsInteraction& Lm);
+
+/** α = ½ atan2(2 μ11, Δ), Δ = μ20 − μ02:  L_α = (Δ L_μ11 − μ11 L_Δ) / (Δ² + 4 μ11²).
+ *  Zero for an isotropic section (Δ = μ11 = 0), where α is undefined.
+ *  \param Lmu rows (μ20, μ11, μ02) of centredMomentsInteraction. */
+Eigen::Matrix<double, 1, 6> L_alpha(const Moments& m, const Eigen::Matrix<double, 3, 6>& Lmu);
+
+/** l1 = sqrt(u), u = 2 (σ + r) / a, σ = μ20 + μ02, r = sqrt(Δ² + 4 μ11²):
+ *  L_l1 = L_u / (2 l1),  L_u = (2 (L_σ + L_r) − u L_a) / a,  L_r = (Δ L_Δ + 4 μ11 L_μ11) / r
+ *  (L_r = 0 for an isotropic section, r = 0). */
+Eigen::Matrix<double, 1, 6> L_l1(const Moments& m, const MomentsInteraction& Lm,
+                                 const Eigen::Matrix<double, 3, 6>& Lmu);
+
+/** The features' interaction from the moments and their interaction (chain rule). */
+FeaturesInteraction featuresInteraction(const Moments& m, const MomentsInteraction& Lm);
+
+/** What the loop may log about one interaction matrix. */
+struct InteractionDiagnostics {
+  std::size_t contour_points = 0;
+  std::size_t grazing_points = 0;   ///< contour points with a regularised K (see SurfaceSlopes)
+};
+
+/** An interaction matrix and its diagnostics. */
+struct Interaction {
+  FeaturesInteraction L = FeaturesInteraction::Zero();
+  InteractionDiagnostics diagnostics;
+};
+
+/** L of the section bounded by \p contour: a closed simple polygon (x, y) [m] in the
+ *  probe plane, either orientation, at least 3 points, the last joined to the first.
+ *  \param wMp probe pose in the world frame
+ *  \param model source of the surface normals (world frame)
+ *  \param tau grazing threshold, see surfaceSlopes()
+ *  \throws std::invalid_argument when the contour has fewer than 3 points or no area. */
+Interaction interactionMatrix(const std::vector<Eigen::Vector2d>& contour, const vpHomogeneousMatrix& wMp,
+                              const SurfaceNormalModel& model, double tau = kDefaultGrazingThreshold);
+
+/** cond(L) = σ_max / σ_min of the 5 singular values of the 5×6 L (SI units as in this
+ *  file; the value depends on them). +∞ when σ_min = 0. */
+double conditionNumber(const FeaturesInteraction& L);
+
+/** Default threshold of nearSingular(), on cond(L) in SI units. On the paper's object
+ *  (semi-axes 20, 12, 10 mm) sections tilted by a few degrees give 4·10³ to 4·10⁴: the
+ *  area row, in m², makes the smallest singular value ~10⁻⁴ of the others. Toward a plane
+ *  parallel to a principal plane of an ellipsoid cond grows as 1/tilt and passes 10⁵ within
+ *  about 0.2° of it; on it L has rank 4 (a and l1 stationary at the symmetry plane, their
+ *  rows collinear off it), cond ≥ 10¹⁵. */
+constexpr double kNearSingularCondition = 1e5;
+
+/** Whether L is too badly conditioned to servo on all five features (cond ≥ threshold). */
+bool nearSingular(double cond, double threshold = kNearSingularCondition);
+
+}  // namespace usvs
