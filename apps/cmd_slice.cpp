@@ -18,14 +18,14 @@ void addSliceCommand(CLI::App& app, Action& action) {
   auto clean = std::make_shared<bool>(false);
   options->add(*cmd);
   cmd->add_option("--pose", *pose, "probe pose in the world frame, x_mm,y_mm,z_mm,rx_deg,ry_deg,rz_deg "
-                                   "(theta-u in degrees); default: probe.desired")
+                                   "(theta-u in degrees), or 'desired' / 'initial' for the config's probe poses; default: desired")
       ->type_name("POSE");
   cmd->add_option("--out", *out, "output PNG file")->required()->type_name("IMAGE.png");
   cmd->add_flag("--no-noise", *clean, "leave out the per-frame acquisition noise");
   cmd->callback([=, &action] {
     action = [=] {
       const Config config = options->load();
-      const Pose wPp = pose->empty() ? config.probe.desired : parsePose(*pose, "--pose");
+      const Pose wPp = poseArgument(*pose, config);
       Simulator simulator(config, &std::cerr);
       BScan image(config.image);
       if (*clean) simulator.slicer().slice(wPp.matrix(), image);

@@ -24,7 +24,12 @@ struct ConfigOptions {
   Config load() const { return loadConfig(path, overrides); }
 };
 
+/** The --pose argument: empty or "desired" → probe.desired, "initial" → probe.initial,
+ *  else x_mm,y_mm,z_mm,rx_deg,ry_deg,rz_deg. */
+Pose poseArgument(const std::string& text, const Config& config);
+
 void addSliceCommand(CLI::App& app, Action& action);
+void addSegmentCommand(CLI::App& app, Action& action);
 void addVolumeCommand(CLI::App& app, Action& action);
 
 }  // namespace usvs::app

@@ -15,6 +15,12 @@ void ConfigOptions::add(CLI::App& cmd, bool as_option) {
       ->allow_extra_args(false);
 }
 
+Pose poseArgument(const std::string& text, const Config& config) {
+  if (text.empty() || text == "desired") return config.probe.desired;
+  if (text == "initial") return config.probe.initial;
+  return parsePose(text, "--pose");
+}
+
 }  // namespace usvs::app
 
 int main(int argc, char** argv) {
@@ -25,6 +31,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   Action action;
   addSliceCommand(app, action);
+  addSegmentCommand(app, action);
   addVolumeCommand(app, action);
   try {
     app.parse(argc, argv);

@@ -1,0 +1,31 @@
+"""Shared fixtures: the usvs binary, and one volume cache for the whole session so a
+synthetic volume is built once."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from usvs_tools import cli
+
+DEFAULT_CONFIG = cli.SOURCE_ROOT / "config" / "egg_simulation.yaml"
+
+
+@pytest.fixture(scope="session")
+def cache_dir() -> Path:
+    path = cli.SOURCE_ROOT / "build" / "pytest_volume_cache"
+    path.mkdir(parents=True, exist_ok=True)
+    return path
+
+
+@pytest.fixture(scope="session")
+def usvs(cache_dir):
+    """Runs usvs with the session's volume cache appended to every command that takes a config."""
+
+    def run(*args, cache=True, **kwargs):
+        args = list(map(str, args))
+        if cache and args and args[0] in {"run", "slice", "features", "bench", "volume", "segment"}:
+            args += ["--set", f"volume.cache_dir={cache_dir}"]
+        return cli.run_usvs(*args, **kwargs)
+
+    return run

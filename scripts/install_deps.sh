@@ -1,0 +1,30 @@
+#!/usr/bin/env bash
+# Installs what usvs needs on Debian 12 (as root): the C++ toolchain and libraries from
+# Debian, and a Python virtual environment (.venv) with the pinned packages of
+# python/requirements.txt plus the project's own Python package. Idempotent: skips what
+# is already there.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+DEBIAN_PACKAGES=(build-essential cmake pkg-config libvisp-dev libopencv-dev libeigen3-dev libyaml-cpp-dev
+  libgtest-dev libcli11-dev nlohmann-json3-dev python3-venv python3-dev)
+
+missing=()
+for p in "${DEBIAN_PACKAGES[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -gt 0 ]; then
+  echo "usvs: installing Debian packages: ${missing[*]}"
+  apt-get update
+  DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends "${missing[@]}"
+fi
+
+if [ ! -x .venv/bin/python ]; then
+  python3 -m venv .venv
+fi
+stamp=.venv/.usvs-requirements
+if ! cmp -s python/requirements.txt "$stamp" 2>/dev/null; then
+  .venv/bin/pip install --quiet --disable-pip-version-check -r python/requirements.txt
+  cp python/requirements.txt "$stamp"
+fi
+.venv/bin/pip install --quiet --disable-pip-version-check --no-deps --no-build-isolation -e python
