@@ -1,0 +1,78 @@
+#include "usvs/FeatureMoments.h"
+
+#include <iostream>
+
+#include <visp3/visual_features/vpFeatureException.h>
+
+namespace usvs {
+
+namespace {
+constexpr unsigned int kDimension = Features::size;
+}  // namespace
+
+FeatureMoments::FeatureMoments() { init(); }
+
+void FeatureMoments::init() {
+  dim_s = kDimension;
+  nbParameters = 1;  // the one parameter: whether build() gave s and L
+  s.resize(dim_s);
+  L_.resize(dim_s, 6);
+  delete[] flags;
+  flags = new bool[nbParameters];
+  resetFlags();
+}
+
+void FeatureMoments::build(const Features& current, const FeaturesInteraction& L) {
+  const Eigen::Matrix<double, 5, 1> v = current.vector();
+  for (unsigned int i = 0; i < dim_s; ++i) s[i] = v(i);
+  L_ = toVisp(L);
+  flags[0] = true;
+}
+
+Features FeatureMoments::features() const { return {s[0], s[1], s[2], s[3], s[4]}; }
+
+vpMatrix FeatureMoments::interaction(unsigned int select) {
+  if (!flags[0])
+    throw vpFeatureException(vpFeatureException::notInitializedError,
+                             "FeatureMoments::interaction: build() was not called");
+  vpMatrix L;
+  for (unsigned int i = 0; i < dim_s; ++i)
+    if (FEATURE_LINE[i] & select) L.stack(L_.getRow(i));
+  return L;
+}
+
+vpColVector FeatureMoments::error(const vpBasicFeature& s_star, unsigned int select) {
+  if (s_star.getDimension() != dim_s)
+    throw vpFeatureException(vpFeatureException::sizeMismatchError,
+                             "FeatureMoments::error: s* must have dimension 5");
+  vpColVector e;
+  for (unsigned int i = 0; i < dim_s; ++i) {
+    if (!(FEATURE_LINE[i] & select)) continue;
+    const double d = s[i] - s_star[i];
+    e.stack(i == kAlpha ? wrapAlpha(d) : d);
+  }
+  return e;
+}
+
+void FeatureMoments::print(unsigned int select) const {
+  std::cout << "FeatureMoments:";
+  for (unsigned int i = 0; i < dim_s; ++i)
+    if (FEATURE_LINE[i] & select) std::cout << ' ' << Features::names()[i] << '=' << s[i];
+  std::cout << '\n';
+}
+
+vpBasicFeature* FeatureMoments::duplicate() const { return new FeatureMoments(*this); }
+
+void FeatureMoments::display(const vpCameraParameters&, const vpImage<unsigned char>&, const vpColor&,
+                             unsigned int) const {}
+
+void FeatureMoments::display(const vpCameraParameters&, const vpImage<vpRGBa>&, const vpColor&, unsigned int) const {}
+
+vpMatrix toVisp(const Eigen::MatrixXd& M) {
+  vpMatrix V(static_cast<unsigned int>(M.rows()), static_cast<unsigned int>(M.cols()));
+  for (Eigen::Index i = 0; i < M.rows(); ++i)
+    for (Eigen::Index j = 0; j < M.cols(); ++j) V[i][j] = M(i, j);
+  return V;
+}
+
+}  // namespace usvs

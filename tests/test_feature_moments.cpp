@@ -1,0 +1,159 @@
+/** Tests of FeatureMoments (FeatureMoments.h) inside ViSP's vpServo: the control law is
+ *  −λ L⁺ (s − s*) with α wrapped, the select mask restricts rows, and a servo loop on
+ *  exact ellipsoid sections converges in the image. */
+#include <cmath>
+#include <memory>
+#include <vector>
+
+#include <Eigen/QR>
+#include <gtest/gtest.h>
+#include <visp3/core/vpExponentialMap.h>
+#include <visp3/visual_features/vpFeatureException.h>
+#include <visp3/visual_features/vpFeaturePoint.h>
+#include <visp3/vs/vpServo.h>
+
+#include "usvs/Ellipsoid.h"
+#include "usvs/FeatureMoments.h"
+#include "usvs/InteractionMatrix.h"
+#include "usvs/Pose.h"
+#include "usvs/SurfaceNormalModel.h"
+
+namespace usvs {
+namespace {
+
+std::vector<Eigen::Vector2d> polygonOf(const Ellipse& e, int n = 2000) {
+  std::vector<Eigen::Vector2d> xy;
+  for (int k = 0; k < n; ++k) xy.push_back(e.point(2 * M_PI * k / n));
+  return xy;
+}
+
+Ellipsoid paperEllipsoid() {
+  const Eigen::Matrix3d wRo = toEigen(vpRotationMatrix(vpThetaUVector(0.05, -0.04, 0.1)));
+  return Ellipsoid({0.0, 0.040, 0.0}, {0.020, 0.012, 0.010}, wRo);
+}
+
+/** Features and L of the exact section at wMp, with the exact model. */
+void measure(const Ellipsoid& object, const vpHomogeneousMatrix& wMp, FeatureMoments& feature) {
+  const auto section = object.section(wMp);
+  ASSERT_TRUE(section.has_value()) << Pose::fromMatrix(wMp).t_m.transpose();
+  const std::vector<Eigen::Vector2d> contour = polygonOf(*section);
+  feature.build(Features::of(Moments::ofPolygon(contour)),
+                interactionMatrix(contour, wMp, EllipsoidNormalModel(object)).L);
+}
+
+Eigen::VectorXd toEigen(const vpColVector& v) {
+  Eigen::VectorXd e(v.size());
+  for (unsigned int i = 0; i < v.size(); ++i) e(i) = v[i];
+  return e;
+}
+
+const double kDeg = M_PI / 180;
+
+TEST(FeatureMoments, ServoControlLawIsMinusLambdaLPlusWrappedError) {
+  const Ellipsoid object = paperEllipsoid();
+  const vpHomogeneousMatrix wMp(0.001, 0.004, 0.003, 5 * kDeg, -4 * kDeg, 8 * kDeg);
+  FeatureMoments s;
+  measure(object, wMp, s);
+  // A desired α almost π away: the raw difference is ±(π − 0.05), the wrapped one ∓0.05.
+  const double alpha = s.features().alpha, wrapped = alpha > 0 ? -0.05 : 0.05;
+  Features desired = s.features();
+  desired.alpha = alpha > 0 ? alpha - M_PI + 0.05 : alpha + M_PI - 0.05;
+  desired.a *= 1.1;
+  desired.xg += 0.002;
+  FeatureMoments s_star;
+  s_star.build(desired, FeaturesInteraction::Zero());
+
+  const double lambda = 0.3;
+  vpServo task;
+  task.setServo(vpServo::EYEINHAND_CAMERA);
+  task.setInteractionMatrixType(vpServo::CURRENT);
+  task.setLambda(lambda);
+  task.addFeature(s, s_star);
+  const Eigen::VectorXd v = toEigen(task.computeControlLaw());
+
+  const Eigen::Matrix<double, 5, 1> e = featureError(s.features(), desired);
+  EXPECT_NEAR(e(2), wrapped, 1e-12);
+  const FeaturesInteraction L =
+      interactionMatrix(polygonOf(*object.section(wMp)), wMp, EllipsoidNormalModel(object)).L;
+  const Eigen::Matrix<double, 6, 1> expected = -lambda * L.completeOrthogonalDecomposition().pseudoInverse() * e;
+  ASSERT_EQ(v.size(), 6);
+  EXPECT_LE((v - expected).norm(), 1e-9 * expected.norm()) << "v " << v.transpose() << "\nexpected "
+                                                           << expected.transpose();
+  EXPECT_LE((toEigen(task.getError()) - e).norm(), 1e-15);
+}
+
+TEST(FeatureMoments, SelectMaskRestrictsRowsOfLAndError) {
+  const Ellipsoid object = paperEllipsoid();
+  FeatureMoments s;
+  measure(object, vpHomogeneousMatrix(0.0, 0.005, -0.004, -3 * kDeg, 6 * kDeg, 2 * kDeg), s);
+  Features desired = s.features();
+  desired.alpha -= 3.0;  // wraps to π − 3
+  desired.a *= 0.9;
+  FeatureMoments s_star;
+  s_star.build(desired, FeaturesInteraction::Zero());
+  const unsigned int select = FeatureMoments::selectAlpha() | FeatureMoments::selectArea();
+  const vpMatrix L = s.interaction(select);
+  const vpColVector e = s.error(s_star, select);
+  const vpMatrix L_all = s.interaction();
+  ASSERT_EQ(L.getRows(), 2u);
+  ASSERT_EQ(L.getCols(), 6u);
+  ASSERT_EQ(e.size(), 2u);
+  for (unsigned int c = 0; c < 6; ++c) {
+    EXPECT_EQ(L[0][c], L_all[2][c]);
+    EXPECT_EQ(L[1][c], L_all[3][c]);
+  }
+  EXPECT_NEAR(e[0], 3.0 - M_PI, 1e-12);
+  EXPECT_NEAR(e[1], 0.1 * s.features().a, 1e-15);
+}
+
+TEST(FeatureMoments, RefusesUseBeforeBuildAndForeignDesiredFeatures) {
+  FeatureMoments s;
+  EXPECT_THROW(s.interaction(), vpFeatureException);
+  s.build(Features{0.0, 0.04, 0.1, 3e-4, 0.015}, FeaturesInteraction::Ones());
+  vpFeaturePoint point;
+  EXPECT_THROW(s.error(point), vpFeatureException);
+}
+
+TEST(FeatureMoments, DuplicateCopiesFeaturesAndInteraction) {
+  FeatureMoments s;
+  const Features f{0.001, 0.04, 0.2, 3e-4, 0.015};
+  FeaturesInteraction L = FeaturesInteraction::Zero();
+  L(2, 5) = -1.0;
+  L(3, 2) = 0.05;
+  s.build(f, L);
+  const std::unique_ptr<vpBasicFeature> copy(s.duplicate());
+  EXPECT_EQ(copy->getDimension(), 5u);
+  const vpMatrix Lc = copy->interaction();
+  EXPECT_EQ(Lc[2][5], -1.0);
+  EXPECT_EQ(Lc[3][2], 0.05);
+  for (unsigned int i = 0; i < 5; ++i) EXPECT_EQ((*copy)[i], f.vector()(i));
+}
+
+/** The loop of the paper on exact sections and the exact model: vpServo with these
+ *  features brings s to s* taught at another pose (teach by showing). */
+TEST(FeatureMoments, ServoOnExactSectionsConverges) {
+  const Ellipsoid object = paperEllipsoid();
+  const vpHomogeneousMatrix wMp_desired(0.0, 0.005, 0.004, 4 * kDeg, -6 * kDeg, 0.0);
+  vpHomogeneousMatrix wMp(0.003, 0.003, 0.001, -6 * kDeg, 6 * kDeg, 10 * kDeg);
+  FeatureMoments s, s_star;
+  measure(object, wMp_desired, s_star);
+  vpServo task;
+  task.setServo(vpServo::EYEINHAND_CAMERA);
+  task.setInteractionMatrixType(vpServo::CURRENT);
+  task.setLambda(1.0);
+  task.addFeature(s, s_star);
+  const double dt = 0.04;
+  Eigen::Matrix<double, 5, 1> e0 = Eigen::Matrix<double, 5, 1>::Zero(), e;
+  for (int k = 0; k < 250; ++k) {
+    measure(object, wMp, s);
+    const vpColVector v = task.computeControlLaw();
+    e = featureError(s.features(), s_star.features());
+    if (k == 0) e0 = e;
+    wMp = wMp * vpExponentialMap::direct(v, dt);
+  }
+  // Each component of e decays as exp(−λ t) in first order: t = 10 s.
+  for (int i = 0; i < 5; ++i) EXPECT_LE(std::abs(e(i)), 1e-3 * std::abs(e0(i)) + 1e-12) << i << ": " << e.transpose();
+}
+
+}  // namespace
+}  // namespace usvs
