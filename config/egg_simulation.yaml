@@ -61,3 +61,23 @@ servo:
   gain: 0.3                   # lambda [1/s]
   rate_hz: 25
   max_iterations: 2000
+
+contour:                      # polar Fourier active contour (paper eqs. 4-7) that segments each B-scan
+  harmonics: 8                # h: rho(u) = q0 + sum_k q_k cos ku + q_(k+h) sin ku, k = 1..h
+  samples: 64                 # N: contour samples of the Fourier projection of the image force (>= 4h)
+  intensity: power            # region force acts on: power (log compression undone, unbiased edge) | envelope | log (grey levels)
+  dynamic_range_db: 50        # log compression of the grey levels to undo (the scanner's; here ultrasound.dynamic_range_db)
+  smoothing_px: 2.0           # sigma of the Gaussian smoothing of the intensity [px]
+  region_weight_px: 3.0       # w: radial speed of the region force at full contrast [px per step]
+  length_weight: 1.0e-4       # alpha_s: length regularisation of E_int (eq. 5)
+  curvature_weight: 1.0e-5    # beta_s: curvature regularisation of E_int (eq. 5)
+  area_weight: 0              # lambda_a: area term (> 0 shrinks like a balloon; 0: the region force balances)
+  step: 1.0                   # tau of the semi-implicit step (C/tau + K) q+ = (C/tau) q + Q(q)
+  band_px: 8                  # width of the exterior band of the region means and of the local edge probe [px]
+  tolerance_px: 0.02          # converged when the RMS radial motion of one step is below this [px]
+  max_iterations: 300         # steps before giving up (status not_converged, exit 1)
+  contrast: auto              # object vs surroundings: auto | dark (egg in tissue) | bright (heart in water)
+  min_contrast_db: 3          # failure (low_contrast) below this inside/outside contrast [dB]
+  min_edge_support: 0.7       # failure (weak_edge) when fewer contour samples see a local edge of the right sign
+  min_radius_px: 4            # failure (collapsed) below this mean radius [px]
+  init_smoothing_px: 4        # sigma of the smoothing before the automatic Otsu initialisation [px]

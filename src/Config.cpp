@@ -307,6 +307,28 @@ void describeServo(Archive& ar, ServoConfig& c) {
 }
 
 template <class Archive>
+void describeContour(Archive& ar, ContourConfig& c) {
+  ar.integer("harmonics", c.harmonics, 1, 64);
+  ar.integer("samples", c.samples, 8, 4096);
+  ar.choice("intensity", c.intensity, {"power", "envelope", "log"});
+  ar.number("dynamic_range_db", c.dynamic_range_db, closed(1.0, 120.0));
+  ar.number("smoothing_px", c.smoothing_px, closed(0.0, 50.0));
+  ar.number("region_weight_px", c.region_weight_px, closed(0.01, 100.0));
+  ar.number("length_weight", c.length_weight, kNonNegative);
+  ar.number("curvature_weight", c.curvature_weight, kNonNegative);
+  ar.number("area_weight", c.area_weight, kAny);
+  ar.number("step", c.step, closed(1e-3, 100.0));
+  ar.number("band_px", c.band_px, closed(1.0, 100.0));
+  ar.number("tolerance_px", c.tolerance_px, kPositive);
+  ar.integer("max_iterations", c.max_iterations, 1, 1000000);
+  ar.choice("contrast", c.contrast, {"auto", "dark", "bright"});
+  ar.number("min_contrast_db", c.min_contrast_db, kNonNegative);
+  ar.number("min_edge_support", c.min_edge_support, closed(0.0, 1.0));
+  ar.number("min_radius_px", c.min_radius_px, closed(1.0, 1000.0));
+  ar.number("init_smoothing_px", c.init_smoothing_px, closed(0.0, 50.0));
+}
+
+template <class Archive>
 void describe(Archive& ar, Config& c) {
   ar.seed("seed", c.seed);
   ar.section("object", [&] { describeObject(ar, c.object); });
@@ -319,6 +341,7 @@ void describe(Archive& ar, Config& c) {
   ar.section("ultrasound", [&] { describeUltrasound(ar, c.ultrasound); });
   ar.section("volume", [&] { describeVolume(ar, c.volume); });
   ar.section("servo", [&] { describeServo(ar, c.servo); });
+  ar.section("contour", [&] { describeContour(ar, c.contour); });
 }
 
 /** Sets root[k1][k2]...[kn] = value, creating mappings on the way. */

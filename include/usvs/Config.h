@@ -78,6 +78,29 @@ struct ServoConfig {
   int max_iterations = 2000;
 };
 
+/** The polar Fourier active contour of the segmentation (paper eqs. 4–7, PolarContour.h)
+ *  and its preprocessing (Preprocessing.h). Lengths in pixels of the B-scan. */
+struct ContourConfig {
+  int harmonics = 8;                ///< h: ρ(u) = q0 + Σ_{k=1..h} q_k cos ku + q_{k+h} sin ku
+  int samples = 64;                 ///< N: contour samples of the Fourier projection of the force (≥ 4h)
+  std::string intensity = "power";  ///< image the region force acts on: power | envelope | log (grey levels)
+  double dynamic_range_db = 50.0;   ///< log compression of the grey levels, undone for power and envelope [dB]
+  double smoothing_px = 2.0;        ///< σ of the Gaussian smoothing of the intensity [px]
+  double region_weight_px = 3.0;    ///< w: radial speed of the region force at full contrast [px per step]
+  double length_weight = 1e-4;      ///< α_s of E_int (length, eq. 5) [1/px per step]
+  double curvature_weight = 1e-5;   ///< β_s of E_int (curvature, eq. 5) [px per step]
+  double area_weight = 0.0;         ///< λ_a of the area term λ_a·S (> 0 shrinks, a balloon) [1/px per step]
+  double step = 1.0;                ///< τ of the semi-implicit step (C/τ + K) q⁺ = (C/τ) q + Q(q)
+  double band_px = 8.0;             ///< width of the exterior band of the region means, and of the edge probe [px]
+  double tolerance_px = 0.02;       ///< converged when the RMS radial motion of a step is below this [px]
+  int max_iterations = 300;         ///< steps before giving up (status not_converged)
+  std::string contrast = "auto";    ///< object vs surroundings: auto | dark | bright
+  double min_contrast_db = 3.0;     ///< failure below this inside/outside contrast [dB]
+  double min_edge_support = 0.7;    ///< failure when fewer contour samples see a local edge of the right sign
+  double min_radius_px = 4.0;       ///< failure (collapsed) below this mean radius [px]
+  double init_smoothing_px = 4.0;   ///< σ of the smoothing before the automatic (Otsu) initialisation [px]
+};
+
 /** The whole configuration of one run. */
 struct Config {
   std::uint64_t seed = 1;
@@ -88,6 +111,7 @@ struct Config {
   UltrasoundConfig ultrasound;
   VolumeConfig volume;
   ServoConfig servo;
+  ContourConfig contour;
 
   /** Where the values came from (for messages): the file, and the keys set by --set. */
   std::string source_file;

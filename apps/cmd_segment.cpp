@@ -1,0 +1,167 @@
+// usvs segment: the polar active contour on one B-mode image (contract.md, "Commands").
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "commands.h"
+#include "usvs/ContourInitialisation.h"
+#include "usvs/Error.h"
+#include "usvs/PolarContour.h"
+#include "usvs/Preprocessing.h"
+
+namespace usvs::app {
+namespace {
+
+/** Parses --init "U,V,R" (pixels) and checks it against the image size. */
+Circle parseInitCircle(const std::string& text, const cv::Size& size) {
+  const std::string where = "--init " + text;
+  const std::string expected = "U,V,R in pixels: three numbers, the centre inside the " +
+                               std::to_string(size.width) + "x" + std::to_string(size.height) +
+                               " image and a radius R > 0";
+  std::stringstream ss(text);
+  double x[3];
+  char comma = 0;
+  if (!(ss >> x[0] >> comma) || comma != ',' || !(ss >> x[1] >> comma) || comma != ',' || !(ss >> x[2]) ||
+      !(ss >> std::ws).eof())
+    throw InputError(where, expected);
+  for (double v : x)
+    if (!std::isfinite(v)) throw InputError(where, expected);
+  if (x[2] <= 0 || x[0] < 0 || x[1] < 0 || x[0] > size.width - 1 || x[1] > size.height - 1)
+    throw InputError(where, expected);
+  return Circle{{x[0], x[1]}, x[2]};
+}
+
+std::vector<cv::Point> polyline(const std::vector<Eigen::Vector2d>& p, int shift) {
+  std::vector<cv::Point> out;
+  for (const Eigen::Vector2d& x : p)
+    out.emplace_back(int(std::lround(x.x() * (1 << shift))), int(std::lround(x.y() * (1 << shift))));
+  return out;
+}
+
+/** The B-scan in colour with the initial circle (yellow) and the contour (green, or red
+ *  when the segmentation failed) and its centroid. */
+cv::Mat overlay(const BScan& image, const Circle& init, const PolarContour& contour, bool ok) {
+  constexpr int kShift = 4;
+  cv::Mat colour;
+  cv::cvtColor(image.pixels, colour, cv::COLOR_GRAY2BGR);
+  cv::circle(colour, cv::Point(int(std::lround(init.centre_px.x() * (1 << kShift))),
+                               int(std::lround(init.centre_px.y() * (1 << kShift)))),
+             int(std::lround(init.radius_px * (1 << kShift))), cv::Scalar(0, 220, 255), 1, cv::LINE_AA, kShift);
+  const cv::Scalar colour_contour = ok ? cv::Scalar(0, 255, 0) : cv::Scalar(0, 0, 255);
+  cv::polylines(colour, std::vector<std::vector<cv::Point>>{polyline(contour.pointsPx(), kShift)}, true,
+                colour_contour, 1, cv::LINE_AA, kShift);
+  const Moments m = contour.momentsPx();
+  if (m.m00 > 0)
+    cv::drawMarker(colour, cv::Point(int(std::lround(m.m10 / m.m00)), int(std::lround(m.m01 / m.m00))),
+                   colour_contour, cv::MARKER_CROSS, 7, 1);
+  return colour;
+}
+
+nlohmann::json featuresJson(const PolarContour& contour) {
+  const Moments m = contour.momentsPx();
+  const Features f = Features::of(m);
+  return {{"features_px", {{"xg", f.xg}, {"yg", f.yg}, {"alpha", f.alpha}, {"area", f.a}, {"l1", f.l1}}},
+          {"moments_px",
+           {{"m00", m.m00}, {"m10", m.m10}, {"m01", m.m01}, {"mu20", m.mu20()}, {"mu11", m.mu11()}, {"mu02", m.mu02()}}}};
+}
+
+}  // namespace
+
+void addSegmentCommand(CLI::App& app, Action& action) {
+  auto* cmd = app.add_subcommand(
+      "segment",
+      "segment the object in a B-mode image with the polar Fourier active contour (paper eqs. 4-7).\n"
+      "Writes DIR/contour.csv (u,v per sample, pixels), DIR/features.json (features_px, moments_px,\n"
+      "iterations, time_ms = preprocessing + convergence from the initial circle, status, message) and\n"
+      "DIR/overlay.png (initial circle yellow, contour green). Exit status: 0 segmented; 1 the\n"
+      "segmentation failed (collapsed, left the image, low contrast, weak edge, not converged, not\n"
+      "star-shaped: the message says which; only features.json and a red overlay.png are written);\n"
+      "2 bad input (unreadable image, bad --init, bad config).");
+  auto options = std::make_shared<ConfigOptions>();
+  auto image_path = std::make_shared<std::string>();
+  auto init = std::make_shared<std::string>();
+  auto out = std::make_shared<std::string>();
+  cmd->add_option("image", *image_path, "8-bit B-mode image (PNG; colour is converted to grey)")
+      ->required()
+      ->type_name("IMAGE.png");
+  options->add(*cmd, true);
+  cmd->add_option("--init", *init, "initial circle U,V,R in pixels (default: automatic, Otsu on the smoothed "
+                                   "image, largest region nearest the centre)")
+      ->type_name("U,V,R");
+  cmd->add_option("--out", *out, "output folder (created)")->required()->type_name("DIR");
+  cmd->callback([=, &action] {
+    action = [=] {
+      const Config config = options->load();
+      const cv::Mat1b grey = cv::imread(*image_path, cv::IMREAD_GRAYSCALE);
+      if (grey.empty()) throw InputError("IMAGE " + *image_path, "a readable 8-bit image file (PNG)");
+      if (grey.cols < 16 || grey.rows < 16) throw InputError("IMAGE " + *image_path, "an image of at least 16x16 pixels");
+      ImageGeometry geometry = config.image;
+      geometry.width = grey.cols;
+      geometry.height = grey.rows;
+      const BScan image(grey, geometry);
+
+      Circle circle;
+      double init_ms = 0;
+      if (!init->empty()) {
+        circle = parseInitCircle(*init, grey.size());
+      } else {
+        const auto start = std::chrono::steady_clock::now();
+        std::string why;
+        const std::optional<Circle> found = automaticInitialCircle(image, config.contour, &why);
+        init_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+        if (!found) {
+          std::cerr << "usvs segment: " << *image_path << ": no initial circle: " << why << std::endl;
+          return 1;
+        }
+        circle = *found;
+      }
+      std::error_code ec;
+      std::filesystem::create_directories(*out, ec);
+      if (ec) throw InputError("--out " + *out, "a folder that can be created", ec.message());
+
+      Preprocessor preprocessor(config.contour);
+      PolarContour contour(config.contour);
+      const auto start = std::chrono::steady_clock::now();
+      const FloatImage& J = preprocessor.intensity(image);
+      contour.initCircle(circle.centre_px, circle.radius_px);
+      const ContourReport report = contour.segment(J);
+      const double time_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+
+      const std::filesystem::path dir(*out);
+      nlohmann::json j = report.ok() ? featuresJson(contour) : nlohmann::json::object();
+      j["iterations"] = report.iterations;
+      j["time_ms"] = time_ms;
+      j["init_ms"] = init_ms;
+      j["init_circle_px"] = {circle.centre_px.x(), circle.centre_px.y(), circle.radius_px};
+      j["status"] = toString(report.status);
+      j["message"] = report.message;
+      j["contrast_db"] = report.contrast_db;
+      j["edge_support"] = report.edge_support;
+      std::ofstream(dir / "features.json") << j.dump(2) << "\n";
+      if (report.ok()) {
+        std::ofstream csv(dir / "contour.csv");
+        csv.precision(10);
+        csv << "u,v\n";
+        for (const Eigen::Vector2d& p : contour.pointsPx()) csv << p.x() << "," << p.y() << "\n";
+      }
+      if (!cv::imwrite((dir / "overlay.png").string(), overlay(image, circle, contour, report.ok())))
+        throw InputError("--out " + *out, "a writable folder");
+      if (!report.ok()) {
+        std::cerr << "usvs segment: " << *image_path << ": segmentation failed (" << toString(report.status)
+                  << "): " << report.message << std::endl;
+        return 1;
+      }
+      return 0;
+    };
+  });
+}
+
+}  // namespace usvs::app

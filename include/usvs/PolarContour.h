@@ -1,0 +1,144 @@
+#pragma once
+/** \file PolarContour.h
+ *  The polar Fourier active contour of the paper (Mebarki, Krupa, Collewet, MICCAI 2008,
+ *  eqs. 4–7; ../shared/method.md, "Polar active contour") that segments the cross-section
+ *  in each B-scan.
+ *
+ *  The curve, in pixel coordinates (u, v) of the B-scan (eq. 4):
+ *    x(θ) = c + ρ(θ)(cos θ, sin θ),  ρ(θ) = q0 + Σ_{k=1..h} q_k cos kθ + q_{k+h} sin kθ,
+ *  with the centre c fixed during an evolution and q ∈ R^(2h+1) [px].
+ *  It evolves by C q̇ + K q = Q(q) (eq. 7), integrated semi-implicitly with step τ:
+ *    (C/τ + K) q⁺ = (C/τ) q + Q(q), elementwise,
+ *  - C_j = ∫φ_j² dθ (2π for q0, π otherwise): unit viscosity, so Q_j/C_j is the Fourier
+ *    coefficient of the radial speed;
+ *  - K diagonal and constant (eq. 5–6): from E_int = ∫ (α_s/2)|x'|² + (β_s/2)|x''|² dθ plus
+ *    the area term λ_a·S, with |x'|² = ρ'² + ρ², |x''|² = (ρ'' − ρ)² + 4ρ'² and
+ *    S = π(q0² + ½ Σ q_k² + q_{k+h}²):
+ *      K_0 = 2π(α_s + β_s + λ_a),
+ *      K_k = π(α_s(1 + k²) + β_s((k² + 1)² + 4k²) + λ_a)   for q_k and q_{k+h};
+ *  - Q_j = Σ_n F(x(θ_n)) φ_j(θ_n) 2π/N: the Fourier projection over N samples of a
+ *    region (Chan–Vese-like) force along the ray, which pushes outward where the
+ *    intensity looks like the inside and inward where it looks like the outside:
+ *      F = w (J(x) − (c_in + c_out)/2) / (c_in − c_out), clamped to [−w, w],
+ *    c_in the mean of J inside the curve, c_out over a band of width b outside it, both
+ *    a gap of 2σ + 1 px away from the curve (σ = smoothing_px).
+ *    Zero where J is half-way between the two means: on the true boundary of the power
+ *    image (Preprocessing.h). Either contrast (dark object, bright object) works.
+ *
+ *  Between frames the centre is moved to the contour's centroid and ρ resampled there
+ *  (recentre), which requires the curve to be star-shaped about the new centre. */
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "usvs/BScan.h"
+#include "usvs/Config.h"
+#include "usvs/Moments.h"
+
+namespace usvs {
+
+/** Outcome of a segmentation: converged, or why the contour must not be used. */
+enum class ContourStatus {
+  converged,       ///< a valid contour
+  not_converged,   ///< still moving after max_iterations steps
+  collapsed,       ///< mean radius below min_radius_px, or a radius ≤ 0
+  left_image,      ///< part of the contour lies outside the image
+  low_contrast,    ///< inside/outside contrast below min_contrast_db, or of the wrong polarity
+  weak_edge,       ///< too few samples see a local edge (fraction below min_edge_support)
+  not_star_shaped  ///< the curve is not star-shaped about its centroid: cannot re-centre
+};
+
+/** Name of a status, as in messages and JSON (e.g. "not_converged"). */
+const char* toString(ContourStatus status);
+
+/** What converge() or track() found. */
+struct ContourReport {
+  ContourStatus status = ContourStatus::not_converged;
+  std::string message;       ///< for a person: what failed, with the measured value
+  int iterations = 0;        ///< steps taken
+  double contrast_db = 0;    ///< mean intensity inside over outside [dB] (< 0: dark object)
+  double edge_support = 0;   ///< fraction of samples with a local edge of the object's polarity
+  bool ok() const { return status == ContourStatus::converged; }
+};
+
+/** The polar Fourier snake: its state (centre c, coefficients q) and its evolution. */
+class PolarContour {
+ public:
+  /** \throws InputError when samples < 4·harmonics (contour.samples). */
+  explicit PolarContour(const ContourConfig& config);
+
+  /** Sets the curve to the circle of centre \p centre_px and radius \p radius_px [px]. */
+  void initCircle(const Eigen::Vector2d& centre_px, double radius_px);
+
+  /** Sets the curve to centre \p centre_px and coefficients \p q (size 2h + 1) [px]. */
+  void set(const Eigen::Vector2d& centre_px, const Eigen::VectorXd& q);
+
+  /** One semi-implicit step (eq. 7) on the intensity map \p J; returns the RMS radial
+   *  motion √(mean_θ Δρ²) [px]. */
+  double step(const FloatImage& J);
+
+  /** Steps until the RMS radial motion is below tolerance_px, then checks the result
+   *  (collapse, image border, contrast, edge support). The curve is left as reached. */
+  ContourReport converge(const FloatImage& J);
+
+  /** Cold start: converge from the current curve, re-centre on the centroid and converge
+   *  again (removes the regularisation's pull on the first harmonics). */
+  ContourReport segment(const FloatImage& J);
+
+  /** Tracking: re-centre the previous frame's curve on its centroid, then converge on
+   *  the new frame. */
+  ContourReport track(const FloatImage& J);
+
+  /** Moves c to the centroid of the curve and resamples ρ about it (least squares on the
+   *  N rays). Returns false, leaving the curve as it was, when the curve is not
+   *  star-shaped about the centroid. */
+  bool recentre();
+
+  /** ρ(θ) [px]. */
+  double rho(double theta) const;
+  const Eigen::Vector2d& centre() const { return centre_; }
+  const Eigen::VectorXd& q() const { return q_; }
+  int harmonics() const { return h_; }
+  /** Angles θ_n = 2πn/N of the contour samples [rad]. */
+  const Eigen::VectorXd& angles() const { return theta_; }
+
+  /** The N contour samples x(θ_n) in pixels (u, v). */
+  std::vector<Eigen::Vector2d> pointsPx() const;
+  /** The N contour samples in the probe plane (x, y) [m]. */
+  std::vector<Eigen::Vector2d> pointsProbe(const ImageGeometry& geometry) const;
+  /** Moments of the N-gon of the samples in pixel coordinates [px^(2+i+j)]. */
+  Moments momentsPx() const;
+  /** Moments of the N-gon in the probe plane [m^(2+i+j)]. */
+  Moments momentsProbe(const ImageGeometry& geometry) const;
+  /** Fraction of each pixel inside the N-gon (4 × 4 supersampled), for overlaps. */
+  FloatImage coverage(const ImageGeometry& geometry) const;
+
+ private:
+  /** Region means c_in (inside the curve) and c_out (band outside) of J. */
+  void regionMeans(const FloatImage& J, double& c_in, double& c_out) const;
+  /** Fraction of samples where J one half-band inside and outside differ with the sign
+   *  of c_in − c_out. */
+  double edgeSupport(const FloatImage& J, double polarity) const;
+  /** The polarity sign(c_in − c_out) the force uses: measured, or fixed by contrast. */
+  double polarity(double c_in, double c_out) const;
+  /** Distance from \p c along the unit ray \p e to the curve, the crossing refined by
+   *  Newton from the curve parameter \p theta (the polygon's crossing) [px]. */
+  double rayToCurve(const Eigen::Vector2d& c, const Eigen::Vector2d& e, double theta) const;
+  /** dρ/dθ [px/rad]. */
+  double rhoDerivative(double theta) const;
+  ContourReport check(const FloatImage& J, int iterations, bool moving) const;
+
+  ContourConfig config_;
+  int h_, n_;
+  Eigen::VectorXd theta_;      ///< θ_n, N
+  Eigen::MatrixXd basis_;      ///< N × (2h+1): φ_j(θ_n)
+  Eigen::VectorXd c_over_tau_; ///< C_j/τ
+  Eigen::VectorXd lhs_;        ///< C_j/τ + K_j
+  Eigen::Vector2d centre_{0, 0};
+  Eigen::VectorXd q_;
+  // Per-step work buffers (no allocation in step()).
+  mutable Eigen::VectorXd rho_, force_, Q_;
+};
+
+}  // namespace usvs

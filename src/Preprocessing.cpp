@@ -1,0 +1,32 @@
+#include "usvs/Preprocessing.h"
+
+#include <cmath>
+
+#include <opencv2/imgproc.hpp>
+
+namespace usvs {
+
+Preprocessor::Preprocessor(const ContourConfig& config)
+    : lut_(1, 256), sigma_px_(config.smoothing_px) {
+  const double decibels_per_decade = config.intensity == "power" ? 10.0 : 20.0;
+  for (int g = 0; g < 256; ++g)
+    lut_(0, g) = config.intensity == "log"
+                  ? float(g)
+                  : float(std::pow(10.0, config.dynamic_range_db * (g / 255.0 - 1.0) / decibels_per_decade));
+}
+
+const FloatImage& Preprocessor::intensity(const BScan& image) {
+  cv::LUT(image.pixels, lut_, linear_);
+  smoothed_.geometry = image.geometry;
+  if (sigma_px_ > 0) cv::GaussianBlur(linear_, smoothed_.pixels, cv::Size(), sigma_px_, sigma_px_, cv::BORDER_REPLICATE);
+  else linear_.copyTo(smoothed_.pixels);
+  return smoothed_;
+}
+
+double contrastDb(const ContourConfig& config, double a, double b) {
+  if (config.intensity == "log") return (a - b) * config.dynamic_range_db / 255.0;
+  if (a <= 0 || b <= 0) return a > b ? HUGE_VAL : -HUGE_VAL;
+  return (config.intensity == "power" ? 10.0 : 20.0) * std::log10(a / b);
+}
+
+}  // namespace usvs
