@@ -6,6 +6,7 @@
 
 #include "commands.h"
 #include "usvs/Error.h"
+#include "usvs/GroundTruth.h"
 #include "usvs/Simulator.h"
 
 namespace usvs::app {
@@ -16,12 +17,16 @@ void addSliceCommand(CLI::App& app, Action& action) {
   auto pose = std::make_shared<std::string>();
   auto out = std::make_shared<std::string>();
   auto clean = std::make_shared<bool>(false);
+  auto truth = std::make_shared<std::string>();
   options->add(*cmd);
   cmd->add_option("--pose", *pose, "probe pose in the world frame, x_mm,y_mm,z_mm,rx_deg,ry_deg,rz_deg "
                                    "(theta-u in degrees), or 'desired' / 'initial' for the config's probe poses; default: desired")
       ->type_name("POSE");
   cmd->add_option("--out", *out, "output PNG file")->required()->type_name("IMAGE.png");
   cmd->add_flag("--no-noise", *clean, "leave out the per-frame acquisition noise");
+  cmd->add_option("--truth", *truth, "also write the true section's coverage (0..255 = fraction of each pixel "
+                                     "inside the object; synthetic volumes only) as a PNG, for benchmarks")
+      ->type_name("MASK.png");
   cmd->callback([=, &action] {
     action = [=] {
       const Config config = options->load();
@@ -31,6 +36,12 @@ void addSliceCommand(CLI::App& app, Action& action) {
       if (*clean) simulator.slicer().slice(wPp.matrix(), image);
       else simulator.slicer().acquire(wPp.matrix(), image);
       if (!cv::imwrite(*out, image.pixels)) throw InputError("--out " + *out, "a writable .png path");
+      if (!truth->empty()) {
+        if (!simulator.object()) throw InputError("--truth " + *truth, "a synthetic volume (volume.source synthetic)");
+        cv::Mat1b mask;
+        trueSection(*simulator.object(), wPp.matrix(), config.image).coverage.pixels.convertTo(mask, CV_8U, 255.0);
+        if (!cv::imwrite(*truth, mask)) throw InputError("--truth " + *truth, "a writable .png path");
+      }
       return 0;
     };
   });
