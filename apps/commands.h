@@ -28,6 +28,7 @@ struct ConfigOptions {
  *  else x_mm,y_mm,z_mm,rx_deg,ry_deg,rz_deg. */
 Pose poseArgument(const std::string& text, const Config& config);
 
+void addRunCommand(CLI::App& app, Action& action);
 void addSliceCommand(CLI::App& app, Action& action);
 void addSegmentCommand(CLI::App& app, Action& action);
 void addVolumeCommand(CLI::App& app, Action& action);

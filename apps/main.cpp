@@ -30,6 +30,7 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", std::string("usvs ") + USVS_VERSION);
   app.require_subcommand(1);
   Action action;
+  addRunCommand(app, action);
   addSliceCommand(app, action);
   addSegmentCommand(app, action);
   addVolumeCommand(app, action);

@@ -1,0 +1,82 @@
+// usvs run: teach by showing at probe.desired, then servo from probe.initial; writes
+// log.csv, summary.json, config.yaml and figures/ into the output folder.
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <memory>
+
+#include <opencv2/imgcodecs.hpp>
+
+#include "commands.h"
+#include "usvs/RunLog.h"
+#include "usvs/ServoLoop.h"
+
+namespace fs = std::filesystem;
+
+namespace usvs::app {
+namespace {
+
+/** The Python that draws the time plots: $USVS_PYTHON, else the source tree's .venv, else python3. */
+std::string figurePython() {
+  if (const char* env = std::getenv("USVS_PYTHON")) return env;
+  const fs::path venv = fs::path(USVS_SOURCE_DIR) / ".venv" / "bin" / "python";
+  return fs::exists(venv) ? venv.string() : "python3";
+}
+
+/** Runs `python -m usvs_tools.figures DIR`; returns whether it succeeded. */
+bool drawTimePlots(const fs::path& dir) {
+  const std::string python_path = (fs::path(USVS_SOURCE_DIR) / "python").string();
+  const std::string command = "PYTHONPATH='" + python_path + "' '" + figurePython() + "' -m usvs_tools.figures '" +
+                              dir.string() + "' >&2";
+  return std::system(command.c_str()) == 0;
+}
+
+}  // namespace
+
+void addRunCommand(CLI::App& app, Action& action) {
+  auto* cmd = app.add_subcommand("run", "learn s* at probe.desired, then servo the probe from probe.initial; exit 0 "
+                                        "when converged, 1 when not (summary.json says why), 2 on bad input");
+  auto options = std::make_shared<ConfigOptions>();
+  auto out = std::make_shared<std::string>();
+  options->add(*cmd);
+  cmd->add_option("--out", *out, "output folder (default: out/<config name>)")->type_name("DIR");
+  cmd->callback([=, &action] {
+    action = [=] {
+      const Config config = options->load();
+      const fs::path dir = out->empty() ? fs::path("out") / fs::path(config.source_file).stem() : fs::path(*out);
+      Simulator simulator(config, &std::cerr);
+      ServoLoop loop(config, simulator);
+      const Teaching& taught = loop.teach();
+      fs::create_directories(dir / "figures");
+      std::ofstream(dir / "config.yaml") << toYaml(config);
+      if (taught.near_singular)
+        std::cerr << "usvs: warning: cond(L) at the desired pose is " << taught.cond_L
+                  << ": near-singular desired section" << std::endl;
+      RunResult result;
+      {
+        CsvRunLog log((dir / "log.csv").string(), taught.measurement.s);
+        result = loop.run(&log);
+      }
+      const fs::path figures = dir / "figures";
+      cv::imwrite((figures / "initial.png").string(),
+                  drawContours(result.initial_image, result.initial_contour_px, taught.measurement.contour_px));
+      cv::imwrite((figures / "desired.png").string(),
+                  drawContours(taught.image, taught.measurement.contour_px, taught.measurement.contour_px));
+      if (!result.final_image.pixels.empty())
+        cv::imwrite((figures / "final.png").string(),
+                    drawContours(result.final_image, result.final_contour_px, taught.measurement.contour_px));
+      nlohmann::json summary = runSummary(config, taught, result, loop.timer());
+      std::ofstream(dir / "summary.json") << summary.dump(2) << "\n";
+      if (!drawTimePlots(dir)) {
+        summary["warnings"].push_back("the time plots could not be drawn (python -m usvs_tools.figures failed)");
+        std::ofstream(dir / "summary.json") << summary.dump(2) << "\n";
+      }
+      std::cerr << "usvs: " << toString(result.status) << " after " << result.iterations << " iterations ("
+                << result.message << "); outputs in " << dir.string() << "/" << std::endl;
+      return result.status == RunStatus::converged ? 0 : 1;
+    };
+  });
+}
+
+}  // namespace usvs::app

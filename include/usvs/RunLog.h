@@ -1,0 +1,46 @@
+#pragma once
+/** \file RunLog.h
+ *  The outputs of `usvs run` (../shared/contract.md): log.csv written and flushed row by
+ *  row as the loop goes, summary.json at the end, and the B-scans with the current
+ *  (green) and desired (red) contours drawn. */
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
+
+#include "usvs/ServoLoop.h"
+
+namespace usvs {
+
+/** log.csv: one row per control iteration, SI units, header first, flushed every row, so
+ *  that a run killed mid-way leaves every completed iteration readable. Columns:
+ *  iter, time_s, the measured features, the desired ones (_d), the velocity sent in the
+ *  probe frame (vx..wz), the probe pose after the motion (tx..tuz), then the true features
+ *  (_true), the Dice of the segmented region against the true section, cond(L), the number
+ *  of grazing contour points, whether the velocity was saturated, the contour's
+ *  iterations and whether it succeeded. Unavailable values are written as nan. */
+class CsvRunLog : public ServoObserver {
+ public:
+  /** \throws std::runtime_error when the file cannot be written */
+  CsvRunLog(const std::string& path, const Features& s_star);
+  void onIteration(const IterationRecord& r) override;
+  /** The column names, in order. */
+  static std::vector<std::string> columns();
+
+ private:
+  std::ofstream out_;
+  Features s_star_;
+};
+
+/** summary.json of a run: status, iterations, final_error, final_pose, desired_pose,
+ *  cond_L_desired, dice_final_vs_desired, timing_ms (median per stage), and more. */
+nlohmann::json runSummary(const Config& config, const Teaching& teaching, const RunResult& result,
+                          const StageTimer& timer);
+
+/** The B-scan in colour with \p current (green) and \p desired (red) contours in pixels. */
+cv::Mat3b drawContours(const BScan& image, const std::vector<Eigen::Vector2d>& current_px,
+                       const std::vector<Eigen::Vector2d>& desired_px);
+
+}  // namespace usvs

@@ -1,0 +1,107 @@
+#pragma once
+/** \file ServoLoop.h
+ *  The closed loop of the paper: teach by showing at probe.desired (s*), then servo from
+ *  probe.initial with v = −λ L̂⁺ (s − s*) through vpServo, the probe a free-flying
+ *  vpSimulatorCamera moved at servo.rate_hz. */
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "usvs/Config.h"
+#include "usvs/GroundTruth.h"
+#include "usvs/SectionTracker.h"
+#include "usvs/Simulator.h"
+#include "usvs/StageTimer.h"
+
+namespace usvs {
+
+/** Why the loop stopped. */
+enum class RunStatus {
+  converged,          ///< every feature within tolerance for hold_frames frames
+  max_iterations,     ///< servo.max_iterations frames without converging
+  object_lost,        ///< the contour failed or the object left the image: zero velocity sent
+  numerical_failure,  ///< the control law gave a non-finite velocity: zero velocity sent
+};
+const char* toString(RunStatus status);
+
+using Screw = Eigen::Matrix<double, 6, 1>;  ///< (vx, vy, vz, ωx, ωy, ωz) [m/s, rad/s], probe frame
+
+/** The desired section, learned from the image at probe.desired. */
+struct Teaching {
+  Pose pose;                       ///< probe.desired
+  BScan image;
+  SectionMeasurement measurement;  ///< s* = measurement.s, with L at the desired pose
+  double cond_L = 0;               ///< cond(L*) from the model normals
+  bool near_singular = false;      ///< cond_L ≥ kNearSingularCondition: warn
+  std::optional<TrueSection> truth;
+};
+
+/** One control iteration: the frame acquired at pose_measured, the velocity sent, the pose
+ *  reached. References are valid during the observer call only. */
+struct IterationRecord {
+  int iteration = 0;
+  double time_s = 0;                    ///< at the frame's acquisition
+  const BScan* image = nullptr;
+  const SectionMeasurement* measurement = nullptr;
+  Eigen::Matrix<double, 5, 1> error = Eigen::Matrix<double, 5, 1>::Zero();  ///< s − s*, α wrapped
+  Screw v = Screw::Zero();              ///< sent to the robot, after saturation
+  Pose pose_measured;                   ///< where the frame was taken
+  Pose pose_after;                      ///< after this iteration's motion
+  double cond_L = 0;
+  bool saturated = false;
+  const TrueSection* truth = nullptr;   ///< at pose_measured (simulated volumes only)
+  double dice_segmented = -1;           ///< segmented region vs true section (−1: no truth)
+};
+
+/** Receives each iteration as it happens (the CSV log, the video). */
+class ServoObserver {
+ public:
+  virtual ~ServoObserver() = default;
+  virtual void onIteration(const IterationRecord& record) = 0;
+};
+
+/** What the run ended with. */
+struct RunResult {
+  RunStatus status = RunStatus::max_iterations;
+  std::string message;
+  int iterations = 0;
+  Eigen::Matrix<double, 5, 1> final_error = Eigen::Matrix<double, 5, 1>::Zero();
+  Pose final_pose;
+  double dice_final_vs_desired = -1;  ///< true sections at the final and desired poses (−1: no truth)
+  BScan initial_image, final_image;                            ///< the first and the last segmented frames
+  std::vector<Eigen::Vector2d> initial_contour_px, final_contour_px;
+  std::vector<std::string> warnings;
+};
+
+/** The visual servoing loop on the simulator. */
+class ServoLoop {
+ public:
+  /** \param simulator the volume and virtual probe (must outlive the loop) */
+  ServoLoop(const Config& config, Simulator& simulator);
+
+  /** Learns s* at probe.desired.
+   *  \throws InputError naming probe.desired when the section cannot be segmented there. */
+  const Teaching& teach();
+  /** Servos from probe.initial until a stop condition; teach() first. */
+  RunResult run(ServoObserver* observer);
+  const StageTimer& timer() const { return timer_; }
+
+ private:
+  bool withinTolerance(const Eigen::Matrix<double, 5, 1>& e) const;
+  /** Scales the screw down (direction kept) to the linear and angular speed limits. */
+  Screw saturate(const Screw& v, bool& saturated) const;
+
+  Config config_;
+  Simulator& simulator_;
+  std::unique_ptr<SurfaceNormalModel> model_;
+  SectionTracker tracker_;
+  StageTimer timer_;
+  std::optional<Teaching> teaching_;
+};
+
+/** The normal model that config.model describes. */
+std::unique_ptr<SurfaceNormalModel> makeNormalModel(const ModelConfig& config);
+
+}  // namespace usvs

@@ -1,0 +1,104 @@
+#include "usvs/RunLog.h"
+
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+#include <opencv2/imgproc.hpp>
+
+namespace usvs {
+namespace {
+
+constexpr double kNan = std::numeric_limits<double>::quiet_NaN();
+
+std::vector<double> toVector(const Eigen::VectorXd& v) { return std::vector<double>(v.data(), v.data() + v.size()); }
+
+std::vector<double> toVector(const Pose& p) {
+  const auto a = p.vector();
+  return std::vector<double>(a.begin(), a.end());
+}
+
+/** JSON has no NaN: unavailable numbers are null. */
+nlohmann::json number(double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr); }
+
+}  // namespace
+
+std::vector<std::string> CsvRunLog::columns() {
+  std::vector<std::string> c{"iter", "time_s"};
+  for (const char* n : Features::names()) c.push_back(n);
+  for (const char* n : Features::names()) c.push_back(std::string(n) + "_d");
+  for (const char* n : {"vx", "vy", "vz", "wx", "wy", "wz", "tx", "ty", "tz", "tux", "tuy", "tuz"}) c.push_back(n);
+  for (const char* n : Features::names()) c.push_back(std::string(n) + "_true");
+  for (const char* n : {"dice_segmented", "cond_L", "grazing_points", "saturated", "contour_iterations", "contour_ok"})
+    c.push_back(n);
+  return c;
+}
+
+CsvRunLog::CsvRunLog(const std::string& path, const Features& s_star) : out_(path), s_star_(s_star) {
+  if (!out_) throw std::runtime_error("cannot write " + path);
+  out_.precision(10);
+  const auto c = columns();
+  for (std::size_t i = 0; i < c.size(); ++i) out_ << (i ? "," : "") << c[i];
+  out_ << std::endl;
+}
+
+void CsvRunLog::onIteration(const IterationRecord& r) {
+  const bool ok = r.measurement && r.measurement->ok();
+  std::vector<double> row{double(r.iteration), r.time_s};
+  const Eigen::Matrix<double, 5, 1> s = ok ? r.measurement->s.vector() : Eigen::Matrix<double, 5, 1>::Constant(kNan);
+  for (double x : toVector(s)) row.push_back(x);
+  for (double x : toVector(s_star_.vector())) row.push_back(x);
+  for (double x : toVector(r.v)) row.push_back(x);
+  for (double x : toVector(r.pose_after)) row.push_back(x);
+  const Eigen::Matrix<double, 5, 1> st =
+      r.truth && r.truth->cuts ? r.truth->features.vector() : Eigen::Matrix<double, 5, 1>::Constant(kNan);
+  for (double x : toVector(st)) row.push_back(x);
+  row.push_back(r.dice_segmented >= 0 ? r.dice_segmented : kNan);
+  row.push_back(ok ? r.cond_L : kNan);
+  row.push_back(ok ? double(r.measurement->interaction.diagnostics.grazing_points) : kNan);
+  row.push_back(r.saturated ? 1 : 0);
+  row.push_back(r.measurement ? r.measurement->report.iterations : 0);
+  row.push_back(ok ? 1 : 0);
+  for (std::size_t i = 0; i < row.size(); ++i) out_ << (i ? "," : "") << row[i];
+  out_ << std::endl;  // flushed: a killed run leaves every completed row
+}
+
+nlohmann::json runSummary(const Config& config, const Teaching& teaching, const RunResult& result,
+                          const StageTimer& timer) {
+  nlohmann::json j;
+  j["status"] = toString(result.status);
+  j["message"] = result.message;
+  j["iterations"] = result.iterations;
+  j["final_error"] = toVector(result.final_error);
+  j["final_pose"] = toVector(result.final_pose);
+  j["desired_pose"] = toVector(config.probe.desired);
+  j["initial_pose"] = toVector(config.probe.initial);
+  j["s_desired"] = toVector(teaching.measurement.s.vector());
+  j["feature_names"] = Features::names();
+  j["cond_L_desired"] = number(teaching.cond_L);
+  j["near_singular_desired"] = teaching.near_singular;
+  j["dice_final_vs_desired"] = result.dice_final_vs_desired >= 0 ? number(result.dice_final_vs_desired) : nullptr;
+  nlohmann::json timing;
+  for (const auto& [stage, samples] : timer.samples()) timing[stage] = timer.median(stage);
+  j["timing_ms"] = timing;
+  j["warnings"] = result.warnings;
+  return j;
+}
+
+cv::Mat3b drawContours(const BScan& image, const std::vector<Eigen::Vector2d>& current_px,
+                       const std::vector<Eigen::Vector2d>& desired_px) {
+  cv::Mat3b colour;
+  cv::cvtColor(image.pixels, colour, cv::COLOR_GRAY2BGR);
+  auto draw = [&](const std::vector<Eigen::Vector2d>& c, const cv::Scalar& bgr) {
+    if (c.empty()) return;
+    std::vector<cv::Point> poly;
+    constexpr int kShift = 4;  // sub-pixel drawing
+    for (const auto& p : c) poly.emplace_back(int(std::lround(p.x() * 16)), int(std::lround(p.y() * 16)));
+    cv::polylines(colour, poly, true, bgr, 1, cv::LINE_AA, kShift);
+  };
+  draw(desired_px, cv::Scalar(0, 0, 255));
+  draw(current_px, cv::Scalar(0, 255, 0));
+  return colour;
+}
+
+}  // namespace usvs

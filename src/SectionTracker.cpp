@@ -1,0 +1,43 @@
+#include "usvs/SectionTracker.h"
+
+#include "usvs/ContourInitialisation.h"
+
+namespace usvs {
+
+SectionTracker::SectionTracker(const ContourConfig& config)
+    : config_(config), preprocessor_(config), contour_(config) {}
+
+SectionMeasurement SectionTracker::measure(const BScan& image, const vpHomogeneousMatrix& wMp,
+                                           const SurfaceNormalModel& model, StageTimer* timer) {
+  SectionMeasurement m;
+  auto t = StageTimer::Clock::now();
+  const FloatImage& J = preprocessor_.intensity(image);
+  if (timer) t = timer->lap("preprocess", t);
+  if (tracking_) {
+    m.report = contour_.track(J);
+  } else {
+    std::string why;
+    const auto circle = automaticInitialCircle(image, config_, &why);
+    if (!circle) {
+      m.report.status = ContourStatus::low_contrast;
+      m.report.message = "no object to start the contour on: " + why;
+      if (timer) timer->lap("contour", t);
+      return m;
+    }
+    contour_.initCircle(circle->centre_px, circle->radius_px);
+    m.report = contour_.segment(J);
+  }
+  if (timer) t = timer->lap("contour", t);
+  tracking_ = m.report.ok();
+  if (!m.ok()) return m;
+  m.contour_px = contour_.pointsPx();
+  m.contour_xy = contour_.pointsProbe(image.geometry);
+  m.moments = Moments::ofPolygon(m.contour_xy);
+  m.s = Features::of(m.moments);
+  if (timer) t = timer->lap("moments", t);
+  m.interaction = interactionMatrix(m.contour_xy, wMp, model);
+  if (timer) timer->lap("interaction", t);
+  return m;
+}
+
+}  // namespace usvs
