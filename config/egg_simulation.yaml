@@ -22,8 +22,8 @@ model:                        # the estimated (pre-operative) ellipsoid behind L
   rotation_deg: [0, 0, 3]
 
 probe:                        # world-frame poses of the probe (origin: middle of the transducer face)
-  desired: {position_mm: [0, 5, 4], rotation_deg: [4, -6, 0]}    # taught by showing
-  initial: {position_mm: [3, 3, 1], rotation_deg: [-6, 6, 10]}   # where servoing starts
+  desired: {position_mm: [0, 12, 3], rotation_deg: [3, -15, 0]}   # taught by showing; off the symmetry planes
+  initial: {position_mm: [5, 9, -1], rotation_deg: [-4, 0, 12]}    # where servoing starts: a large error (Fig. 2b)
 
 image:
   width_px: 256
@@ -61,6 +61,15 @@ servo:
   gain: 0.3                   # lambda [1/s]
   rate_hz: 25
   max_iterations: 2000
+  max_linear_speed_mm_s: 10   # velocity limits of the probe holder: the screw is scaled down to them
+  max_angular_speed_deg_s: 10
+  convergence:                # converged: every feature error below its tolerance for hold_frames frames
+    xg_mm: 0.1
+    yg_mm: 0.1
+    alpha_deg: 0.5
+    area_percent: 1           # of the desired area a*
+    l1_mm: 0.1
+    hold_frames: 10
 
 contour:                      # polar Fourier active contour (paper eqs. 4-7) that segments each B-scan
   harmonics: 8                # h: rho(u) = q0 + sum_k q_k cos ku + q_(k+h) sin ku, k = 1..h

@@ -304,6 +304,17 @@ void describeServo(Archive& ar, ServoConfig& c) {
   ar.number("gain", c.gain, kPositive);
   ar.number("rate_hz", c.rate_hz, closed(0.1, 10000.0));
   ar.integer("max_iterations", c.max_iterations, 1, 10000000);
+  ar.number("max_linear_speed_mm_s", c.max_linear_speed_m_s, kPositive, kMm);
+  ar.number("max_angular_speed_deg_s", c.max_angular_speed_rad_s, kPositive, kDeg);
+  ar.section("convergence", [&] {
+    ConvergenceConfig& t = c.convergence;
+    ar.number("xg_mm", t.xg_m, kPositive, kMm);
+    ar.number("yg_mm", t.yg_m, kPositive, kMm);
+    ar.number("alpha_deg", t.alpha_rad, kPositive, kDeg);
+    ar.number("area_percent", t.area_fraction, kPositive, 0.01);
+    ar.number("l1_mm", t.l1_m, kPositive, kMm);
+    ar.integer("hold_frames", t.hold_frames, 1, 100000);
+  });
 }
 
 template <class Archive>

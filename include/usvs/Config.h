@@ -3,6 +3,7 @@
  *  The immutable configuration of a run, read from YAML (../shared/contract.md).
  *  Files are for people: millimetres and degrees, the unit in the key name. The
  *  structs hold SI values (m, rad, s); conversion happens here and only here. */
+#include <cmath>
 #include <cstdint>
 #include <set>
 #include <string>
@@ -71,11 +72,25 @@ struct VolumeConfig {
   double max_memory_mb = 2048.0;                    ///< volumes larger than this are refused before allocation
 };
 
+/** When the loop counts as converged: every |s_i − s*_i| below its tolerance for
+ *  hold_frames consecutive frames (the area's tolerance is relative to a*). */
+struct ConvergenceConfig {
+  double xg_m = 0.1e-3;            ///< key xg_mm
+  double yg_m = 0.1e-3;            ///< key yg_mm
+  double alpha_rad = 0.5 * M_PI / 180;  ///< key alpha_deg
+  double area_fraction = 0.01;     ///< key area_percent
+  double l1_m = 0.1e-3;            ///< key l1_mm
+  int hold_frames = 10;
+};
+
 /** Visual servoing loop parameters. */
 struct ServoConfig {
   double gain = 0.3;          ///< λ of v = −λ L̂⁺ (s − s*) [1/s]
   double rate_hz = 25.0;      ///< control and image rate
   int max_iterations = 2000;
+  double max_linear_speed_m_s = 10e-3;          ///< key max_linear_speed_mm_s: the screw is scaled down to it
+  double max_angular_speed_rad_s = 10 * M_PI / 180;  ///< key max_angular_speed_deg_s
+  ConvergenceConfig convergence;
 };
 
 /** The polar Fourier active contour of the segmentation (paper eqs. 4–7, PolarContour.h)
