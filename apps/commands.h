@@ -29,6 +29,8 @@ struct ConfigOptions {
 Pose poseArgument(const std::string& text, const Config& config);
 
 void addRunCommand(CLI::App& app, Action& action);
+void addFeaturesCommand(CLI::App& app, Action& action);
+void addBenchCommand(CLI::App& app, Action& action);
 void addSliceCommand(CLI::App& app, Action& action);
 void addSegmentCommand(CLI::App& app, Action& action);
 void addVolumeCommand(CLI::App& app, Action& action);

@@ -33,6 +33,8 @@ int main(int argc, char** argv) {
   addRunCommand(app, action);
   addSliceCommand(app, action);
   addSegmentCommand(app, action);
+  addFeaturesCommand(app, action);
+  addBenchCommand(app, action);
   addVolumeCommand(app, action);
   try {
     app.parse(argc, argv);

@@ -1,5 +1,6 @@
 #include "usvs/ServoLoop.h"
 
+#include <chrono>
 #include <cmath>
 
 #include <visp3/robot/vpSimulatorCamera.h>
@@ -25,8 +26,12 @@ std::unique_ptr<SurfaceNormalModel> makeNormalModel(const ModelConfig& config) {
   return std::make_unique<EllipsoidNormalModel>(makeModelEllipsoid(config));
 }
 
-ServoLoop::ServoLoop(const Config& config, Simulator& simulator)
-    : config_(config), simulator_(simulator), model_(makeNormalModel(config.model)), tracker_(config.contour) {}
+ServoLoop::ServoLoop(const Config& config, Simulator& simulator, bool record_truth)
+    : config_(config),
+      simulator_(simulator),
+      model_(makeNormalModel(config.model)),
+      tracker_(config.contour),
+      record_truth_(record_truth) {}
 
 const Teaching& ServoLoop::teach() {
   Teaching t;
@@ -86,7 +91,7 @@ RunResult ServoLoop::run(ServoObserver* observer) {
   task.setLambda(config_.servo.gain);
   task.addFeature(s, s_star);
 
-  const ObjectShape* object = simulator_.object();
+  const ObjectShape* object = record_truth_ ? simulator_.object() : nullptr;
   BScan image(config_.image);
   std::optional<TrueSection> truth;
   int held = 0;
@@ -130,15 +135,20 @@ RunResult ServoLoop::run(ServoObserver* observer) {
     robot.setVelocity(vpRobot::CAMERA_FRAME, v);
     t = timer_.lap("control", t);
     r.pose_after = Pose::fromMatrix(robot.getPosition());
+    double truth_ms = 0;
     if (object) {
       truth = trueSection(*object, wMp, config_.image);
       r.truth = &*truth;
       if (m.ok()) r.dice_segmented = dice(tracker_.coverage(config_.image), truth->coverage);
+      const auto now = StageTimer::Clock::now();
+      truth_ms = std::chrono::duration<double, std::milli>(now - t).count();
+      timer_.add("truth", truth_ms);
+      t = now;
     }
-    t = timer_.lap("truth", t);
     if (observer) observer->onIteration(r);
-    timer_.lap("logging", t);
-    timer_.lap("iteration", start);
+    t = timer_.lap("logging", t);
+    // The loop a robot would run: the simulator's ground truth is bookkeeping, not part of it.
+    timer_.add("iteration", std::chrono::duration<double, std::milli>(t - start).count() - truth_ms);
 
     result.iterations = k + 1;
     result.final_pose = r.pose_after;

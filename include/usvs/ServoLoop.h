@@ -78,8 +78,10 @@ struct RunResult {
 /** The visual servoing loop on the simulator. */
 class ServoLoop {
  public:
-  /** \param simulator the volume and virtual probe (must outlive the loop) */
-  ServoLoop(const Config& config, Simulator& simulator);
+  /** \param simulator the volume and virtual probe (must outlive the loop)
+   *  \param record_truth compute the true section of every frame for the records (the
+   *  simulator's bookkeeping, not part of the loop a robot would run: bench turns it off) */
+  ServoLoop(const Config& config, Simulator& simulator, bool record_truth = true);
 
   /** Learns s* at probe.desired.
    *  \throws InputError naming probe.desired when the section cannot be segmented there. */
@@ -99,6 +101,7 @@ class ServoLoop {
   SectionTracker tracker_;
   StageTimer timer_;
   std::optional<Teaching> teaching_;
+  bool record_truth_;
 };
 
 /** The normal model that config.model describes. */

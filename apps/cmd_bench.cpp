@@ -1,0 +1,89 @@
+// usvs bench: the cost of every stage of the loop, the volume build and load, peak memory.
+#include <unistd.h>
+
+#include <filesystem>
+#include <iomanip>
+#include <iostream>
+#include <memory>
+
+#include <nlohmann/json.hpp>
+
+#include "commands.h"
+#include "usvs/RunLog.h"
+#include "usvs/ServoLoop.h"
+
+namespace fs = std::filesystem;
+
+namespace usvs::app {
+namespace {
+
+/** Stages in the order a person reads them. */
+const std::vector<std::string> kStages{"slice", "preprocess", "contour", "moments", "interaction", "control",
+                                       "logging", "iteration"};
+
+}  // namespace
+
+void addBenchCommand(CLI::App& app, Action& action) {
+  auto* cmd = app.add_subcommand("bench", "time every stage of the loop over many iterations on the config; JSON on "
+                                          "stdout, a table on stderr. Run it pinned to one core: taskset -c 0 usvs bench");
+  auto options = std::make_shared<ConfigOptions>();
+  auto iterations = std::make_shared<int>(1000);
+  auto skip_build = std::make_shared<bool>(false);
+  options->add(*cmd);
+  cmd->add_option("--iterations", *iterations, "loop iterations to time (default 1000)")->check(CLI::Range(1, 10000000));
+  cmd->add_flag("--skip-build", *skip_build, "do not time a fresh build of the volume (volume_build_s: null)");
+  cmd->callback([=, &action] {
+    action = [=] {
+      Config config = options->load();
+      config.servo.max_iterations = *iterations;
+      config.servo.convergence.hold_frames = *iterations + 1;  // time the loop, do not stop at convergence
+      nlohmann::json j;
+      const fs::path scratch = fs::temp_directory_path() / ("usvs_bench_" + std::to_string(getpid()));
+      if (!*skip_build && config.volume.source == "synthetic") {
+        Config fresh = config;
+        fresh.volume.cache_dir = scratch.string();
+        const auto object = makeObject(fresh.object);
+        double build_s = 0;
+        obtainVolume(fresh, object.get(), &std::cerr, &build_s);
+        j["volume_build_s"] = build_s;
+        config.volume.cache_dir = scratch.string();
+      } else {
+        j["volume_build_s"] = nullptr;
+      }
+      Simulator simulator(config, &std::cerr);
+      j["volume_load_s"] = simulator.volumeLoadSeconds();
+      ServoLoop loop(config, simulator, false);
+      const Teaching& taught = loop.teach();
+      const fs::path log_path = fs::temp_directory_path() / ("usvs_bench_log_" + std::to_string(getpid()) + ".csv");
+      RunResult result;
+      {
+        CsvRunLog log(log_path.string(), taught.measurement.s);
+        result = loop.run(&log);
+      }
+      fs::remove(log_path);
+      fs::remove_all(scratch);
+      const StageTimer& timer = loop.timer();
+      for (const auto& stage : kStages)
+        j["stages"][stage] = {{"median_ms", timer.median(stage)}, {"p95_ms", timer.quantile(stage, 0.95)}};
+      j["iterations"] = result.iterations;
+      j["status"] = toString(result.status);
+      j["image_px"] = {config.image.width, config.image.height};
+      j["contour"] = {{"harmonics", config.contour.harmonics}, {"samples", config.contour.samples}};
+      j["peak_rss_mb"] = peakRssMb();
+      std::cout << j.dump(2) << std::endl;
+      std::cerr << std::fixed << std::setprecision(3) << "stage          median ms    p95 ms\n";
+      for (const auto& stage : kStages)
+        std::cerr << std::left << std::setw(14) << stage << std::right << std::setw(10) << timer.median(stage)
+                  << std::setw(10) << timer.quantile(stage, 0.95) << "\n";
+      std::cerr << "iterations " << result.iterations << " (" << toString(result.status) << "), image "
+                << config.image.width << "x" << config.image.height << ", peak RSS " << peakRssMb() << " MiB\n";
+      if (result.iterations < *iterations) {
+        std::cerr << "usvs: the loop stopped after " << result.iterations << " iterations: " << result.message << "\n";
+        return 1;
+      }
+      return 0;
+    };
+  });
+}
+
+}  // namespace usvs::app

@@ -1,0 +1,73 @@
+// usvs features: the measured features, the true ones, L and cond(L) at a probe pose, as JSON.
+#include <iostream>
+#include <memory>
+
+#include <nlohmann/json.hpp>
+
+#include "commands.h"
+#include "usvs/GroundTruth.h"
+#include "usvs/SectionTracker.h"
+#include "usvs/ServoLoop.h"
+#include "usvs/Simulator.h"
+
+namespace usvs::app {
+namespace {
+
+nlohmann::json toJson(const Features& f) { return {f.xg, f.yg, f.alpha, f.a, f.l1}; }
+
+}  // namespace
+
+void addFeaturesCommand(CLI::App& app, Action& action) {
+  auto* cmd = app.add_subcommand("features", "print as JSON the features s measured by segmenting the B-scan at a "
+                                             "pose, the true ones s_true, L (5x6) and cond(L); exit 1 when the "
+                                             "segmentation fails");
+  auto options = std::make_shared<ConfigOptions>();
+  auto pose = std::make_shared<std::string>();
+  options->add(*cmd);
+  cmd->add_option("--pose", *pose, "probe pose x_mm,y_mm,z_mm,rx_deg,ry_deg,rz_deg (theta-u in degrees), or "
+                                   "'desired' / 'initial'; default: desired")
+      ->type_name("POSE");
+  cmd->callback([=, &action] {
+    action = [=] {
+      const Config config = options->load();
+      const vpHomogeneousMatrix wMp = poseArgument(*pose, config).matrix();
+      Simulator simulator(config, &std::cerr);
+      const BScan image = simulator.slicer().acquire(wMp);
+      SectionTracker tracker(config.contour);
+      const auto model = makeNormalModel(config.model);
+      const SectionMeasurement m = tracker.measure(image, wMp, *model);
+      nlohmann::json j;
+      j["feature_names"] = Features::names();
+      j["columns"] = {"vx", "vy", "vz", "wx", "wy", "wz"};
+      j["segmentation"] = {{"status", toString(m.report.status)}, {"message", m.report.message}};
+      if (m.ok()) {
+        j["s"] = toJson(m.s);
+        const FeaturesInteraction& L = m.interaction.L;
+        j["L"] = nlohmann::json::array();
+        for (int i = 0; i < 5; ++i) {
+          std::vector<double> row(6);
+          for (int c = 0; c < 6; ++c) row[c] = L(i, c);
+          j["L"].push_back(row);
+        }
+        j["cond_L"] = conditionNumber(L);
+        j["grazing_points"] = m.interaction.diagnostics.grazing_points;
+      } else {
+        j["s"] = nullptr;
+        j["L"] = nullptr;
+        j["cond_L"] = nullptr;
+      }
+      if (const ObjectShape* object = simulator.object()) {
+        const TrueSection truth = trueSection(*object, wMp, config.image);
+        j["s_true"] = truth.cuts ? toJson(truth.features) : nlohmann::json(nullptr);
+      } else {
+        j["s_true"] = nullptr;
+      }
+      std::cout << j.dump(2) << std::endl;
+      if (!m.ok()) std::cerr << "usvs: segmentation failed (" << toString(m.report.status) << "): "
+                             << m.report.message << std::endl;
+      return m.ok() ? 0 : 1;
+    };
+  });
+}
+
+}  // namespace usvs::app

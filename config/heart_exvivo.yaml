@@ -1,0 +1,33 @@
+# The ex-vivo experiment's analogue (MICCAI 2008, Fig. 3): a lobed, heart-like object of
+# speckled tissue suspended in an anechoic water tank, an ellipsoid model fitted to it
+# roughly (it is clearly not an ellipsoid), lambda = 0.07 at 25 Hz, an initial error
+# like Fig. 3a. Keys not given here take the defaults documented in egg_simulation.yaml.
+
+seed: 2
+
+object:
+  shape: lobed
+  center_mm: [0, 38, 0]
+  semi_axes_mm: [15, 12, 11]
+  rotation_deg: [0, 0, 20]
+  lobes: 3
+  lobe_amplitude: 0.25
+
+model:                        # the ellipsoid that best fits the lobed object, roughly
+  kind: ellipsoid
+  center_mm: [0.5, 38.5, 0]
+  semi_axes_mm: [15.5, 12.5, 11]
+  rotation_deg: [0, 0, 15]
+
+probe:
+  desired: {position_mm: [0, 12, 2], rotation_deg: [3, -15, 5]}
+  initial: {position_mm: [3, 10, -1], rotation_deg: [-3, -5, 12]}
+
+ultrasound:
+  background_echogenicity_db: -70   # water: no scatterers worth the name, black after log compression
+  object_echogenicity_db: 0         # the heart's tissue
+
+servo:
+  gain: 0.07
+  rate_hz: 25
+  max_iterations: 4000
