@@ -9,6 +9,8 @@ import pytest
 from usvs_tools import cli
 
 DEFAULT_CONFIG = cli.SOURCE_ROOT / "config" / "egg_simulation.yaml"
+#: The shipped configs by name; each must converge.
+CONFIGS = {p.stem: p for p in sorted((cli.SOURCE_ROOT / "config").glob("*.yaml"))}
 
 
 @pytest.fixture(scope="session")

@@ -43,7 +43,7 @@ Slicer::Slicer(const Volume& volume, const ImageGeometry& image, double frame_no
   if (frame_noise_gray > 0.0) {
     std::mt19937_64 rng(seed);
     std::normal_distribution<double> gauss(0.0, frame_noise_gray);
-    noise_.resize(kNoiseTableSize);
+    noise_.resize(std::max(kNoiseTableSize, 4 * std::size_t(image.width) * image.height));
     for (auto& n : noise_) n = static_cast<std::int8_t>(std::clamp(std::lround(gauss(rng)), -127l, 127l));
   }
 }
@@ -103,12 +103,19 @@ void Slicer::slice(const vpHomogeneousMatrix& wMp, BScan& out) const {
 void Slicer::acquire(const vpHomogeneousMatrix& wMp, BScan& out) {
   slice(wMp, out);
   if (noise_.empty()) return;
-  std::size_t offset = splitmix64(state_) & (kNoiseTableSize - 1);
-  for (int v = 0; v < out.pixels.rows; ++v) {
-    std::uint8_t* row = out.pixels.ptr<std::uint8_t>(v);
-    for (int u = 0; u < out.pixels.cols; ++u, offset = (offset + 1) & (kNoiseTableSize - 1)) {
-      if (row[u] == 0) continue;  // outside the volume stays black
-      row[u] = static_cast<std::uint8_t>(std::clamp(int(row[u]) + noise_[offset], 0, 255));
+  // This frame's noise: a contiguous stretch of the table from a random offset.
+  const std::size_t pixels = std::size_t(out.pixels.rows) * out.pixels.cols;
+  const std::size_t span = noise_.size() > pixels ? noise_.size() - pixels : 1;
+  const std::int8_t* n = noise_.data() + splitmix64(state_) % span;
+  const int rows = out.pixels.rows, cols = out.pixels.cols;
+  for (int v = 0; v < rows; ++v, n += cols) {
+    std::uint8_t* __restrict row = out.pixels.ptr<std::uint8_t>(v);
+    const std::int8_t* __restrict noise = n;
+    for (int u = 0; u < cols; ++u) {  // branch-free, so that it vectorises
+      std::int16_t g = std::int16_t(row[u] + noise[u]);
+      g = g < 0 ? std::int16_t(0) : g;
+      g = g > 255 ? std::int16_t(255) : g;
+      row[u] = row[u] != 0 ? std::uint8_t(g) : std::uint8_t(0);  // outside the volume stays black
     }
   }
 }

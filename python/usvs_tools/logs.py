@@ -7,6 +7,10 @@ from pathlib import Path
 
 import numpy as np
 
+#: The columns of log.csv that ../shared/contract.md guarantees, in order (more follow).
+CONTRACT_COLUMNS = ("iter,time_s,xg,yg,alpha,area,l1,xg_d,yg_d,alpha_d,area_d,l1_d,vx,vy,vz,wx,wy,wz,"
+                    "tx,ty,tz,tux,tuy,tuz").split(",")
+
 
 def read_log(path: str | os.PathLike) -> dict[str, np.ndarray]:
     """The columns of a log.csv by name, as float arrays (one entry per control iteration)."""

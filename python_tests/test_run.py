@@ -1,0 +1,85 @@
+"""The closed loop (issue 5): every config converges, errors decay at the rate λ, the
+outputs agree with each other, and a lost object stops the probe cleanly."""
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+import yaml
+
+from conftest import CONFIGS
+from usvs_tools import read_log, read_summary
+from usvs_tools.analysis import decay_rate, normalised_errors, tolerances_si
+from usvs_tools.logs import CONTRACT_COLUMNS
+
+
+@pytest.fixture(scope="module", params=sorted(CONFIGS))
+def run(request, usvs, tmp_path_factory):
+    """One run of each config: (name, exit status, output folder)."""
+    out = tmp_path_factory.mktemp(request.param)
+    r = usvs("run", CONFIGS[request.param], "--out", out)
+    return request.param, r, out
+
+
+def test_converges(run):
+    name, r, out = run
+    summary = read_summary(out / "summary.json")
+    assert r.returncode == 0, f"{name}: {summary['status']}: {summary['message']}\n{r.stderr}"
+    assert summary["status"] == "converged"
+    assert summary["dice_final_vs_desired"] >= 0.98, name
+
+
+def test_errors_decay_exponentially_at_the_gain(run):
+    name, _, out = run
+    log = read_log(out / "log.csv")
+    config = yaml.safe_load((out / "config.yaml").read_text())
+    e = np.linalg.norm(normalised_errors(log, tolerances_si(config)), axis=1)
+    half = len(e) // 2
+    slope = decay_rate(log["time_s"][:half], e[:half])
+    gain = config["servo"]["gain"]
+    assert abs(slope + gain) <= 0.3 * gain, f"{name}: slope of log|e| {slope:.3f} 1/s, gain {gain}"
+
+
+def test_outputs_agree(run):
+    name, _, out = run
+    log = read_log(out / "log.csv")
+    summary = read_summary(out / "summary.json")
+    header = (out / "log.csv").read_text().splitlines()[0].split(",")
+    assert header[: len(CONTRACT_COLUMNS)] == CONTRACT_COLUMNS
+    assert len(log["iter"]) == summary["iterations"]
+    last = {k: v[-1] for k, v in log.items()}
+    np.testing.assert_allclose([last[c] for c in ("tx", "ty", "tz", "tux", "tuy", "tuz")], summary["final_pose"],
+                               rtol=0, atol=1e-9)
+    final_error = [last[f] - last[f + "_d"] for f in ("xg", "yg", "alpha", "area", "l1")]
+    np.testing.assert_allclose(final_error, summary["final_error"], rtol=0, atol=1e-12)
+    assert summary["cond_L_desired"] > 0
+    assert set(summary["timing_ms"]) >= {"slice", "preprocess", "contour", "moments", "interaction", "control",
+                                         "iteration"}
+    for figure in ("initial.png", "final.png", "desired.png", "errors.png", "velocities.png", "run.png"):
+        assert (out / "figures" / figure).stat().st_size > 1000, figure
+    # config.yaml is the configuration used, loadable as it is.
+    assert yaml.safe_load((out / "config.yaml").read_text())["servo"]["gain"] > 0
+    assert not summary["warnings"], summary["warnings"]
+
+
+def test_config_yaml_reproduces_the_run(run, usvs, tmp_path):
+    name, _, out = run
+    again = tmp_path / "again"
+    r = usvs("run", out / "config.yaml", "--out", again)
+    assert r.returncode == 0, r.stderr
+    assert (again / "log.csv").read_text() == (out / "log.csv").read_text()
+
+
+def test_object_out_of_the_image_is_lost_with_zero_velocity(usvs, tmp_path):
+    out = tmp_path / "lost"
+    # 30 mm in elevation from the egg's centre: the image plane misses the object.
+    r = usvs("run", CONFIGS["egg_simulation"], "--out", out, "--set", "probe.initial.position_mm=[0, 12, 30]")
+    assert r.returncode == 1
+    summary = read_summary(out / "summary.json")
+    assert summary["status"] == "object_lost"
+    log = read_log(out / "log.csv")
+    assert len(log["iter"]) == summary["iterations"] >= 1
+    assert all(log[c][-1] == 0.0 for c in ("vx", "vy", "vz", "wx", "wy", "wz"))
+    assert json.loads((out / "summary.json").read_text())["final_pose"] == pytest.approx(
+        [0, 0.012, 0.030, *summary["initial_pose"][3:]], abs=1e-12)
