@@ -39,8 +39,11 @@ void addRunCommand(CLI::App& app, Action& action) {
                                         "when converged, 1 when not (summary.json says why), 2 on bad input");
   auto options = std::make_shared<ConfigOptions>();
   auto out = std::make_shared<std::string>();
+  auto no_plots = std::make_shared<bool>(false);
   options->add(*cmd);
   cmd->add_option("--out", *out, "output folder (default: out/<config name>)")->type_name("DIR");
+  cmd->add_flag("--no-plots", *no_plots, "skip the time plots drawn by Python (for campaigns of many runs); the "
+                                         "B-scans with their contours are still written to figures/");
   cmd->callback([=, &action] {
     action = [=] {
       const Config config = options->load();
@@ -68,7 +71,7 @@ void addRunCommand(CLI::App& app, Action& action) {
                     drawContours(result.final_image, result.final_contour_px, taught.measurement.contour_px));
       nlohmann::json summary = runSummary(config, taught, result, loop.timer());
       std::ofstream(dir / "summary.json") << summary.dump(2) << "\n";
-      if (!drawTimePlots(dir)) {
+      if (!*no_plots && !drawTimePlots(dir)) {
         summary["warnings"].push_back("the time plots could not be drawn (python -m usvs_tools.figures failed)");
         std::ofstream(dir / "summary.json") << summary.dump(2) << "\n";
       }

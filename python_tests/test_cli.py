@@ -7,12 +7,13 @@ from PIL import Image
 
 from conftest import DEFAULT_CONFIG
 
-SUBCOMMANDS = ["slice", "volume"]
+SUBCOMMANDS = ["run", "slice", "segment", "features", "bench", "volume"]
 
 
 def test_help_and_version(usvs):
     r = usvs("--help", cache=False)
-    assert r.returncode == 0 and "slice" in r.stdout
+    assert r.returncode == 0
+    assert all(sub in r.stdout for sub in SUBCOMMANDS)
     r = usvs("--version", cache=False)
     assert r.returncode == 0 and r.stdout.startswith("usvs ")
 
@@ -21,7 +22,7 @@ def test_help_and_version(usvs):
 def test_every_subcommand_has_help(usvs, sub):
     r = usvs(sub, "--help", cache=False)
     assert r.returncode == 0
-    assert "--set" in r.stdout
+    assert "--set" in r.stdout and "--help" in r.stdout
 
 
 def test_unknown_subcommand_is_bad_input(usvs):
