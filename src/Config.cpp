@@ -178,7 +178,9 @@ class Reader {
   }
   void checkUnknownKeys() const {
     for (const auto& kv : nodes_.back()) {
-      const std::string key = kv.first.as<std::string>();
+      if (!kv.first.IsScalar())
+        throw InputError(where(joinPath(path_, "?")), "keys that are plain names", "a key that is a list or mapping");
+      const std::string key = kv.first.Scalar();
       if (!read_.back().count(key)) {
         std::string known;
         for (const auto& k : read_.back()) known += (known.empty() ? "" : ", ") + k;
@@ -330,6 +332,8 @@ void describeContour(Archive& ar, ContourConfig& c) {
   ar.number("area_weight", c.area_weight, kAny);
   ar.number("step", c.step, closed(1e-3, 100.0));
   ar.number("band_px", c.band_px, closed(1.0, 100.0));
+  ar.integer("mean_harmonics", c.mean_harmonics, 0, 16);
+  ar.number("capture_tolerance_px", c.capture_tolerance_px, kPositive);
   ar.number("tolerance_px", c.tolerance_px, kPositive);
   ar.integer("max_iterations", c.max_iterations, 1, 1000000);
   ar.choice("contrast", c.contrast, {"auto", "dark", "bright"});
@@ -415,20 +419,30 @@ std::string defaultConfigPath() {
 
 Config loadConfig(const std::string& path, const std::vector<std::string>& overrides) {
   if (!std::filesystem::is_regular_file(path)) throw InputError(path, "an existing YAML config file", "no such file");
+  std::ifstream in(path);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  return loadConfigText(text, path, overrides);
+}
+
+Config loadConfigText(const std::string& yaml, const std::string& name, const std::vector<std::string>& overrides) {
   YAML::Node root;
   try {
-    root = YAML::LoadFile(path);
+    root = YAML::Load(yaml);
   } catch (const YAML::Exception& e) {
-    throw InputError(path, "valid YAML", "line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
+    throw InputError(name, "valid YAML", "line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
   }
   if (root.IsNull()) root = YAML::Node(YAML::NodeType::Map);
-  if (!root.IsMap()) throw InputError(path, "a YAML mapping of config keys at the top level");
+  if (!root.IsMap()) throw InputError(name, "a YAML mapping of config keys at the top level");
   const std::set<std::string> overridden = applyOverrides(root, overrides);
   Config config;
-  config.source_file = path;
-  Reader reader(root, path, overridden);
-  describe(reader, config);
-  reader.finish();
+  config.source_file = name;
+  Reader reader(root, name, overridden);
+  try {
+    describe(reader, config);
+    reader.finish();
+  } catch (const YAML::Exception& e) {
+    throw InputError(name, "a config of the documented keys", "line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
+  }
   validate(config, reader);
   return config;
 }

@@ -106,7 +106,9 @@ struct ContourConfig {
   double curvature_weight = 1e-5;   ///< β_s of E_int (curvature, eq. 5) [px per step]
   double area_weight = 0.0;         ///< λ_a of the area term λ_a·S (> 0 shrinks, a balloon) [1/px per step]
   double step = 1.0;                ///< τ of the semi-implicit step (C/τ + K) q⁺ = (C/τ) q + Q(q)
-  double band_px = 8.0;             ///< width of the exterior band of the region means, and of the edge probe [px]
+  double band_px = 8.0;             ///< width of the bands of the region means, and of the edge probe [px]
+  int mean_harmonics = 2;           ///< L: harmonics of the angular fit of the local means c_in(θ), c_out(θ)
+  double capture_tolerance_px = 0.1;///< cold start: the capture phase (global means) stops below this RMS motion [px]
   double tolerance_px = 0.02;       ///< converged when the RMS radial motion of a step is below this [px]
   int max_iterations = 300;         ///< steps before giving up (status not_converged)
   std::string contrast = "auto";    ///< object vs surroundings: auto | dark | bright
@@ -141,6 +143,10 @@ std::string defaultConfigPath();
  *  \throws InputError naming the file, the key and what was expected, for a missing or
  *  malformed file, an unknown key, a wrong type or an out-of-range value. */
 Config loadConfig(const std::string& path, const std::vector<std::string>& overrides = {});
+
+/** loadConfig() from YAML text; \p name stands for the file in messages. */
+Config loadConfigText(const std::string& yaml, const std::string& name,
+                      const std::vector<std::string>& overrides = {});
 
 /** The full config as YAML in file units (mm, deg), every key present: what config.yaml holds. */
 std::string toYaml(const Config& config);
