@@ -2,9 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <complex>
 #include <sstream>
 #include <stdexcept>
 
+#include <Eigen/Cholesky>
 #include <opencv2/imgproc.hpp>
 
 #include "usvs/Error.h"
@@ -29,6 +31,21 @@ double sampleBilinear(const cv::Mat1f& J, double u, double v) {
 
 double cross(const Eigen::Vector2d& a, const Eigen::Vector2d& b) { return a.x() * b.y() - a.y() * b.x(); }
 
+/** The M × (2p+1) Fourier basis φ_j(ψ_m) = 1, cos kψ_m (k = 1..p), sin kψ_m (k = 1..p) on
+ *  the M angles ψ_m = 2πm/M; with \p derivative, dφ_j/dψ instead. */
+Eigen::MatrixXd fourierBasis(int M, int p, bool derivative) {
+  Eigen::MatrixXd B(M, 2 * p + 1);
+  for (int m = 0; m < M; ++m) {
+    const double psi = 2 * M_PI * m / M;
+    B(m, 0) = derivative ? 0.0 : 1.0;
+    for (int k = 1; k <= p; ++k) {
+      B(m, k) = derivative ? -k * std::sin(k * psi) : std::cos(k * psi);
+      B(m, k + p) = derivative ? k * std::cos(k * psi) : std::sin(k * psi);
+    }
+  }
+  return B;
+}
+
 }  // namespace
 
 const char* toString(ContourStatus status) {
@@ -50,16 +67,12 @@ PolarContour::PolarContour(const ContourConfig& config)
     throw InputError("contour.samples", "at least 4 × contour.harmonics = " + std::to_string(4 * h_),
                      std::to_string(n_));
   const int dim = 2 * h_ + 1;
-  theta_.resize(n_);
-  basis_.resize(n_, dim);
-  for (int n = 0; n < n_; ++n) {
-    theta_(n) = 2 * M_PI * n / n_;
-    basis_(n, 0) = 1.0;
-    for (int k = 1; k <= h_; ++k) {
-      basis_(n, k) = std::cos(k * theta_(n));
-      basis_(n, k + h_) = std::sin(k * theta_(n));
-    }
-  }
+  theta_ = Eigen::VectorXd::LinSpaced(n_, 0.0, 2 * M_PI * (n_ - 1) / n_);
+  basis_ = fourierBasis(n_, h_, false);
+  dense_ = fourierBasis(4 * n_, h_, false);
+  dense_d_ = fourierBasis(4 * n_, h_, true);
+  const Eigen::MatrixXd B = fourierBasis(n_, std::min(config.mean_harmonics, (n_ - 1) / 2), false);
+  mean_fit_ = B * (B.transpose() * B).ldlt().solve(B.transpose());
   // C_j = ∫φ_j², K_j from E_int and the area term (eqs. 5–6; see the header).
   const double a = config.length_weight, b = config.curvature_weight, l = config.area_weight;
   c_over_tau_.resize(dim);
@@ -73,8 +86,7 @@ PolarContour::PolarContour(const ContourConfig& config)
     lhs_(k) = lhs_(k + h_) = M_PI / config.step + K;
   }
   q_ = Eigen::VectorXd::Zero(dim);
-  rho_.resize(n_);
-  force_.resize(n_);
+  for (Eigen::VectorXd* v : {&rho_, &force_, &cin_, &cout_}) v->resize(n_);
   Q_.resize(dim);
 }
 
@@ -90,36 +102,52 @@ void PolarContour::set(const Eigen::Vector2d& centre_px, const Eigen::VectorXd& 
   q_ = q;
 }
 
+void PolarContour::evaluate(double psi, double& r, double& dr) const {
+  const std::complex<double> z1 = std::polar(1.0, psi);
+  std::complex<double> z = 1.0;
+  r = q_(0);
+  dr = 0;
+  for (int k = 1; k <= h_; ++k) {
+    z *= z1;
+    r += q_(k) * z.real() + q_(k + h_) * z.imag();
+    dr += k * (q_(k + h_) * z.real() - q_(k) * z.imag());
+  }
+}
+
 double PolarContour::rho(double theta) const {
-  double r = q_(0);
-  for (int k = 1; k <= h_; ++k) r += q_(k) * std::cos(k * theta) + q_(k + h_) * std::sin(k * theta);
+  double r = 0, dr = 0;
+  evaluate(theta, r, dr);
   return r;
 }
 
-void PolarContour::regionMeans(const FloatImage& J, double& c_in, double& c_out) const {
+void PolarContour::regionMeans(const FloatImage& J, Means means) const {
   // The means skip a gap of 2σ + 1 px on each side of the curve: the blurred transition
   // would pull both means towards each other, and the half-way level off the boundary.
   const double gap = 2 * config_.smoothing_px + 1, band = config_.band_px;
-  double sum_in = 0, w_in = 0, sum_out = 0, w_out = 0;
+  double sum_in = 0, w_in = 0;
   for (int n = 0; n < n_; ++n) {
-    const double r = std::max(rho_(n) - gap, 0.0), cu = basis_(n, 1), su = basis_(n, h_ + 1);
-    const double r0 = std::max(rho_(n), 0.0) + gap, r1 = r0 + band;
-    double s_in = 0, s_out = 0;
-    for (int m = 0; m < kInteriorRings; ++m) {
-      const double rm = r * std::sqrt((m + 0.5) / kInteriorRings);
-      s_in += sampleBilinear(J.pixels, centre_.x() + rm * cu, centre_.y() + rm * su);
-    }
-    for (int m = 0; m < kBandRings; ++m) {
-      const double rm = std::sqrt(r0 * r0 + (m + 0.5) / kBandRings * (r1 * r1 - r0 * r0));
-      s_out += sampleBilinear(J.pixels, centre_.x() + rm * cu, centre_.y() + rm * su);
-    }
-    sum_in += r * r * s_in / kInteriorRings;
-    w_in += r * r;
-    sum_out += (r1 * r1 - r0 * r0) * s_out / kBandRings;
-    w_out += r1 * r1 - r0 * r0;
+    const double cu = basis_(n, 1), su = basis_(n, h_ + 1);
+    const double r_in1 = std::max(rho_(n) - gap, 0.0);
+    const double r_in0 = means == Means::capture ? 0.0 : std::max(r_in1 - band, 0.0);
+    const double r_out0 = std::max(rho_(n), 0.0) + gap, r_out1 = r_out0 + band;
+    // Equal-area radial samples of the annuli [r0, r1] along the ray.
+    auto annulus = [&](double r0, double r1, int rings) {
+      double s = 0;
+      for (int m = 0; m < rings; ++m) {
+        const double rm = std::sqrt(r0 * r0 + (m + 0.5) / rings * (r1 * r1 - r0 * r0));
+        s += sampleBilinear(J.pixels, centre_.x() + rm * cu, centre_.y() + rm * su);
+      }
+      return s / rings;
+    };
+    cin_(n) = annulus(r_in0, r_in1, means == Means::capture ? kInteriorRings : kBandRings);
+    cout_(n) = annulus(r_out0, r_out1, kBandRings);
+    const double a_in = r_in1 * r_in1 - r_in0 * r_in0;
+    sum_in += a_in * cin_(n);
+    w_in += a_in;
   }
-  c_in = w_in > 0 ? sum_in / w_in : 0.0;
-  c_out = w_out > 0 ? sum_out / w_out : 0.0;
+  if (means == Means::capture) cin_.setConstant(w_in > 0 ? sum_in / w_in : 0.0);
+  else cin_ = mean_fit_ * cin_;
+  cout_ = mean_fit_ * cout_;
 }
 
 double PolarContour::polarity(double c_in, double c_out) const {
@@ -128,19 +156,26 @@ double PolarContour::polarity(double c_in, double c_out) const {
   return c_in >= c_out ? 1.0 : -1.0;
 }
 
-double PolarContour::step(const FloatImage& J) {
+double PolarContour::step(const FloatImage& J, Means means) {
   rho_.noalias() = basis_ * q_;
-  double c_in = 0, c_out = 0;
-  regionMeans(J, c_in, c_out);
-  const double s = polarity(c_in, c_out), contrast = std::abs(c_in - c_out), mid = 0.5 * (c_in + c_out);
-  const double w = config_.region_weight_px;
+  regionMeans(J, means);
+  const double s = polarity(cin_.mean(), cout_.mean()), contrast = s * (cin_.mean() - cout_.mean());
+  const double w = config_.region_weight_px, W = J.pixels.cols - 0.5, H = J.pixels.rows - 0.5;
   for (int n = 0; n < n_; ++n) {
     const double u = centre_.x() + rho_(n) * basis_(n, 1), v = centre_.y() + rho_(n) * basis_(n, h_ + 1);
-    const double F = contrast > 0 ? w * s * (sampleBilinear(J.pixels, u, v) - mid) / contrast : 0.0;
-    force_(n) = std::clamp(F, -w, w);
+    const bool in_image = u >= -0.5 && v >= -0.5 && u <= W && v <= H;
+    const double delta = std::max(s * (cin_(n) - cout_(n)), 0.5 * contrast);
+    const double F = in_image ? w * s * (sampleBilinear(J.pixels, u, v) - 0.5 * (cin_(n) + cout_(n))) / delta : -w;
+    force_(n) = contrast > 0 ? std::clamp(F, -w, w) : 0.0;
   }
   Q_.noalias() = basis_.transpose() * force_;
   Q_ *= 2 * M_PI / n_;
+  if (means == Means::capture) {
+    // Capture: only the first harmonics move, the curve cannot catch on speckle.
+    const int hc = std::min(config_.capture_harmonics, h_);
+    Q_.segment(1 + hc, h_ - hc).setZero();
+    Q_.tail(h_ - hc).setZero();
+  }
   const Eigen::VectorXd q_next = (c_over_tau_.cwiseProduct(q_) + Q_).cwiseQuotient(lhs_);
   const Eigen::VectorXd dq = q_next - q_;
   q_ = q_next;
@@ -165,8 +200,8 @@ ContourReport PolarContour::check(const FloatImage& J, int iterations, bool movi
   ContourReport r;
   r.iterations = iterations;
   rho_.noalias() = basis_ * q_;
-  double c_in = 0, c_out = 0;
-  regionMeans(J, c_in, c_out);
+  regionMeans(J, Means::capture);
+  const double c_in = cin_(0), c_out = cout_.mean();
   r.contrast_db = contrastDb(config_, c_in, c_out);
   r.edge_support = edgeSupport(J, polarity(c_in, c_out));
   std::ostringstream msg;
@@ -206,98 +241,122 @@ ContourReport PolarContour::check(const FloatImage& J, int iterations, bool movi
   return r;
 }
 
-ContourReport PolarContour::converge(const FloatImage& J) {
+int PolarContour::evolve(const FloatImage& J, Means means, double tolerance_px, bool& moving) {
   int it = 0;
-  bool moving = true;
-  while (moving && it < config_.max_iterations) {
-    moving = step(J) >= config_.tolerance_px;
+  moving = true;
+  while (moving && it < config_.max_iterations && q_(0) >= config_.min_radius_px) {
+    moving = step(J, means) >= tolerance_px;
     ++it;
-    if (q_(0) < config_.min_radius_px) break;
   }
+  return it;
+}
+
+ContourReport PolarContour::converge(const FloatImage& J) {
+  bool moving = true;
+  const int it = evolve(J, Means::local, config_.tolerance_px, moving);
   return check(J, it, moving);
 }
 
 ContourReport PolarContour::segment(const FloatImage& J) {
-  const ContourReport first = converge(J);
-  if (!first.ok()) return first;
-  if (!recentre()) {
-    ContourReport r = first;
-    r.status = ContourStatus::not_star_shaped;
-    r.message = "the contour is not star-shaped about its centroid";
-    return r;
-  }
-  ContourReport second = converge(J);
-  second.iterations += first.iterations;
-  return second;
+  bool moving = true;
+  const int capture = evolve(J, Means::capture, config_.capture_tolerance_px, moving);
+  ContourReport r = track(J);
+  r.iterations += capture;
+  return r;
 }
 
 ContourReport PolarContour::track(const FloatImage& J) {
   if (!recentre()) {
     ContourReport r;
     r.status = ContourStatus::not_star_shaped;
-    r.message = "the previous contour is not star-shaped about its centroid";
+    r.message = "the contour crosses its own centre (ρ ≤ 0 somewhere): it cannot be re-centred";
     return r;
   }
   return converge(J);
 }
 
-bool PolarContour::recentre() {
-  const std::vector<Eigen::Vector2d> p = pointsPx();
-  const Moments m = momentsPx();
-  if (!(m.m00 > 0)) return false;
-  const Eigen::Vector2d c(m.m10 / m.m00, m.m01 / m.m00);
-  // Star-shaped about c: every edge turns the same way (θ increasing) seen from c.
-  for (int n = 0; n < n_; ++n)
-    if (cross(p[n] - c, p[(n + 1) % n_] - c) <= 0) return false;
-  // ρ about c on each ray θ_n: walk the edges in angular order from the one that holds
-  // θ = 0 (ending at the vertex of smallest angle) and intersect.
-  auto angleOf = [&](const Eigen::Vector2d& x) {
-    const double a = std::atan2(x.y() - c.y(), x.x() - c.x());
-    return a < 0 ? a + 2 * M_PI : a;
-  };
-  int first = 0;
-  for (int n = 1; n < n_; ++n)
-    if (angleOf(p[n]) < angleOf(p[first])) first = n;
-  first = (first + n_ - 1) % n_;
-  Eigen::VectorXd rho_new(n_);
-  int edge = 0;
-  for (int n = 0; n < n_; ++n) {
-    const Eigen::Vector2d e(basis_(n, 1), basis_(n, h_ + 1));
-    bool hit = false;
-    while (!hit && edge < n_) {
-      const Eigen::Vector2d& a = p[(first + edge) % n_];
-      const Eigen::Vector2d d = p[(first + edge + 1) % n_] - a, ac = a - c;
-      // Ray c + t e meets segment a + s d at s = (ac × e)/(e × d), t = (ac × d)/(e × d).
-      const double den = cross(e, d);
-      const double s = den != 0 ? cross(ac, e) / den : -1.0, t = den != 0 ? cross(ac, d) / den : -1.0;
-      hit = s >= -1e-9 && s <= 1 + 1e-9 && t > 0;
-      if (hit) rho_new(n) = rayToCurve(c, e, theta_((first + edge) % n_) + s * 2 * M_PI / n_);
-      else ++edge;
-    }
-    if (!hit) return false;
+Eigen::Vector2d PolarContour::centroidPx() const {
+  // a = ½∮ρ² dψ, (m10, m01) about c = ⅓∮ρ³ (cos ψ, sin ψ) dψ: trigonometric polynomials of
+  // degree ≤ 3h + 1 < 4N, so the rectangle rule on the 4N dense samples is exact.
+  const Eigen::VectorXd r = dense_ * q_;
+  const Eigen::ArrayXd r2 = r.array().square(), r3 = r2 * r.array();
+  const double a = 0.5 * r2.sum();
+  const Eigen::Vector2d m(r3.matrix().dot(dense_.col(1)) / 3, r3.matrix().dot(dense_.col(h_ + 1)) / 3);
+  return centre_ + m / a;
+}
+
+bool PolarContour::starShapedAbout(const Eigen::Vector2d& c) const {
+  // x(ψ) − c = ρe − d, x'(ψ) = ρ'e + ρt (d = c − centre, e = (cos ψ, sin ψ), t = e⊥):
+  // dφ/dψ = (x − c) × x' / |x − c|² = (ρ² − ρ d·e − ρ'(d × e)) / |ρe − d|².
+  constexpr double kMargin = 0.1;
+  const Eigen::Vector2d d = c - centre_;
+  for (int m = 0; m < rho_dense_.size(); ++m) {
+    const Eigen::Vector2d e(dense_(m, 1), dense_(m, h_ + 1));
+    const double r = rho_dense_(m), dr = drho_dense_(m);
+    const double num = r * r - r * d.dot(e) - dr * cross(d, e);
+    if (num < kMargin * (r * e - d).squaredNorm()) return false;
   }
-  centre_ = c;
-  q_ = basis_.transpose() * rho_new * (2.0 / n_);
-  q_(0) *= 0.5;
   return true;
 }
 
-double PolarContour::rayToCurve(const Eigen::Vector2d& c, const Eigen::Vector2d& e, double theta) const {
-  // Newton on f(θ) = e × (x(θ) − c), f'(θ) = e × x'(θ), x' = ρ'(cos θ, sin θ) + ρ(−sin θ, cos θ).
-  for (int i = 0; i < 4; ++i) {
-    const Eigen::Vector2d r(std::cos(theta), std::sin(theta)), t(-r.y(), r.x());
-    const double rho_t = rho(theta), drho = rhoDerivative(theta);
-    const double f = cross(e, centre_ + rho_t * r - c), df = cross(e, drho * r + rho_t * t);
-    if (df == 0) break;
-    theta -= f / df;
+Eigen::VectorXd PolarContour::resampleAbout(const Eigen::Vector2d& c) const {
+  // The polar angle φ_m of the dense samples about c increases with ψ_m (star-shaped):
+  // bracket each ray θ_n between two samples, interpolate ψ, refine by Newton.
+  const int M = int(rho_dense_.size());
+  Eigen::VectorXd phi(M + 1);
+  Eigen::Vector2d prev = centre_ + rho_dense_(0) * Eigen::Vector2d(dense_(0, 1), dense_(0, h_ + 1)) - c;
+  phi(0) = std::atan2(prev.y(), prev.x());
+  for (int m = 1; m <= M; ++m) {
+    const int i = m % M;
+    const Eigen::Vector2d x = centre_ + rho_dense_(i) * Eigen::Vector2d(dense_(i, 1), dense_(i, h_ + 1)) - c;
+    phi(m) = phi(m - 1) + std::atan2(cross(prev, x), prev.dot(x));
+    prev = x;
   }
-  return e.dot(centre_ + rho(theta) * Eigen::Vector2d(std::cos(theta), std::sin(theta)) - c);
+  Eigen::VectorXd rho_new(n_);
+  int m = 0;
+  for (int k = 0; k < n_; ++k) {
+    // Ray θ_n with n increasing from the first ray at or after φ_0, so that m only advances.
+    const int n = (int(std::ceil((phi(0) < 0 ? phi(0) + 2 * M_PI : phi(0)) / (2 * M_PI) * n_)) + k) % n_;
+    double target = theta_(n);
+    while (target < phi(0)) target += 2 * M_PI;
+    while (target >= phi(0) + 2 * M_PI) target -= 2 * M_PI;
+    while (m < M - 1 && phi(m + 1) <= target) ++m;
+    const double s = (target - phi(m)) / (phi(m + 1) - phi(m));
+    const double psi = 2 * M_PI * (m + s) / M;
+    rho_new(n) = rayToCurve(c, Eigen::Vector2d(basis_(n, 1), basis_(n, h_ + 1)), psi);
+  }
+  return rho_new;
 }
 
-double PolarContour::rhoDerivative(double theta) const {
-  double d = 0;
-  for (int k = 1; k <= h_; ++k) d += k * (q_(k + h_) * std::cos(k * theta) - q_(k) * std::sin(k * theta));
-  return d;
+bool PolarContour::recentre() {
+  rho_dense_.noalias() = dense_ * q_;
+  drho_dense_.noalias() = dense_d_ * q_;
+  if (!(rho_dense_.minCoeff() > 0)) return false;
+  const Eigen::Vector2d g = centroidPx();
+  for (double t : {1.0, 0.5, 0.25}) {
+    const Eigen::Vector2d c = centre_ + t * (g - centre_);
+    if (!starShapedAbout(c)) continue;
+    const Eigen::VectorXd rho_new = resampleAbout(c);
+    centre_ = c;
+    q_.noalias() = basis_.transpose() * rho_new * (2.0 / n_);
+    q_(0) *= 0.5;
+    return true;
+  }
+  return true;
+}
+
+double PolarContour::rayToCurve(const Eigen::Vector2d& c, const Eigen::Vector2d& e, double psi) const {
+  // Newton on f(ψ) = e × (x(ψ) − c), f'(ψ) = e × x'(ψ), x' = ρ'(cos ψ, sin ψ) + ρ(−sin ψ, cos ψ).
+  double r = 0, dr = 0;
+  for (int i = 0; i < 3; ++i) {
+    evaluate(psi, r, dr);
+    const Eigen::Vector2d u(std::cos(psi), std::sin(psi)), t(-u.y(), u.x());
+    const double f = cross(e, centre_ + r * u - c), df = cross(e, dr * u + r * t);
+    if (df == 0) break;
+    psi -= f / df;
+  }
+  evaluate(psi, r, dr);
+  return e.dot(centre_ + r * Eigen::Vector2d(std::cos(psi), std::sin(psi)) - c);
 }
 
 std::vector<Eigen::Vector2d> PolarContour::pointsPx() const {

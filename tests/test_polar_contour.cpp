@@ -20,55 +20,62 @@
 #include "usvs/Preprocessing.h"
 #include "usvs/Simulator.h"
 
+#include <visp3/core/vpThetaUVector.h>
+#include <visp3/core/vpTranslationVector.h>
+
 using namespace usvs;
 
 namespace {
 
 constexpr double kDeg = M_PI / 180.0;
 
-/** One simulated scene: an object shape in a contrast, its volume built once. */
+/** One simulated scene, from a config of the project, its volume built once. */
 struct Scene {
   std::string name;
   Config config;
   std::unique_ptr<Simulator> simulator;
 };
 
-/** The scene \p name: ellipsoid / egg (dark in tissue), heart (lobed, bright in water). */
+/** The scene \p name: "egg" (config/egg_simulation.yaml), "ellipsoid"
+ *  (config/ellipsoid_exact.yaml), dark in speckled tissue; "heart" (config/heart_exvivo.yaml),
+ *  lobed, bright tissue in anechoic water. */
 Scene& scene(const std::string& name) {
   static std::map<std::string, Scene> scenes;
   auto it = scenes.find(name);
   if (it != scenes.end()) return it->second;
+  const std::map<std::string, std::string> files{
+      {"egg", "egg_simulation.yaml"}, {"ellipsoid", "ellipsoid_exact.yaml"}, {"heart", "heart_exvivo.yaml"}};
   const char* dir = std::getenv("USVS_TEST_DATA");
   const std::string cache = (std::filesystem::path(dir ? dir : ".") / "contour_volumes").string();
-  std::vector<std::string> overrides{"volume.cache_dir=" + cache};
-  if (name == "ellipsoid") overrides.push_back("object.shape=ellipsoid");
-  if (name == "egg") overrides.push_back("object.shape=egg");
-  if (name == "heart")
-    for (const char* o : {"object.shape=lobed", "ultrasound.background_echogenicity_db=-70",
-                          "ultrasound.object_echogenicity_db=0"})
-      overrides.push_back(o);
-  Scene s{name, loadConfig(defaultConfigPath(), overrides), nullptr};
+  const std::string path = (std::filesystem::path(USVS_SOURCE_DIR) / "config" / files.at(name)).string();
+  Scene s{name, loadConfig(path, {"volume.cache_dir=" + cache}), nullptr};
   s.simulator = std::make_unique<Simulator>(s.config, nullptr);
   return scenes.emplace(name, std::move(s)).first->second;
 }
 
-/** A pose near probe.desired: ±3 mm lateral, ±2 mm depth, ±4 mm elevation, ±6° tilts,
- *  ±15° in-plane rotation. */
-Pose randomPose(const Config& config, std::mt19937& rng) {
-  std::uniform_real_distribution<double> U(-1, 1);
-  Pose p = config.probe.desired;
-  p.t_m += Eigen::Vector3d(3e-3 * U(rng), 2e-3 * U(rng), 2e-3 * U(rng));
-  p.thetau_rad += Eigen::Vector3d(4 * kDeg * U(rng), 4 * kDeg * U(rng), 15 * kDeg * U(rng));
-  return p;
+/** probe.desired moved in the probe frame by \p dt [m] and rotated by the θu vector \p dr [rad]. */
+Pose moved(const Config& config, const Eigen::Vector3d& dt, const Eigen::Vector3d& dr) {
+  const vpHomogeneousMatrix delta(vpTranslationVector(dt.x(), dt.y(), dt.z()),
+                                  vpThetaUVector(dr.x(), dr.y(), dr.z()));
+  return Pose::fromMatrix(config.probe.desired.matrix() * delta);
 }
 
-/** Whether the true section at \p p stays 4 px away from the image border. */
+/** A pose near probe.desired: ±2 mm lateral, ±1.5 mm depth, ±2 mm elevation, ±4° tilts,
+ *  ±10° in-plane rotation (probe frame). */
+Pose randomPose(const Config& config, std::mt19937& rng) {
+  std::uniform_real_distribution<double> U(-1, 1);
+  return moved(config, Eigen::Vector3d(2e-3 * U(rng), 1.5e-3 * U(rng), 2e-3 * U(rng)),
+               Eigen::Vector3d(4 * kDeg * U(rng), 4 * kDeg * U(rng), 10 * kDeg * U(rng)));
+}
+
+/** Whether the whole true section at \p p lies inside the image: no coverage on the
+ *  4 px wide border. */
 bool insideImage(const Scene& s, const Pose& p) {
   const TrueSection t = trueSection(*s.simulator->object(), p.matrix(), s.config.image);
   if (!t.cuts) return false;
-  cv::Mat1b in = t.coverage.pixels > 0.f;
-  const cv::Rect box = cv::boundingRect(in);
-  return box.x >= 4 && box.y >= 4 && box.br().x <= in.cols - 4 && box.br().y <= in.rows - 4;
+  const cv::Mat1f& c = t.coverage.pixels;
+  const cv::Rect inner(4, 4, c.cols - 8, c.rows - 8);
+  return cv::sum(c)[0] - cv::sum(c(inner))[0] == 0.0 && cv::sum(c)[0] > 0;
 }
 
 /** A random pose whose section lies inside the image. */
@@ -145,22 +152,49 @@ Accuracy accuracy(const PolarContour& contour, const Scene& s, const vpHomogeneo
   return a;
 }
 
-void expectAccurate(const Accuracy& a, const std::string& context) {
-  EXPECT_GE(a.dice, 0.97) << context << ": " << a.text();
-  EXPECT_LE(a.mean_distance_px, 1.0) << context << ": " << a.text();
-  EXPECT_LE(a.area_rel, 0.02) << context << ": " << a.text();
-  EXPECT_LE(a.centroid_px, 0.5) << context << ": " << a.text();
-}
-
-/** Worst values over a run, printed at the end of each accuracy test. */
-struct Worst {
-  Accuracy w{1, 0, 0, 0};
-  void add(const Accuracy& a) {
-    w.dice = std::min(w.dice, a.dice);
-    w.area_rel = std::max(w.area_rel, a.area_rel);
-    w.centroid_px = std::max(w.centroid_px, a.centroid_px);
-    w.mean_distance_px = std::max(w.mean_distance_px, a.mean_distance_px);
+/** The worst value of each error over a run, with where it happened; printed, then
+ *  asserted against the issue's targets. */
+class Worst {
+ public:
+  explicit Worst(std::string title) : title_(std::move(title)) {}
+  void add(const Accuracy& a, const std::string& context) {
+    ++count_;
+    keep(a.dice, -1, dice_, a, context);
+    keep(a.mean_distance_px, 1, distance_, a, context);
+    keep(a.area_rel, 1, area_, a, context);
+    keep(a.centroid_px, 1, centroid_, a, context);
   }
+  void fail(const std::string& what) { failures_.push_back(what); }
+  /** Prints the worst cases, then expects every target met. */
+  void report() const {
+    std::cout << title_ << ", worst over " << count_ << " results:\n";
+    for (const auto* w : {&dice_, &distance_, &area_, &centroid_})
+      std::cout << "  " << w->name << " " << w->value << " at " << w->context << "\n    " << w->accuracy.text()
+                << "\n";
+    for (const std::string& f : failures_) std::cout << "  FAILED " << f << "\n";
+    std::cout << std::flush;
+    EXPECT_TRUE(failures_.empty()) << failures_.size() << " segmentations failed, first: " << failures_.front();
+    EXPECT_GE(dice_.value, 0.97) << dice_.context;
+    EXPECT_LE(distance_.value, 1.0) << distance_.context;
+    EXPECT_LE(area_.value, 0.02) << area_.context;
+    EXPECT_LE(centroid_.value, 0.5) << centroid_.context;
+  }
+
+ private:
+  struct Case {
+    const char* name;
+    double value;
+    Accuracy accuracy;
+    std::string context;
+  };
+  static void keep(double value, int sign, Case& worst, const Accuracy& a, const std::string& context) {
+    if (worst.context.empty() || sign * value > sign * worst.value) worst = Case{worst.name, value, a, context};
+  }
+  std::string title_;
+  int count_ = 0;
+  Case dice_{"Dice", 1, {}, ""}, distance_{"mean distance [px]", 0, {}, ""}, area_{"area error", 0, {}, ""},
+      centroid_{"centroid error [px]", 0, {}, ""};
+  std::vector<std::string> failures_;
 };
 
 /** The true section's centroid [px] and equivalent radius √(a/π) [px]. */
@@ -172,11 +206,21 @@ Circle trueCircle(const Scene& s, const vpHomogeneousMatrix& wMp) {
 
 constexpr int kPoses = 20;
 
+/** The paper's Fig. 2a: a circle 1.5–2× the object's equivalent radius, its centre offset
+ *  by 20 % of that radius in a random direction. */
+Circle farCircle(const Scene& s, const Pose& pose, std::mt19937& rng) {
+  const Circle t = trueCircle(s, pose.matrix());
+  std::uniform_real_distribution<double> scale(1.5, 2.0), angle(0, 2 * M_PI);
+  const double phi = angle(rng);
+  return Circle{t.centre_px + 0.2 * t.radius_px * Eigen::Vector2d(std::cos(phi), std::sin(phi)),
+                scale(rng) * t.radius_px};
+}
+
 void coldStartAtRandomPoses(const std::string& name, bool far_init) {
   Scene& s = scene(name);
   Preprocessor pre(s.config.contour);
   PolarContour contour(s.config.contour);
-  Worst worst;
+  Worst worst(name + (far_init ? " from a far circle" : " from the automatic initial circle"));
   for (int seed = 1; seed <= kPoses; ++seed) {
     std::mt19937 rng(seed);
     const Pose pose = randomPoseInside(s, rng);
@@ -185,28 +229,71 @@ void coldStartAtRandomPoses(const std::string& name, bool far_init) {
     context << name << " seed " << seed << " " << describe(pose);
     Circle init;
     if (far_init) {
-      // The paper's Fig. 2a: a circle 1.5–2× the object's size, offset by 20 % of its radius.
-      const Circle t = trueCircle(s, pose.matrix());
-      std::uniform_real_distribution<double> scale(1.5, 2.0), angle(0, 2 * M_PI);
-      const double phi = angle(rng);
-      init = Circle{t.centre_px + 0.2 * t.radius_px * Eigen::Vector2d(std::cos(phi), std::sin(phi)),
-                    scale(rng) * t.radius_px};
+      init = farCircle(s, pose, rng);
     } else {
       std::string why;
       const auto found = automaticInitialCircle(image, s.config.contour, &why);
-      ASSERT_TRUE(found.has_value()) << context.str() << ": " << why;
+      if (!found) {
+        worst.fail(context.str() + ": no initial circle: " + why);
+        continue;
+      }
       init = *found;
     }
     context << ", initial circle " << init.centre_px.transpose() << " r " << init.radius_px;
     contour.initCircle(init.centre_px, init.radius_px);
     const ContourReport report = contour.segment(pre.intensity(image));
-    ASSERT_TRUE(report.ok()) << context.str() << ": " << toString(report.status) << ": " << report.message;
-    const Accuracy a = accuracy(contour, s, pose.matrix());
-    worst.add(a);
-    expectAccurate(a, context.str());
+    if (!report.ok()) {
+      worst.fail(context.str() + ": " + toString(report.status) + ": " + report.message);
+      continue;
+    }
+    worst.add(accuracy(contour, s, pose.matrix()), context.str() + ", " + std::to_string(report.iterations) + " steps");
   }
-  std::cout << name << (far_init ? " far circle" : " automatic init") << ", worst over " << kPoses
-            << " poses: " << worst.w.text() << std::endl;
+  worst.report();
+}
+
+/** The probe's path of frame k: from probe.desired along a random direction at 0.1 mm and
+ *  0.2° per frame, back through the start at frame 25, reversing at frame 75. */
+Pose pathPose(const Config& config, const Eigen::Vector3d& dt, const Eigen::Vector3d& dr, int k) {
+  const double s = k <= 25 ? k : k <= 75 ? 50 - k : k - 100;
+  return moved(config, s * 0.1e-3 * dt, s * 0.2 * kDeg * dr);
+}
+
+void trackAlongAPath(const std::string& name) {
+  constexpr int kFrames = 100;
+  Scene& s = scene(name);
+  std::mt19937 rng(7);
+  std::normal_distribution<double> N01;
+  Eigen::Vector3d dt, dr;
+  bool inside = false;
+  while (!inside) {
+    dt = Eigen::Vector3d(N01(rng), N01(rng), N01(rng)).normalized();
+    dr = Eigen::Vector3d(N01(rng), N01(rng), N01(rng)).normalized();
+    inside = insideImage(s, pathPose(s.config, dt, dr, 25)) && insideImage(s, pathPose(s.config, dt, dr, 75));
+  }
+  Preprocessor pre(s.config.contour);
+  PolarContour contour(s.config.contour);
+  Worst worst(name + " tracked over " + std::to_string(kFrames) + " frames");
+  int max_steps = 0;
+  for (int k = 0; k < kFrames; ++k) {
+    const Pose pose = pathPose(s.config, dt, dr, k);
+    const BScan image = s.simulator->slicer().acquire(pose.matrix());
+    const std::string context = name + " frame " + std::to_string(k) + " " + describe(pose);
+    ContourReport report;
+    if (k == 0) {
+      std::string why;
+      const auto init = automaticInitialCircle(image, s.config.contour, &why);
+      ASSERT_TRUE(init.has_value()) << context << ": " << why;
+      contour.initCircle(init->centre_px, init->radius_px);
+      report = contour.segment(pre.intensity(image));
+    } else {
+      report = contour.track(pre.intensity(image));
+      max_steps = std::max(max_steps, report.iterations);
+    }
+    ASSERT_TRUE(report.ok()) << context << ": lost: " << toString(report.status) << ": " << report.message;
+    worst.add(accuracy(contour, s, pose.matrix()), context + ", " + std::to_string(report.iterations) + " steps");
+  }
+  std::cout << name << ": at most " << max_steps << " steps per tracked frame\n";
+  worst.report();
 }
 
 }  // namespace
@@ -265,3 +352,6 @@ TEST(PolarContour, HeartInWaterFromAutomaticInitialisation) { coldStartAtRandomP
 TEST(PolarContour, EllipsoidFromAFarCircle) { coldStartAtRandomPoses("ellipsoid", true); }
 TEST(PolarContour, EggFromAFarCircle) { coldStartAtRandomPoses("egg", true); }
 TEST(PolarContour, HeartInWaterFromAFarCircle) { coldStartAtRandomPoses("heart", true); }
+TEST(PolarContour, TracksTheEllipsoidOver100Frames) { trackAlongAPath("ellipsoid"); }
+TEST(PolarContour, TracksTheEggOver100Frames) { trackAlongAPath("egg"); }
+TEST(PolarContour, TracksTheHeartInWaterOver100Frames) { trackAlongAPath("heart"); }

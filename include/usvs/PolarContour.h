@@ -19,14 +19,26 @@
  *  - Q_j = Σ_n F(x(θ_n)) φ_j(θ_n) 2π/N: the Fourier projection over N samples of a
  *    region (Chan–Vese-like) force along the ray, which pushes outward where the
  *    intensity looks like the inside and inward where it looks like the outside:
- *      F = w (J(x) − (c_in + c_out)/2) / (c_in − c_out), clamped to [−w, w],
- *    c_in the mean of J inside the curve, c_out over a band of width b outside it, both
- *    a gap of 2σ + 1 px away from the curve (σ = smoothing_px).
+ *      F(θ) = w (J(x(θ)) − m(θ)) / Δ(θ), clamped to [−w, w],  m = (c_in + c_out)/2,
+ *      Δ = |c_in − c_out| (at least half its mean along the curve), F = −w off the image.
  *    Zero where J is half-way between the two means: on the true boundary of the power
  *    image (Preprocessing.h). Either contrast (dark object, bright object) works.
+ *    Two kinds of means, both a gap of 2σ + 1 px away from the curve (σ = smoothing_px):
+ *    - c_out(θ) over a band of width b outside each ray, least-squares fitted by a Fourier
+ *      series of order L (mean_harmonics) along the curve;
+ *    - c_in over the whole interior, a constant, in the capture phase of a cold start: a
+ *      wide capture range from a far initial circle; only the first capture_harmonics
+ *      move then, so that the curve cannot catch on speckle;
+ *    - c_in(θ) over a band of width b inside each ray, fitted like c_out, in the
+ *      refinement and in tracking.
+ *    The fitted means follow slow intensity trends along the boundary (the depth gradient
+ *    a partial time-gain compensation leaves), which would otherwise move the half-way
+ *    level off the boundary where the trend is strong: a centroid bias in depth, and a
+ *    capture of the darker deep tissue by a dark object's contour.
  *
- *  Between frames the centre is moved to the contour's centroid and ρ resampled there
- *  (recentre), which requires the curve to be star-shaped about the new centre. */
+ *  Between frames the centre is moved to the curve's centroid and ρ resampled there
+ *  (recentre). A curve star-shaped about its current centre (ρ > 0) is always usable: if it
+ *  is not star-shaped about the centroid, the centre moves only part of the way. */
 #include <string>
 #include <vector>
 
@@ -74,25 +86,26 @@ class PolarContour {
   /** Sets the curve to centre \p centre_px and coefficients \p q (size 2h + 1) [px]. */
   void set(const Eigen::Vector2d& centre_px, const Eigen::VectorXd& q);
 
-  /** One semi-implicit step (eq. 7) on the intensity map \p J; returns the RMS radial
-   *  motion √(mean_θ Δρ²) [px]. */
-  double step(const FloatImage& J);
-
-  /** Steps until the RMS radial motion is below tolerance_px, then checks the result
-   *  (collapse, image border, contrast, edge support). The curve is left as reached. */
+  /** Steps (eq. 7, local means) until the RMS radial motion √(mean_θ Δρ²) is below
+   *  tolerance_px, then checks the result (collapse, image border, contrast, edge
+   *  support). The curve is left as reached. */
   ContourReport converge(const FloatImage& J);
 
-  /** Cold start: converge from the current curve, re-centre on the centroid and converge
-   *  again (removes the regularisation's pull on the first harmonics). */
+  /** Cold start: the capture phase with global means (until the RMS motion is below
+   *  capture_tolerance_px), re-centring on the centroid, then the refinement with local
+   *  means (converge). */
   ContourReport segment(const FloatImage& J);
 
   /** Tracking: re-centre the previous frame's curve on its centroid, then converge on
-   *  the new frame. */
+   *  the new frame (local means). */
   ContourReport track(const FloatImage& J);
 
-  /** Moves c to the centroid of the curve and resamples ρ about it (least squares on the
-   *  N rays). Returns false, leaving the curve as it was, when the curve is not
-   *  star-shaped about the centroid. */
+  /** Moves c towards the centroid g of the curve and resamples ρ about the new centre
+   *  (exact ray crossings by Newton, projected on the h harmonics). The new centre is
+   *  c + t(g − c) for the largest t ∈ {1, ½, ¼, 0} about which the curve is star-shaped
+   *  with margin: dφ/dψ ≥ 0.1 for the polar angle φ about the new centre along the curve
+   *  parameter ψ, checked on 4N samples. Returns false, leaving the curve as it was, only
+   *  when the curve is unusable: ρ ≤ 0 somewhere (it crosses its own centre). */
   bool recentre();
 
   /** ρ(θ) [px]. */
@@ -107,6 +120,8 @@ class PolarContour {
   std::vector<Eigen::Vector2d> pointsPx() const;
   /** The N contour samples in the probe plane (x, y) [m]. */
   std::vector<Eigen::Vector2d> pointsProbe(const ImageGeometry& geometry) const;
+  /** Centroid of the curve itself (exact quadrature of the polar area integrals) [px]. */
+  Eigen::Vector2d centroidPx() const;
   /** Moments of the N-gon of the samples in pixel coordinates [px^(2+i+j)]. */
   Moments momentsPx() const;
   /** Moments of the N-gon in the probe plane [m^(2+i+j)]. */
@@ -115,30 +130,46 @@ class PolarContour {
   FloatImage coverage(const ImageGeometry& geometry) const;
 
  private:
-  /** Region means c_in (inside the curve) and c_out (band outside) of J. */
-  void regionMeans(const FloatImage& J, double& c_in, double& c_out) const;
+  /** Which region means the force balances: c_in over the interior (capture) or in a band (local); see the file comment. */
+  enum class Means { capture, local };
+
+  /** Steps until the RMS radial motion is below \p tolerance_px or max_iterations;
+   *  returns the steps taken, \p moving whether the last one was above tolerance. */
+  int evolve(const FloatImage& J, Means means, double tolerance_px, bool& moving);
+  /** One semi-implicit step with the given means; returns the RMS radial motion [px]. */
+  double step(const FloatImage& J, Means means);
+  /** The means c_in(θ_n), c_out(θ_n) into cin_, cout_ (N each), for rho_. */
+  void regionMeans(const FloatImage& J, Means means) const;
   /** Fraction of samples where J one half-band inside and outside differ with the sign
    *  of c_in − c_out. */
   double edgeSupport(const FloatImage& J, double polarity) const;
   /** The polarity sign(c_in − c_out) the force uses: measured, or fixed by contrast. */
   double polarity(double c_in, double c_out) const;
+  /** ρ(ψ) and dρ/dψ [px, px/rad] at any angle (complex recurrence of e^(ikψ)). */
+  void evaluate(double psi, double& rho, double& drho) const;
   /** Distance from \p c along the unit ray \p e to the curve, the crossing refined by
-   *  Newton from the curve parameter \p theta (the polygon's crossing) [px]. */
-  double rayToCurve(const Eigen::Vector2d& c, const Eigen::Vector2d& e, double theta) const;
-  /** dρ/dθ [px/rad]. */
-  double rhoDerivative(double theta) const;
+   *  Newton from the curve parameter \p psi [px]. */
+  double rayToCurve(const Eigen::Vector2d& c, const Eigen::Vector2d& e, double psi) const;
+  /** Whether the curve is star-shaped about \p c with margin (recentre()), from the dense
+   *  samples rho_dense_, drho_dense_. */
+  bool starShapedAbout(const Eigen::Vector2d& c) const;
+  /** ρ about the new centre \p c on the N rays θ_n, the curve being star-shaped about it. */
+  Eigen::VectorXd resampleAbout(const Eigen::Vector2d& c) const;
   ContourReport check(const FloatImage& J, int iterations, bool moving) const;
 
   ContourConfig config_;
   int h_, n_;
   Eigen::VectorXd theta_;      ///< θ_n, N
   Eigen::MatrixXd basis_;      ///< N × (2h+1): φ_j(θ_n)
+  Eigen::MatrixXd dense_;      ///< 4N × (2h+1): φ_j(ψ_m), ψ_m = 2πm/(4N)
+  Eigen::MatrixXd dense_d_;    ///< 4N × (2h+1): dφ_j/dψ (ψ_m)
+  Eigen::MatrixXd mean_fit_;   ///< N × N: least-squares fit of N values by a Fourier series of order L
   Eigen::VectorXd c_over_tau_; ///< C_j/τ
   Eigen::VectorXd lhs_;        ///< C_j/τ + K_j
   Eigen::Vector2d centre_{0, 0};
   Eigen::VectorXd q_;
-  // Per-step work buffers (no allocation in step()).
-  mutable Eigen::VectorXd rho_, force_, Q_;
+  // Work buffers (no allocation per step).
+  mutable Eigen::VectorXd rho_, force_, Q_, cin_, cout_, rho_dense_, drho_dense_;
 };
 
 }  // namespace usvs
