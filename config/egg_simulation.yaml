@@ -82,7 +82,11 @@ contour:                      # polar Fourier active contour (paper eqs. 4-7) th
   curvature_weight: 1.0e-5    # beta_s: curvature regularisation of E_int (eq. 5)
   area_weight: 0              # lambda_a: area term (> 0 shrinks like a balloon; 0: the region force balances)
   step: 1.0                   # tau of the semi-implicit step (C/tau + K) q+ = (C/tau) q + Q(q)
-  band_px: 8                  # width of the exterior band of the region means and of the local edge probe [px]
+  band_px: 8                  # width of the inside and outside bands of the region means and of the local edge probe [px]
+  mean_harmonics: 2           # L: the local means c_in, c_out vary along the contour as Fourier series of order L
+                              # (absorbs the depth gradient that a partial TGC leaves; 0: constant means)
+  capture_harmonics: 3        # cold start: the capture phase (global means, wide capture range) moves only these harmonics
+  capture_tolerance_px: 0.1   # cold start: the capture phase stops below this RMS motion [px]
   tolerance_px: 0.02          # converged when the RMS radial motion of one step is below this [px]
   max_iterations: 300         # steps before giving up (status not_converged, exit 1)
   contrast: auto              # object vs surroundings: auto | dark (egg in tissue) | bright (heart in water)

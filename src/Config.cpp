@@ -345,6 +345,7 @@ void describeContour(Archive& ar, ContourConfig& c) {
 
 template <class Archive>
 void describe(Archive& ar, Config& c) {
+  ar.integer("capture_harmonics", c.capture_harmonics, 0, 64);
   ar.seed("seed", c.seed);
   ar.section("object", [&] { describeObject(ar, c.object); });
   ar.section("model", [&] { describeModel(ar, c.model); });

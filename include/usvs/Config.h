@@ -108,7 +108,8 @@ struct ContourConfig {
   double step = 1.0;                ///< τ of the semi-implicit step (C/τ + K) q⁺ = (C/τ) q + Q(q)
   double band_px = 8.0;             ///< width of the bands of the region means, and of the edge probe [px]
   int mean_harmonics = 2;           ///< L: harmonics of the angular fit of the local means c_in(θ), c_out(θ)
-  double capture_tolerance_px = 0.1;///< cold start: the capture phase (global means) stops below this RMS motion [px]
+  int capture_harmonics = 3;        ///< cold start: harmonics the capture phase (global means) moves
+  double capture_tolerance_px = 0.1;///< cold start: the capture phase stops below this RMS motion [px]
   double tolerance_px = 0.02;       ///< converged when the RMS radial motion of a step is below this [px]
   int max_iterations = 300;         ///< steps before giving up (status not_converged)
   std::string contrast = "auto";    ///< object vs surroundings: auto | dark | bright
