@@ -63,6 +63,8 @@ servo:
   max_iterations: 2000
   max_linear_speed_mm_s: 10   # velocity limits of the probe holder: the screw is scaled down to them
   max_angular_speed_deg_s: 10
+  latency_frames: 0           # frames between an image and its command reaching the robot
+  max_held_frames: 5          # dropped frames (black or frozen) held with zero velocity before stopping
   convergence:                # converged: every feature error below its tolerance for hold_frames frames
     xg_mm: 0.1
     yg_mm: 0.1
@@ -94,3 +96,11 @@ contour:                      # polar Fourier active contour (paper eqs. 4-7) th
   min_edge_support: 0.7       # failure (weak_edge) when fewer contour samples see a local edge of the right sign
   min_radius_px: 4            # failure (collapsed) below this mean radius [px]
   init_smoothing_px: 4        # sigma of the smoothing before the automatic Otsu initialisation [px]
+
+faults:                       # faults injected into the acquisition, for robustness tests (all off here)
+  drop_period: 0              # every Nth frame starts a drop (0: no drops)
+  drop_burst: 1               # frames lost per drop
+  drop_kind: black            # black (no signal) | frozen (the previous frame again)
+  shadow_width_mm: 0          # a shadow band sweeping laterally across the image (0: none)
+  shadow_db: 20               # attenuation inside the band
+  shadow_speed_mm_s: 2        # its lateral speed, from the left edge of the image

@@ -302,12 +302,24 @@ void describeImage(Archive& ar, ImageGeometry& c) {
 }
 
 template <class Archive>
+void describeFaults(Archive& ar, FaultConfig& c) {
+  ar.integer("drop_period", c.drop_period, 0, 1000000);
+  ar.integer("drop_burst", c.drop_burst, 1, 1000000);
+  ar.choice("drop_kind", c.drop_kind, {"black", "frozen"});
+  ar.number("shadow_width_mm", c.shadow_width_m, kNonNegative, kMm);
+  ar.number("shadow_db", c.shadow_db, closed(0.0, 120.0));
+  ar.number("shadow_speed_mm_s", c.shadow_speed_m_s, kAny, kMm);
+}
+
+template <class Archive>
 void describeServo(Archive& ar, ServoConfig& c) {
   ar.number("gain", c.gain, kPositive);
   ar.number("rate_hz", c.rate_hz, closed(0.1, 10000.0));
   ar.integer("max_iterations", c.max_iterations, 1, 10000000);
   ar.number("max_linear_speed_mm_s", c.max_linear_speed_m_s, kPositive, kMm);
   ar.number("max_angular_speed_deg_s", c.max_angular_speed_rad_s, kPositive, kDeg);
+  ar.integer("latency_frames", c.latency_frames, 0, 100);
+  ar.integer("max_held_frames", c.max_held_frames, 0, 1000000);
   ar.section("convergence", [&] {
     ConvergenceConfig& t = c.convergence;
     ar.number("xg_mm", t.xg_m, kPositive, kMm);
@@ -333,6 +345,7 @@ void describeContour(Archive& ar, ContourConfig& c) {
   ar.number("step", c.step, closed(1e-3, 100.0));
   ar.number("band_px", c.band_px, closed(1.0, 100.0));
   ar.integer("mean_harmonics", c.mean_harmonics, 0, 16);
+  ar.integer("capture_harmonics", c.capture_harmonics, 0, 64);
   ar.number("capture_tolerance_px", c.capture_tolerance_px, kPositive);
   ar.number("tolerance_px", c.tolerance_px, kPositive);
   ar.integer("max_iterations", c.max_iterations, 1, 1000000);
@@ -345,7 +358,6 @@ void describeContour(Archive& ar, ContourConfig& c) {
 
 template <class Archive>
 void describe(Archive& ar, Config& c) {
-  ar.integer("capture_harmonics", c.capture_harmonics, 0, 64);
   ar.seed("seed", c.seed);
   ar.section("object", [&] { describeObject(ar, c.object); });
   ar.section("model", [&] { describeModel(ar, c.model); });
@@ -357,6 +369,7 @@ void describe(Archive& ar, Config& c) {
   ar.section("ultrasound", [&] { describeUltrasound(ar, c.ultrasound); });
   ar.section("volume", [&] { describeVolume(ar, c.volume); });
   ar.section("servo", [&] { describeServo(ar, c.servo); });
+  ar.section("faults", [&] { describeFaults(ar, c.faults); });
   ar.section("contour", [&] { describeContour(ar, c.contour); });
 }
 

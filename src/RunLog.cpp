@@ -29,7 +29,8 @@ std::vector<std::string> CsvRunLog::columns() {
   for (const char* n : Features::names()) c.push_back(std::string(n) + "_d");
   for (const char* n : {"vx", "vy", "vz", "wx", "wy", "wz", "tx", "ty", "tz", "tux", "tuy", "tuz"}) c.push_back(n);
   for (const char* n : Features::names()) c.push_back(std::string(n) + "_true");
-  for (const char* n : {"dice_segmented", "cond_L", "grazing_points", "saturated", "contour_iterations", "contour_ok"})
+  for (const char* n : {"dice_segmented", "cond_L", "grazing_points", "saturated", "contour_iterations", "contour_ok",
+                        "frame_dropped"})
     c.push_back(n);
   return c;
 }
@@ -59,6 +60,7 @@ void CsvRunLog::onIteration(const IterationRecord& r) {
   row.push_back(r.saturated ? 1 : 0);
   row.push_back(r.measurement ? r.measurement->report.iterations : 0);
   row.push_back(ok ? 1 : 0);
+  row.push_back(r.frame_dropped ? 1 : 0);
   for (std::size_t i = 0; i < row.size(); ++i) out_ << (i ? "," : "") << row[i];
   out_ << std::endl;  // flushed: a killed run leaves every completed row
 }

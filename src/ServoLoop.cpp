@@ -2,11 +2,13 @@
 
 #include <chrono>
 #include <cmath>
+#include <deque>
 
 #include <visp3/robot/vpSimulatorCamera.h>
 #include <visp3/vs/vpServo.h>
 
 #include "usvs/Error.h"
+#include "usvs/FaultInjector.h"
 #include "usvs/FeatureMoments.h"
 #include "usvs/ObjectShape.h"
 
@@ -14,6 +16,7 @@ namespace usvs {
 
 const char* toString(RunStatus status) {
   switch (status) {
+    case RunStatus::frames_dropped: return "frames_dropped";
     case RunStatus::converged: return "converged";
     case RunStatus::max_iterations: return "max_iterations";
     case RunStatus::object_lost: return "object_lost";
@@ -67,22 +70,72 @@ Screw ServoLoop::saturate(const Screw& v, bool& saturated) const {
   return v / excess;
 }
 
+bool frameDropped(const BScan& image, const BScan& previous, bool probe_moved) {
+  const int lit = cv::countNonZero(image.pixels);
+  if (lit < 0.01 * image.pixels.total()) return true;  // black: no signal
+  return probe_moved && !previous.pixels.empty() && cv::norm(image.pixels, previous.pixels, cv::NORM_INF) == 0;
+}
+
+/** The probe of a run: a free-flying vpSimulatorCamera that executes each command
+ *  latency_frames frames after it was issued, and stops at once when told to. */
+class ServoLoop::Probe {
+ public:
+  Probe(const ServoConfig& servo, const Pose& initial) : pending_(servo.latency_frames, Screw::Zero()) {
+    robot_.setSamplingTime(1.0 / servo.rate_hz);
+    robot_.setMaxTranslationVelocity(servo.max_linear_speed_m_s);
+    robot_.setMaxRotationVelocity(servo.max_angular_speed_rad_s);
+    robot_.setPosition(initial.matrix());
+  }
+  vpHomogeneousMatrix wMp() { return robot_.getPosition(); }
+  /** Issues \p v; moves by the command issued latency_frames ago, for one sampling period. */
+  void command(const Screw& v) {
+    pending_.push_back(v);
+    move(pending_.front());
+    pending_.pop_front();
+  }
+  /** Zero velocity now, and drops the commands still in flight. */
+  void stop() {
+    std::fill(pending_.begin(), pending_.end(), Screw::Zero());
+    move(Screw::Zero());
+  }
+
+ private:
+  void move(const Screw& v) {
+    vpColVector screw(6);
+    for (int i = 0; i < 6; ++i) screw[i] = v(i);
+    robot_.setVelocity(vpRobot::CAMERA_FRAME, screw);
+  }
+  vpSimulatorCamera robot_;
+  std::deque<Screw> pending_;
+};
+
+Screw ServoLoop::control(vpServo& task, FeatureMoments& s, const SectionMeasurement& m, IterationRecord& r,
+                         RunResult& result) const {
+  s.build(m.s, m.interaction.L);
+  r.error = featureError(m.s, teaching_->measurement.s);
+  r.cond_L = conditionNumber(m.interaction.L);
+  const vpColVector v = task.computeControlLaw();
+  Screw screw;
+  for (int i = 0; i < 6; ++i) screw(i) = v[i];
+  if (!screw.allFinite()) {
+    result.status = RunStatus::numerical_failure;
+    result.message = "the control law gave a non-finite velocity (cond(L) = " + std::to_string(r.cond_L) + ")";
+    return Screw::Zero();
+  }
+  return saturate(screw, r.saturated);
+}
+
 RunResult ServoLoop::run(ServoObserver* observer) {
   if (!teaching_) teach();
   const Teaching& taught = *teaching_;
   RunResult result;
   if (taught.near_singular)
     result.warnings.push_back("cond(L) at the desired pose is " + std::to_string(taught.cond_L) +
-                              ": the desired section is near-singular (e.g. a symmetry plane), a and l1 barely "
-                              "change in elevation there");
+                              ": the desired section is near-singular (a plane near a symmetry plane or parallel "
+                              "to a principal plane of the model), a and l1 barely change in elevation there");
 
   const double dt = 1.0 / config_.servo.rate_hz;
-  vpSimulatorCamera robot;
-  robot.setSamplingTime(dt);
-  robot.setMaxTranslationVelocity(config_.servo.max_linear_speed_m_s);
-  robot.setMaxRotationVelocity(config_.servo.max_angular_speed_rad_s);
-  robot.setPosition(config_.probe.initial.matrix());
-
+  Probe probe(config_.servo, config_.probe.initial);
   FeatureMoments s, s_star;
   s_star.build(taught.measurement.s, taught.measurement.interaction.L);
   vpServo task;
@@ -90,51 +143,53 @@ RunResult ServoLoop::run(ServoObserver* observer) {
   task.setInteractionMatrixType(vpServo::CURRENT, vpServo::PSEUDO_INVERSE);
   task.setLambda(config_.servo.gain);
   task.addFeature(s, s_star);
+  FaultInjector faults(config_.faults, config_.ultrasound.dynamic_range_db, config_.servo.rate_hz);
 
   const ObjectShape* object = record_truth_ ? simulator_.object() : nullptr;
-  BScan image(config_.image);
+  BScan image(config_.image), previous;
   std::optional<TrueSection> truth;
-  int held = 0;
+  int within = 0, dropped = 0;
+  Pose previous_pose;
   tracker_.reset();
-  for (int k = 0; k < config_.servo.max_iterations; ++k) {
+  for (int k = 0; k < config_.servo.max_iterations && result.status == RunStatus::max_iterations; ++k) {
     const auto start = StageTimer::Clock::now();
-    const vpHomogeneousMatrix wMp = robot.getPosition();
+    const vpHomogeneousMatrix wMp = probe.wMp();
     simulator_.slicer().acquire(wMp, image);
+    faults.apply(k, image);
     auto t = timer_.lap("slice", start);
-    const SectionMeasurement m = tracker_.measure(image, wMp, *model_, &timer_);
-    t = StageTimer::Clock::now();
 
     IterationRecord r;
     r.iteration = k;
     r.time_s = k * dt;
     r.image = &image;
-    r.measurement = &m;
     r.pose_measured = Pose::fromMatrix(wMp);
-    bool stop = false;
-    if (!m.ok()) {
-      result.status = RunStatus::object_lost;
-      result.message = std::string("the contour failed (") + toString(m.report.status) + "): " + m.report.message;
-      stop = true;
+    const bool moved = k > 0 && (r.pose_measured.t_m != previous_pose.t_m ||
+                                 r.pose_measured.thetau_rad != previous_pose.thetau_rad);
+    SectionMeasurement m;
+    r.frame_dropped = frameDropped(image, previous, moved);
+    if (r.frame_dropped) {
+      if (++dropped > config_.servo.max_held_frames) {
+        result.status = RunStatus::frames_dropped;
+        result.message = std::to_string(dropped) + " consecutive frames dropped (black or frozen)";
+      }
     } else {
-      s.build(m.s, m.interaction.L);
-      r.error = featureError(m.s, taught.measurement.s);
-      const vpColVector v = task.computeControlLaw();
-      for (int i = 0; i < 6; ++i) r.v(i) = v[i];
-      r.cond_L = conditionNumber(m.interaction.L);
-      if (!r.v.allFinite()) {
-        r.v.setZero();
-        result.status = RunStatus::numerical_failure;
-        result.message = "the control law gave a non-finite velocity (cond(L) = " + std::to_string(r.cond_L) + ")";
-        stop = true;
+      dropped = 0;
+      m = tracker_.measure(image, wMp, *model_, &timer_);
+      t = StageTimer::Clock::now();
+      r.measurement = &m;
+      if (m.ok()) {
+        r.v = control(task, s, m, r, result);
       } else {
-        r.v = saturate(r.v, r.saturated);
+        result.status = RunStatus::object_lost;
+        result.message = std::string("the contour failed (") + toString(m.report.status) + "): " + m.report.message;
       }
     }
-    vpColVector v(6);
-    for (int i = 0; i < 6; ++i) v[i] = r.v(i);
-    robot.setVelocity(vpRobot::CAMERA_FRAME, v);
+    // A dropped frame is held with zero velocity; a stop is immediate, in-flight commands dropped.
+    if (result.status != RunStatus::max_iterations) probe.stop();
+    else probe.command(r.v);
     t = timer_.lap("control", t);
-    r.pose_after = Pose::fromMatrix(robot.getPosition());
+    r.pose_after = Pose::fromMatrix(probe.wMp());
+
     double truth_ms = 0;
     if (object) {
       truth = trueSection(*object, wMp, config_.image);
@@ -152,22 +207,22 @@ RunResult ServoLoop::run(ServoObserver* observer) {
 
     result.iterations = k + 1;
     result.final_pose = r.pose_after;
-    if (m.ok()) result.final_error = r.error;
     if (k == 0) {
       result.initial_image = BScan(image.pixels.clone(), image.geometry);
       result.initial_contour_px = m.contour_px;
     }
     if (m.ok()) {
+      result.final_error = r.error;
       result.final_image = BScan(image.pixels.clone(), image.geometry);
       result.final_contour_px = m.contour_px;
+      within = withinTolerance(r.error) ? within + 1 : 0;
+      if (within >= config_.servo.convergence.hold_frames && result.status == RunStatus::max_iterations) {
+        result.status = RunStatus::converged;
+        result.message = "every feature error within tolerance for " + std::to_string(within) + " frames";
+      }
     }
-    if (stop) break;
-    held = withinTolerance(r.error) ? held + 1 : 0;
-    if (held >= config_.servo.convergence.hold_frames) {
-      result.status = RunStatus::converged;
-      result.message = "every feature error within tolerance for " + std::to_string(held) + " frames";
-      break;
-    }
+    image.pixels.copyTo(previous.pixels);
+    previous_pose = r.pose_measured;
   }
   if (result.status == RunStatus::max_iterations)
     result.message = "servo.max_iterations = " + std::to_string(config_.servo.max_iterations) + " reached";

@@ -90,7 +90,19 @@ struct ServoConfig {
   int max_iterations = 2000;
   double max_linear_speed_m_s = 10e-3;          ///< key max_linear_speed_mm_s: the screw is scaled down to it
   double max_angular_speed_rad_s = 10 * M_PI / 180;  ///< key max_angular_speed_deg_s
+  int latency_frames = 0;     ///< frames between an image and the command computed from it reaching the robot
+  int max_held_frames = 5;    ///< consecutive dropped (black or frozen) frames held with zero velocity before stopping
   ConvergenceConfig convergence;
+};
+
+/** Faults injected into the acquisition, for robustness tests; all off by default. */
+struct FaultConfig {
+  int drop_period = 0;              ///< every drop_period-th frame starts a drop (0: none)
+  int drop_burst = 1;               ///< consecutive frames lost per drop
+  std::string drop_kind = "black";  ///< black (no signal) | frozen (the previous frame again)
+  double shadow_width_m = 0;        ///< key shadow_width_mm: a shadow band sweeping laterally across the image (0: none)
+  double shadow_db = 20;            ///< attenuation inside the band
+  double shadow_speed_m_s = 2e-3;   ///< key shadow_speed_mm_s: lateral speed of the band, from the left edge
 };
 
 /** The polar Fourier active contour of the segmentation (paper eqs. 4–7, PolarContour.h)
@@ -130,6 +142,7 @@ struct Config {
   VolumeConfig volume;
   ServoConfig servo;
   ContourConfig contour;
+  FaultConfig faults;
 
   /** Where the values came from (for messages): the file, and the keys set by --set. */
   std::string source_file;

@@ -9,7 +9,10 @@
 
 #include <Eigen/Core>
 
+#include <visp3/vs/vpServo.h>
+
 #include "usvs/Config.h"
+#include "usvs/FeatureMoments.h"
 #include "usvs/GroundTruth.h"
 #include "usvs/SectionTracker.h"
 #include "usvs/Simulator.h"
@@ -23,6 +26,7 @@ enum class RunStatus {
   max_iterations,     ///< servo.max_iterations frames without converging
   object_lost,        ///< the contour failed or the object left the image: zero velocity sent
   numerical_failure,  ///< the control law gave a non-finite velocity: zero velocity sent
+  frames_dropped,     ///< more than servo.max_held_frames consecutive black or frozen frames
 };
 const char* toString(RunStatus status);
 
@@ -44,13 +48,14 @@ struct IterationRecord {
   int iteration = 0;
   double time_s = 0;                    ///< at the frame's acquisition
   const BScan* image = nullptr;
-  const SectionMeasurement* measurement = nullptr;
+  const SectionMeasurement* measurement = nullptr;  ///< null for a dropped frame
   Eigen::Matrix<double, 5, 1> error = Eigen::Matrix<double, 5, 1>::Zero();  ///< s − s*, α wrapped
   Screw v = Screw::Zero();              ///< sent to the robot, after saturation
   Pose pose_measured;                   ///< where the frame was taken
   Pose pose_after;                      ///< after this iteration's motion
   double cond_L = 0;
   bool saturated = false;
+  bool frame_dropped = false;           ///< black or frozen frame: not measured, zero velocity held
   const TrueSection* truth = nullptr;   ///< at pose_measured (simulated volumes only)
   double dice_segmented = -1;           ///< segmented region vs true section (−1: no truth)
 };
@@ -91,7 +96,12 @@ class ServoLoop {
   const StageTimer& timer() const { return timer_; }
 
  private:
+  class Probe;
   bool withinTolerance(const Eigen::Matrix<double, 5, 1>& e) const;
+  /** v = −λ L⁺ (s − s*) through vpServo, saturated; zero (and result's status set) when
+   *  not finite. Fills r.error, r.cond_L, r.saturated. */
+  Screw control(vpServo& task, FeatureMoments& s, const SectionMeasurement& m, IterationRecord& r,
+                RunResult& result) const;
   /** Scales the screw down (direction kept) to the linear and angular speed limits. */
   Screw saturate(const Screw& v, bool& saturated) const;
 
@@ -103,6 +113,10 @@ class ServoLoop {
   std::optional<Teaching> teaching_;
   bool record_truth_;
 };
+
+/** Whether a frame carries no image: black (under 1 % of its pixels lit), or frozen (equal
+ *  to the previous frame although the probe moved). */
+bool frameDropped(const BScan& image, const BScan& previous, bool probe_moved);
 
 /** The normal model that config.model describes. */
 std::unique_ptr<SurfaceNormalModel> makeNormalModel(const ModelConfig& config);
