@@ -19,9 +19,9 @@ model:                        # the ellipsoid that best fits the lobed object, r
   semi_axes_mm: [15.5, 12.5, 11]
   rotation_deg: [0, 0, 15]
 
-probe:
-  desired: {position_mm: [0, 12, 2], rotation_deg: [3, -15, 5]}
-  initial: {position_mm: [3, 10, -1], rotation_deg: [-3, -5, 12]}
+probe:                        # desired: cond(L*) 4.4e3, off the model's symmetry planes
+  desired: {position_mm: [0, 12, 4], rotation_deg: [8, -15, 10]}
+  initial: {position_mm: [-3, 12, 2], rotation_deg: [8, -22, 2]}
 
 ultrasound:
   background_echogenicity_db: -70   # water: no scatterers worth the name, black after log compression
