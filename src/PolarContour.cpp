@@ -17,6 +17,9 @@ namespace {
 
 constexpr int kInteriorRings = 4;  ///< equal-area radial samples per ray for c_in
 constexpr int kBandRings = 2;      ///< equal-area radial samples per ray for c_out
+/** The force is linear in J up to kOutlierClamp·w: clamping it near ±w would cut the bright
+ *  speckle's long tail on one side of the boundary only and bias the edge towards it. */
+constexpr double kOutlierClamp = 8.0;
 
 /** J at (u, v) by bilinear interpolation, coordinates clamped to the image (≥ 2 × 2). */
 double sampleBilinear(const cv::Mat1f& J, double u, double v) {
@@ -166,7 +169,7 @@ double PolarContour::step(const FloatImage& J, Means means) {
     const bool in_image = u >= -0.5 && v >= -0.5 && u <= W && v <= H;
     const double delta = std::max(s * (cin_(n) - cout_(n)), 0.5 * contrast);
     const double F = in_image ? w * s * (sampleBilinear(J.pixels, u, v) - 0.5 * (cin_(n) + cout_(n))) / delta : -w;
-    force_(n) = contrast > 0 ? std::clamp(F, -w, w) : 0.0;
+    force_(n) = contrast > 0 ? std::clamp(F, -kOutlierClamp * w, kOutlierClamp * w) : 0.0;
   }
   Q_.noalias() = basis_.transpose() * force_;
   Q_ *= 2 * M_PI / n_;
@@ -177,10 +180,13 @@ double PolarContour::step(const FloatImage& J, Means means) {
     Q_.tail(h_ - hc).setZero();
   }
   const Eigen::VectorXd q_next = (c_over_tau_.cwiseProduct(q_) + Q_).cwiseQuotient(lhs_);
-  const Eigen::VectorXd dq = q_next - q_;
-  q_ = q_next;
-  // Parseval on the samples: mean_θ Δρ² = Δq0² + ½ Σ_k Δq_k².
-  return std::sqrt(dq(0) * dq(0) + 0.5 * dq.tail(2 * h_).squaredNorm());
+  Eigen::VectorXd dq = q_next - q_;
+  // Parseval on the samples: mean_θ Δρ² = Δq0² + ½ Σ_k Δq_k²; the step is limited to an RMS
+  // radial motion of w, after the projection, so that the force stays linear in J.
+  const double rms = std::sqrt(dq(0) * dq(0) + 0.5 * dq.tail(2 * h_).squaredNorm());
+  if (rms > w) dq *= w / rms;
+  q_ += dq;
+  return std::min(rms, w);
 }
 
 double PolarContour::edgeSupport(const FloatImage& J, double polarity) const {
