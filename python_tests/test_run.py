@@ -73,8 +73,8 @@ def test_config_yaml_reproduces_the_run(run, usvs, tmp_path):
 
 def test_object_out_of_the_image_is_lost_with_zero_velocity(usvs, tmp_path):
     out = tmp_path / "lost"
-    # 30 mm in elevation from the egg's centre: the image plane misses the object.
-    r = usvs("run", CONFIGS["egg_simulation"], "--out", out, "--set", "probe.initial.position_mm=[0, 12, 30]")
+    # 20 mm in elevation from the egg's centre (c = 10 mm), inside the volume: the plane misses the object.
+    r = usvs("run", CONFIGS["egg_simulation"], "--out", out, "--set", "probe.initial.position_mm=[0, 12, 20]")
     assert r.returncode == 1
     summary = read_summary(out / "summary.json")
     assert summary["status"] == "object_lost"
@@ -82,4 +82,4 @@ def test_object_out_of_the_image_is_lost_with_zero_velocity(usvs, tmp_path):
     assert len(log["iter"]) == summary["iterations"] >= 1
     assert all(log[c][-1] == 0.0 for c in ("vx", "vy", "vz", "wx", "wy", "wz"))
     assert json.loads((out / "summary.json").read_text())["final_pose"] == pytest.approx(
-        [0, 0.012, 0.030, *summary["initial_pose"][3:]], abs=1e-12)
+        [0, 0.012, 0.020, *summary["initial_pose"][3:]], abs=1e-12)

@@ -68,9 +68,11 @@ void Slicer::slice(const vpHomogeneousMatrix& wMp, BScan& out) const {
     const Eigen::Vector3d q0 = q00 + dv * v;
     double ulo = 0.0, uhi = image_.width - 1.0;
     for (int a = 0; a < 3; ++a) clipInterval(q0(a), du(a), n[a] - 1.0, ulo, uhi);
-    const int u_begin = std::max(0, int(std::ceil(ulo)));
-    const int u_end = std::min(image_.width, int(std::floor(uhi)) + 1);
-    std::fill(row, row + std::max(0, std::min(u_begin, image_.width)), 0);
+    // The columns [u_begin, u_end) inside the volume; empty when the row misses it.
+    const bool hits = ulo <= uhi;
+    const int u_begin = hits ? std::clamp(int(std::ceil(ulo)), 0, image_.width) : image_.width;
+    const int u_end = hits ? std::clamp(int(std::floor(uhi)) + 1, u_begin, image_.width) : image_.width;
+    std::fill(row, row + u_begin, 0);
     // 16.16 fixed point along the row, 12-bit interpolation weights; first the voxel
     // offsets and weights of the row (vectorisable), then the gathers.
     std::int32_t X = std::int32_t(std::lround((q0.x() + du.x() * u_begin) * kOne));
@@ -96,7 +98,7 @@ void Slicer::slice(const vpHomogeneousMatrix& wMp, BScan& out) const {
       const std::int32_t c1 = c01 + ((fy * (c11 - c01)) >> 12);
       row[u_begin + n] = static_cast<std::uint8_t>((c0 + ((fz * (c1 - c0)) >> 12) + 2048) >> 12);
     }
-    std::fill(row + std::max(u_begin, u_end), row + image_.width, 0);
+    std::fill(row + u_end, row + image_.width, 0);
   }
 }
 

@@ -119,6 +119,20 @@ TEST(Slicer, IdentityPoseReadsTheVolumePlane) {
   EXPECT_NEAR(b.pixels(10, 20), expected, 0.5 + 1e-9);
 }
 
+TEST(Slicer, PlanesMissingTheVolumeAreBlack) {
+  // Rows entirely beside the volume, planes far away, planes parallel to a face outside it.
+  const Volume volume = rampVolume();
+  ImageGeometry image{64, 48, 0.3e-3};
+  Slicer slicer(volume, image, 3.0, 1);
+  for (const vpHomogeneousMatrix& wMp :
+       {vpHomogeneousMatrix(0, 0, 0.5, 0, 0, 0), vpHomogeneousMatrix(1.0, 0, 0, 0, 0, 0),
+        vpHomogeneousMatrix(0, 0, 30e-3, 0.3, 0.2, 0.1), vpHomogeneousMatrix(-30e-3, 0, 0, 0, 1.5707963, 0),
+        vpHomogeneousMatrix(0, -40e-3, 0, 1.5707963, 0, 0)}) {
+    const BScan b = slicer.acquire(wMp);
+    EXPECT_EQ(cv::countNonZero(b.pixels), 0) << wMp;
+  }
+}
+
 TEST(Slicer, ConsecutiveFramesOfAStillProbeDiffer) {
   const Volume volume = rampVolume();
   ImageGeometry image{40, 40, 0.3e-3};
