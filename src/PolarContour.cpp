@@ -213,19 +213,22 @@ ContourReport PolarContour::check(const FloatImage& J, int iterations, bool movi
   std::ostringstream msg;
   msg.precision(3);
   const double mean_rho = q_(0), min_rho = rho_.minCoeff();
+  // A sample within 1 px of the border: the object is cut by it (the force keeps the curve in).
   int outside = 0;
   for (const Eigen::Vector2d& p : pointsPx())
-    outside += p.x() < -0.5 || p.y() < -0.5 || p.x() > J.pixels.cols - 0.5 || p.y() > J.pixels.rows - 0.5;
+    outside += p.x() < 0.5 || p.y() < 0.5 || p.x() > J.pixels.cols - 1.5 || p.y() > J.pixels.rows - 1.5;
   const bool wrong_polarity = (config_.contrast == "dark" && r.contrast_db > 0) ||
                               (config_.contrast == "bright" && r.contrast_db < 0);
-  if (mean_rho < config_.min_radius_px || min_rho <= 0) {
+  if (mean_rho < config_.min_radius_px) {
     r.status = ContourStatus::collapsed;
-    msg << "contour collapsed: mean radius " << mean_rho << " px, smallest " << min_rho << " px (minimum "
-        << config_.min_radius_px << " px)";
+    msg << "contour collapsed: mean radius " << mean_rho << " px (minimum " << config_.min_radius_px << " px)";
   } else if (outside > 0) {
     r.status = ContourStatus::left_image;
-    msg << outside << " of " << n_ << " contour samples lie outside the " << J.pixels.cols << "x" << J.pixels.rows
-        << " image";
+    msg << outside << " of " << n_ << " contour samples lie on or outside the border of the " << J.pixels.cols
+        << "x" << J.pixels.rows << " image";
+  } else if (min_rho <= 0) {
+    r.status = ContourStatus::collapsed;
+    msg << "contour collapsed: it crosses its centre (smallest radius " << min_rho << " px)";
   } else if (wrong_polarity || std::abs(r.contrast_db) < config_.min_contrast_db) {
     r.status = ContourStatus::low_contrast;
     msg << "inside/outside contrast " << r.contrast_db << " dB"

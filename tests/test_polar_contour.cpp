@@ -355,3 +355,122 @@ TEST(PolarContour, HeartInWaterFromAFarCircle) { coldStartAtRandomPoses("heart",
 TEST(PolarContour, TracksTheEllipsoidOver100Frames) { trackAlongAPath("ellipsoid"); }
 TEST(PolarContour, TracksTheEggOver100Frames) { trackAlongAPath("egg"); }
 TEST(PolarContour, TracksTheHeartInWaterOver100Frames) { trackAlongAPath("heart"); }
+
+namespace {
+
+/** A 256 × 256 B-scan: grey \p outside with a disc of grey \p inside, centre (128, 128),
+ *  radius \p radius_px, plus Gaussian noise of 8 grey levels (fixed seed). */
+BScan discImage(int inside, int outside, double radius_px) {
+  const ImageGeometry g;
+  cv::Mat1b img(g.height, g.width, uchar(outside));
+  cv::circle(img, cv::Point(128, 128), int(std::lround(radius_px)), cv::Scalar(inside), cv::FILLED);
+  cv::Mat1f noise(img.size());
+  cv::RNG rng(1);
+  rng.fill(noise, cv::RNG::NORMAL, 0, 8);
+  cv::Mat1f f;
+  img.convertTo(f, CV_32F);
+  f += noise;
+  f.convertTo(img, CV_8U);
+  return BScan(img, g);
+}
+
+ContourReport segmentDisc(const BScan& image, ContourConfig c, double init_radius_px,
+                          Eigen::Vector2d centre = {128, 128}) {
+  Preprocessor pre(c);
+  PolarContour contour(c);
+  contour.initCircle(centre, init_radius_px);
+  return contour.segment(pre.intensity(image));
+}
+
+}  // namespace
+
+TEST(PolarContourStatus, ConvergedOnADarkAndOnABrightDisc) {
+  for (const auto& [inside, outside] : {std::pair{60, 160}, std::pair{180, 20}}) {
+    const ContourReport r = segmentDisc(discImage(inside, outside, 40), ContourConfig{}, 55, {133, 124});
+    EXPECT_EQ(r.status, ContourStatus::converged) << inside << " in " << outside << ": " << r.message;
+  }
+}
+
+TEST(PolarContourStatus, CollapsedOnADiscSmallerThanTheMinimumRadius) {
+  ContourConfig c;
+  c.min_radius_px = 10;
+  const ContourReport r = segmentDisc(discImage(20, 200, 6), c, 14);
+  EXPECT_EQ(r.status, ContourStatus::collapsed) << r.message;
+}
+
+TEST(PolarContourStatus, LeftTheImageOnADiscCutByTheBorder) {
+  // A disc centred 10 px from the right border: its contour runs along the border.
+  const ImageGeometry g;
+  cv::Mat1b img(g.height, g.width, uchar(180));
+  cv::circle(img, cv::Point(240, 128), 40, cv::Scalar(40), cv::FILLED);
+  ContourConfig c;
+  Preprocessor pre(c);
+  PolarContour contour(c);
+  contour.initCircle({225, 128}, 15);
+  const ContourReport r = contour.segment(pre.intensity(BScan(img, g)));
+  EXPECT_EQ(r.status, ContourStatus::left_image) << r.message;
+}
+
+TEST(PolarContourStatus, LowContrastWithoutAnObject) {
+  const ContourReport r = segmentDisc(discImage(120, 120, 40), ContourConfig{}, 40);
+  EXPECT_EQ(r.status, ContourStatus::low_contrast) << r.message;
+}
+
+TEST(PolarContourStatus, LowContrastWhenThePolarityIsTheWrongOne) {
+  ContourConfig c;
+  c.contrast = "dark";
+  const ContourReport r = segmentDisc(discImage(200, 60, 40), c, 45);
+  EXPECT_EQ(r.status, ContourStatus::low_contrast) << r.message;
+}
+
+TEST(PolarContourStatus, WeakEdgeWhenTheCurveSitsInsideUniformTissue) {
+  // One step from a circle well outside a dark disc: the interior holds the disc (contrast),
+  // but the curve itself sees no edge.
+  ContourConfig c;
+  c.max_iterations = 1;
+  const ContourReport r = segmentDisc(discImage(20, 180, 50), c, 65);
+  EXPECT_EQ(r.status, ContourStatus::weak_edge) << r.message;
+}
+
+TEST(PolarContourStatus, NotConvergedWhenStoppedEarly) {
+  ContourConfig c;
+  c.max_iterations = 1;
+  const ContourReport r = segmentDisc(discImage(20, 180, 50), c, 56);
+  EXPECT_EQ(r.status, ContourStatus::not_converged) << r.message;
+}
+
+TEST(PolarContourStatus, NotStarShapedWhenTheCurveCrossesItsCentre) {
+  ContourConfig c;
+  PolarContour contour(c);
+  Eigen::VectorXd q = Eigen::VectorXd::Zero(2 * c.harmonics + 1);
+  q(0) = 10;
+  q(1) = 9.9;
+  q(2) = 9;
+  contour.set({128, 128}, q);
+  Preprocessor pre(c);
+  const ContourReport r = contour.track(pre.intensity(discImage(20, 180, 20)));
+  EXPECT_EQ(r.status, ContourStatus::not_star_shaped) << r.message;
+}
+
+TEST(PolarContour, RecentringACurveNotStarShapedAboutItsCentroidMovesPartWayAndKeepsTheCurve) {
+  ContourConfig c;
+  PolarContour contour(c);
+  // A strongly lobed curve about (100, 100) whose centroid is far off its centre.
+  Eigen::VectorXd q = Eigen::VectorXd::Zero(2 * c.harmonics + 1);
+  q(0) = 20;
+  q(1) = 10;
+  q(3) = 4;
+  contour.set({100, 100}, q);
+  const std::vector<Eigen::Vector2d> before = contour.pointsPx();
+  const Eigen::Vector2d g = contour.centroidPx();
+  ASSERT_TRUE(contour.recentre());
+  // The centre moved towards the centroid (not beyond), and the curve is the same curve up
+  // to the truncation of ρ about the new centre to h harmonics.
+  const Eigen::Vector2d moved = contour.centre() - Eigen::Vector2d(100, 100);
+  EXPECT_GE(moved.dot(g - Eigen::Vector2d(100, 100)), 0.0);
+  EXPECT_LE(moved.norm(), (g - Eigen::Vector2d(100, 100)).norm() + 1e-9);
+  for (const Eigen::Vector2d& p : before) {
+    const Eigen::Vector2d d = p - contour.centre();
+    EXPECT_NEAR(contour.rho(std::atan2(d.y(), d.x())), d.norm(), 1.0);  // truncation to h harmonics
+  }
+}

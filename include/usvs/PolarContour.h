@@ -55,7 +55,7 @@ enum class ContourStatus {
   converged,       ///< a valid contour
   not_converged,   ///< still moving after max_iterations steps
   collapsed,       ///< mean radius below min_radius_px, or a radius ≤ 0
-  left_image,      ///< part of the contour lies outside the image
+  left_image,      ///< part of the contour lies on (within 1 px of) or beyond the image border
   low_contrast,    ///< inside/outside contrast below min_contrast_db, or of the wrong polarity
   weak_edge,       ///< too few samples see a local edge (fraction below min_edge_support)
   not_star_shaped  ///< the curve is not star-shaped about its centroid: cannot re-centre
