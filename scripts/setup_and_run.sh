@@ -6,7 +6,6 @@ cd "$(dirname "$0")/.."
 scripts/install_deps.sh
 scripts/build.sh
 out=out/egg_simulation
-mkdir -p "$out"
-build/usvs slice config/egg_simulation.yaml --out "$out/desired.png"
-build/usvs slice config/egg_simulation.yaml --pose initial --out "$out/initial.png"
-echo "usvs: B-scans at the desired and initial poses in $out/"
+build/usvs run config/egg_simulation.yaml --out "$out" || status=$?
+echo "usvs: figures in $out/figures/ (run.png first), log in $out/log.csv, summary in $out/summary.json"
+exit "${status:-0}"
