@@ -7,7 +7,10 @@ paper's Fig. 2a: 1.75x the object's equivalent radius, offset by 20 % of it).
 Prints time [ms] and Dice against the true section for each method, per scene.
 
     python3 -m venv /tmp/venv-bench && /tmp/venv-bench/bin/pip install -r bench/requirements.txt
-    /tmp/venv-bench/bin/python bench/bench_segmentation.py --usvs build/usvs
+    /tmp/venv-bench/bin/python bench/bench_segmentation.py --usvs build/usvs --bench-contour build-bench/bench_contour
+
+With --bench-contour (bench/CMakeLists.txt builds it), a second table gives the contour's
+tracking-update and cold-start medians on one core (taskset -c 0) for the three configs.
 """
 import argparse
 import json
@@ -105,12 +108,29 @@ def otsu_largest(img, c):
     return lab == best.label
 
 
+def speed_table(args):
+    """Tracking and cold-start medians of the polar contour, one core, preprocessing included."""
+    configs = ["config/egg_simulation.yaml", "config/ellipsoid_exact.yaml", "config/heart_exvivo.yaml"]
+    r = subprocess.run(["taskset", "-c", "0", args.bench_contour] + configs + ["--set", "volume.cache_dir=" + args.cache],
+                       capture_output=True, text=True, check=True)
+    print("\npolar contour speed, one core (taskset -c 0), preprocessing included")
+    print("  %-30s %14s %8s %16s %8s" % ("config", "tracking ms", "steps", "cold start ms", "steps"))
+    for line in r.stdout.splitlines():
+        j = json.loads(line)
+        print("  %-30s %14.3f %8d %16.3f %8d" % (os.path.basename(j["config"]), j["tracking_median_ms"],
+                                                 j["tracking_steps_median"], j["cold_start_median_ms"],
+                                                 j["cold_start_steps_median"]))
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--usvs", default="build/usvs")
     ap.add_argument("--images", type=int, default=4, help="poses per scene")
     ap.add_argument("--cache", default=".usvs_cache", help="volume.cache_dir")
+    ap.add_argument("--bench-contour", default="", help="bench_contour executable (speed table; empty: skip)")
     args = ap.parse_args()
+    if args.bench_contour:
+        speed_table(args)
     rng = np.random.default_rng(1)
     methods = [("ours (usvs segment)", None), ("skimage active_contour", snake),
                ("skimage morph. Chan-Vese", chan_vese), ("skimage morph. geodesic AC", geodesic),
