@@ -27,7 +27,7 @@ struct Circle {
  *     of its centroid to the image centre, R half the smaller image side: the largest
  *     component nearest the centre that is not the background wins; components smaller
  *     than a disc of radius 2·min_radius_px are ignored;
- *  5. the circle at its centroid with its equivalent radius √(area/π).
+ *  4. the circle at its centroid with its equivalent radius √(area/π).
  *  \return nothing when no component qualifies; \p why then says so. */
 std::optional<Circle> automaticInitialCircle(const BScan& image, const ContourConfig& config, std::string* why);
 
