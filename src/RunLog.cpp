@@ -37,7 +37,7 @@ std::vector<std::string> CsvRunLog::columns() {
 
 CsvRunLog::CsvRunLog(const std::string& path, const Features& s_star) : out_(path), s_star_(s_star) {
   if (!out_) throw std::runtime_error("cannot write " + path);
-  out_.precision(12);
+  out_.precision(std::numeric_limits<double>::max_digits10);  // exact round trip
   const auto c = columns();
   for (std::size_t i = 0; i < c.size(); ++i) out_ << (i ? "," : "") << c[i];
   out_ << std::endl;

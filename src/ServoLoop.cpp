@@ -70,10 +70,10 @@ Screw ServoLoop::saturate(const Screw& v, bool& saturated) const {
   return v / excess;
 }
 
-bool frameDropped(const BScan& image, const BScan& previous, bool probe_moved) {
+bool frameDropped(const BScan& image, const BScan& previous, bool should_change) {
   const int lit = cv::countNonZero(image.pixels);
   if (lit < 0.01 * image.pixels.total()) return true;  // black: no signal
-  return probe_moved && !previous.pixels.empty() && cv::norm(image.pixels, previous.pixels, cv::NORM_INF) == 0;
+  return should_change && !previous.pixels.empty() && cv::norm(image.pixels, previous.pixels, cv::NORM_INF) == 0;
 }
 
 /** The probe of a run: a free-flying vpSimulatorCamera that executes each command
@@ -149,6 +149,7 @@ RunResult ServoLoop::run(ServoObserver* observer) {
   BScan image(config_.image), previous;
   std::optional<TrueSection> truth;
   int within = 0, dropped = 0;
+  const bool noisy_scanner = config_.ultrasound.frame_noise_gray > 0;
   Pose previous_pose;
   tracker_.reset();
   for (int k = 0; k < config_.servo.max_iterations && result.status == RunStatus::max_iterations; ++k) {
@@ -163,10 +164,11 @@ RunResult ServoLoop::run(ServoObserver* observer) {
     r.time_s = k * dt;
     r.image = &image;
     r.pose_measured = Pose::fromMatrix(wMp);
-    const bool moved = k > 0 && (r.pose_measured.t_m != previous_pose.t_m ||
-                                 r.pose_measured.thetau_rad != previous_pose.thetau_rad);
+    // A new frame must differ from the last one when the probe moved or the scanner is noisy.
+    const bool should_change = noisy_scanner || (k > 0 && (r.pose_measured.t_m != previous_pose.t_m ||
+                                                           r.pose_measured.thetau_rad != previous_pose.thetau_rad));
     SectionMeasurement m;
-    r.frame_dropped = frameDropped(image, previous, moved);
+    r.frame_dropped = frameDropped(image, previous, should_change);
     if (r.frame_dropped) {
       if (++dropped > config_.servo.max_held_frames) {
         result.status = RunStatus::frames_dropped;

@@ -115,8 +115,9 @@ class ServoLoop {
 };
 
 /** Whether a frame carries no image: black (under 1 % of its pixels lit), or frozen (equal
- *  to the previous frame although the probe moved). */
-bool frameDropped(const BScan& image, const BScan& previous, bool probe_moved);
+ *  to the previous frame although it \p should_change: the probe moved, or the scanner's
+ *  acquisition noise makes every real frame new). */
+bool frameDropped(const BScan& image, const BScan& previous, bool should_change);
 
 /** The normal model that config.model describes. */
 std::unique_ptr<SurfaceNormalModel> makeNormalModel(const ModelConfig& config);
