@@ -20,6 +20,17 @@ model:                        # the estimated (pre-operative) ellipsoid behind L
   center_mm: [1, 39, 0.5]     # fitted roughly: off by about 1 mm
   semi_axes_mm: [21, 12.5, 10.5]
   rotation_deg: [0, 0, 3]
+  online:                     # kind online: normals estimated from successive contours and probe poses
+    forgetting_factor: 0.95   # weight of a key frame relative to the next
+    max_keyframes: 40         # key frames kept
+    neighbours: 2             # contour samples on each side used in a direction's local fit
+    neighbourhood_radius_mm: 5     # support of the spatial kernel of the local fit
+    keyframe_motion_mm: 0.1        # out-of-plane motion that makes a frame a new key frame
+    min_excitation_mm: 0.3         # below this spread in elevation a direction keeps the fallback normal (nz = 0)
+    robust_threshold_mm: 0.2       # Huber threshold on the fit residual
+    robust_iterations: 3
+    excitation_mm: 1          # elevation dither added to the command while directions are on the fallback
+    excitation_hz: 0.5
 
 probe:                        # world-frame poses of the probe (origin: middle of the transducer face)
   desired: {position_mm: [0, 12, 3], rotation_deg: [3, -15, 0]}   # taught by showing; off the symmetry planes

@@ -261,6 +261,19 @@ void describeModel(Archive& ar, ModelConfig& c) {
   ar.template vector<3>("center_mm", c.center_m, kAny, kMm);
   ar.template vector<3>("semi_axes_mm", c.semi_axes_m, kPositive, kMm);
   ar.template vector<3>("rotation_deg", c.rotation_rad, kAny, kDeg);
+  ar.section("online", [&] {
+    OnlineModelConfig& o = c.online;
+    ar.number("forgetting_factor", o.forgetting_factor, {0.0, 1.0, true, false});
+    ar.integer("max_keyframes", o.max_keyframes, 1, 10000);
+    ar.integer("neighbours", o.neighbours, 1, 16);
+    ar.number("neighbourhood_radius_mm", o.neighbourhood_radius_m, kPositive, kMm);
+    ar.number("keyframe_motion_mm", o.keyframe_motion_m, kPositive, kMm);
+    ar.number("min_excitation_mm", o.min_excitation_m, kPositive, kMm);
+    ar.number("robust_threshold_mm", o.robust_threshold_m, kPositive, kMm);
+    ar.integer("robust_iterations", o.robust_iterations, 0, 100);
+    ar.number("excitation_mm", o.excitation_m, kNonNegative, kMm);
+    ar.number("excitation_hz", o.excitation_hz, kPositive);
+  });
 }
 
 template <class Archive>

@@ -23,6 +23,17 @@ ObjectShape::ObjectShape(const Eigen::Vector3d& center_m, const Eigen::Vector3d&
   oMw_ = wMo.inverse();
 }
 
+Eigen::Vector3d ObjectShape::normal(const Eigen::Vector3d& wP) const {
+  constexpr double h = 1e-6;
+  Eigen::Vector3d g;
+  for (int a = 0; a < 3; ++a) {
+    const Eigen::Vector3d d = Eigen::Vector3d::Unit(a) * h;
+    g(a) = (F(wP + d) - F(wP - d)) / (2 * h);
+  }
+  const double norm = g.norm();
+  return norm > 0 ? Eigen::Vector3d(g / norm) : Eigen::Vector3d::Zero();
+}
+
 Eigen::AlignedBox3d ObjectShape::bounds() const {
   // The object lies inside the box of semi-axes bound_scale·(a, b, c) in its own frame.
   const Eigen::Vector3d half = (wRo_.cwiseAbs() * axes_) * bound_scale_;

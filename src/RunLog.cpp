@@ -30,7 +30,7 @@ std::vector<std::string> CsvRunLog::columns() {
   for (const char* n : {"vx", "vy", "vz", "wx", "wy", "wz", "tx", "ty", "tz", "tux", "tuy", "tuz"}) c.push_back(n);
   for (const char* n : Features::names()) c.push_back(std::string(n) + "_true");
   for (const char* n : {"dice_segmented", "cond_L", "grazing_points", "saturated", "contour_iterations", "contour_ok",
-                        "frame_dropped"})
+                        "frame_dropped", "fallback_points", "normal_error"})
     c.push_back(n);
   return c;
 }
@@ -61,6 +61,8 @@ void CsvRunLog::onIteration(const IterationRecord& r) {
   row.push_back(r.measurement ? r.measurement->report.iterations : 0);
   row.push_back(ok ? 1 : 0);
   row.push_back(r.frame_dropped ? 1 : 0);
+  row.push_back(ok ? double(r.fallback_points) : kNan);
+  row.push_back(r.normal_error_rad);
   for (std::size_t i = 0; i < row.size(); ++i) out_ << (i ? "," : "") << row[i];
   out_ << std::endl;  // flushed: a killed run leaves every completed row
 }
@@ -77,7 +79,11 @@ nlohmann::json runSummary(const Config& config, const Teaching& teaching, const 
   j["initial_pose"] = toVector(config.probe.initial);
   j["s_desired"] = toVector(teaching.measurement.s.vector());
   j["feature_names"] = Features::names();
-  j["cond_L_desired"] = number(teaching.cond_L);
+  // An online model has no normals at the desired pose before moving: there, the cond(L) at
+  // the last frame (where s = s* once converged) stands for it.
+  j["cond_L_desired"] = number(config.model.kind == "online" ? result.cond_L_final : teaching.cond_L);
+  j["cond_L_final"] = number(result.cond_L_final);
+  j["model"] = config.model.kind;
   j["near_singular_desired"] = teaching.near_singular;
   j["dice_final_vs_desired"] = result.dice_final_vs_desired >= 0 ? number(result.dice_final_vs_desired) : nullptr;
   nlohmann::json timing;

@@ -8,7 +8,7 @@ SectionTracker::SectionTracker(const ContourConfig& config)
     : config_(config), preprocessor_(config), contour_(config) {}
 
 SectionMeasurement SectionTracker::measure(const BScan& image, const vpHomogeneousMatrix& wMp,
-                                           const SurfaceNormalModel& model, StageTimer* timer) {
+                                           SurfaceNormalModel& model, StageTimer* timer) {
   SectionMeasurement m;
   auto t = StageTimer::Clock::now();
   const FloatImage& J = preprocessor_.intensity(image);
@@ -25,6 +25,7 @@ SectionMeasurement SectionTracker::measure(const BScan& image, const vpHomogeneo
       return m;
     }
     contour_.initCircle(circle->centre_px, circle->radius_px);
+    model.reset();
     m.report = contour_.segment(J);
   }
   if (timer) t = timer->lap("contour", t);
@@ -35,6 +36,7 @@ SectionMeasurement SectionTracker::measure(const BScan& image, const vpHomogeneo
   m.moments = Moments::ofPolygon(m.contour_xy);
   m.s = Features::of(m.moments);
   if (timer) t = timer->lap("moments", t);
+  model.update(m.contour_xy, wMp);
   m.interaction = interactionMatrix(m.contour_xy, wMp, model);
   if (timer) timer->lap("interaction", t);
   return m;

@@ -11,6 +11,7 @@
 #include "usvs/FaultInjector.h"
 #include "usvs/FeatureMoments.h"
 #include "usvs/ObjectShape.h"
+#include "usvs/OnlineNormalModel.h"
 
 namespace usvs {
 
@@ -26,6 +27,7 @@ const char* toString(RunStatus status) {
 }
 
 std::unique_ptr<SurfaceNormalModel> makeNormalModel(const ModelConfig& config) {
+  if (config.kind == "online") return std::make_unique<OnlineNormalModel>(config.online);
   return std::make_unique<EllipsoidNormalModel>(makeModelEllipsoid(config));
 }
 
@@ -48,8 +50,10 @@ const Teaching& ServoLoop::teach() {
     throw InputError(config_.source_file + ": probe.desired",
                      "a pose whose B-scan shows the object, to learn s* from (" +
                          std::string(toString(t.measurement.report.status)) + ": " + t.measurement.report.message + ")");
-  t.cond_L = conditionNumber(t.measurement.interaction.L);
-  t.near_singular = nearSingular(t.cond_L);
+  if (config_.model.kind == "ellipsoid") {  // an online estimate has seen no motion yet: known at the end
+    t.cond_L = conditionNumber(t.measurement.interaction.L);
+    t.near_singular = nearSingular(t.cond_L);
+  }
   if (const ObjectShape* object = simulator_.object()) t.truth = trueSection(*object, wMp, config_.image);
   teaching_ = std::move(t);
   return *teaching_;
@@ -109,6 +113,13 @@ class ServoLoop::Probe {
   std::deque<Screw> pending_;
 };
 
+Screw ServoLoop::excitation(double t) const {
+  const OnlineModelConfig& o = config_.model.online;
+  Screw v = Screw::Zero();
+  v(2) = o.excitation_m * 2 * M_PI * o.excitation_hz * std::cos(2 * M_PI * o.excitation_hz * t);
+  return v;
+}
+
 Screw ServoLoop::control(vpServo& task, FeatureMoments& s, const SectionMeasurement& m, IterationRecord& r,
                          RunResult& result) const {
   s.build(m.s, m.interaction.L);
@@ -149,6 +160,7 @@ RunResult ServoLoop::run(ServoObserver* observer) {
   BScan image(config_.image), previous;
   std::optional<TrueSection> truth;
   int within = 0, dropped = 0;
+  double excited_s = 0;  // time spent exciting the online estimate
   const bool noisy_scanner = config_.ultrasound.frame_noise_gray > 0;
   Pose previous_pose;
   tracker_.reset();
@@ -181,6 +193,12 @@ RunResult ServoLoop::run(ServoObserver* observer) {
       r.measurement = &m;
       if (m.ok()) {
         r.v = control(task, s, m, r, result);
+        r.fallback_points = model_->fallbackCount();
+        if (r.fallback_points > 0 && config_.model.kind == "online") {
+          r.v = saturate(r.v + excitation(excited_s), r.saturated);
+          excited_s += dt;
+        }
+        if (object) r.normal_error_rad = meanAngleError(*model_, TrueSurfaceNormals(*object), m.contour_xy, wMp);
       } else {
         result.status = RunStatus::object_lost;
         result.message = std::string("the contour failed (") + toString(m.report.status) + "): " + m.report.message;
@@ -215,6 +233,7 @@ RunResult ServoLoop::run(ServoObserver* observer) {
     }
     if (m.ok()) {
       result.final_error = r.error;
+      result.cond_L_final = r.cond_L;
       result.final_image = BScan(image.pixels.clone(), image.geometry);
       result.final_contour_px = m.contour_px;
       within = withinTolerance(r.error) ? within + 1 : 0;

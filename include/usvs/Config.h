@@ -27,12 +27,28 @@ struct ObjectConfig {
   double lobe_amplitude = 0.25;   ///< lobed: relative radial modulation, in [0, 0.6]
 };
 
+/** Parameters of the online normal estimate (OnlineNormalModel.h gives the equations), and
+ *  of the excitation that the loop adds while directions are still on the fallback. */
+struct OnlineModelConfig {
+  double forgetting_factor = 0.95;        ///< λ of (4), in (0, 1]: weight of a key frame relative to the next
+  int max_keyframes = 40;                 ///< key frames kept: 4 mm of elevation travel at δ_kf, λ^40 ≈ 0.13
+  int neighbours = 2;                     ///< k of (2): samples on each side of the nearest point, ≥ 1
+  double neighbourhood_radius_m = 5e-3;   ///< r of (2) [m]: support of the spatial kernel
+  double keyframe_motion_m = 0.1e-3;      ///< δ_kf of (8) [m]
+  double min_excitation_m = 0.3e-3;       ///< E_min of (7) [m]
+  double robust_threshold_m = 0.2e-3;     ///< δ of (4) [m], Huber's threshold on the residual along e_m
+  int robust_iterations = 3;              ///< reweighting passes of (4) after the least-squares one, ≥ 0
+  double excitation_m = 1e-3;             ///< key excitation_mm: amplitude of the elevation dither while on the fallback
+  double excitation_hz = 0.5;             ///< its frequency
+};
+
 /** Where the interaction matrix takes its surface normals from. */
 struct ModelConfig {
   std::string kind = "ellipsoid";                             ///< ellipsoid | online
   Eigen::Vector3d center_m{0.0, 0.040, 0.0};                  ///< key center_mm
   Eigen::Vector3d semi_axes_m{0.020, 0.012, 0.010};           ///< key semi_axes_mm
   Eigen::Vector3d rotation_rad = Eigen::Vector3d::Zero();     ///< key rotation_deg
+  OnlineModelConfig online;                                   ///< kind online only
 };
 
 /** Desired (teach-by-showing) and initial probe poses in the world frame. */

@@ -9,6 +9,7 @@
 #include "usvs/BScan.h"
 #include "usvs/Moments.h"
 #include "usvs/ObjectShape.h"
+#include "usvs/SurfaceNormalModel.h"
 
 namespace usvs {
 
@@ -25,6 +26,17 @@ struct TrueSection {
  *  supersample × supersample grid per pixel. */
 TrueSection trueSection(const ObjectShape& object, const vpHomogeneousMatrix& wMp, const ImageGeometry& image,
                         int supersample = 4);
+
+/** The true object's surface normals, as a normal model: the reference that estimated
+ *  normals are compared with (never used for control). */
+class TrueSurfaceNormals : public SurfaceNormalModel {
+ public:
+  explicit TrueSurfaceNormals(const ObjectShape& object) : object_(object) {}
+  Eigen::Vector3d normal(const Eigen::Vector3d& wP, std::size_t) const override { return object_.normal(wP); }
+
+ private:
+  const ObjectShape& object_;
+};
 
 /** Dice overlap 2|A∩B| / (|A| + |B|) of two coverage images of equal geometry. */
 double dice(const FloatImage& a, const FloatImage& b);

@@ -19,6 +19,9 @@ class ObjectShape {
   /** Implicit function of the world point [m]: < 0 inside, 0 on the surface, > 0 outside. */
   double F(const Eigen::Vector3d& wP) const { return Fo(oMw_ * wP); }
   bool contains(const Eigen::Vector3d& wP) const { return F(wP) < 0.0; }
+  /** Unit outward normal ∇F/‖∇F‖ at a world point [m] (central differences, step 1 µm);
+   *  zero where the gradient vanishes. */
+  Eigen::Vector3d normal(const Eigen::Vector3d& wP) const;
   /** A world-frame box that contains the object [m]. */
   Eigen::AlignedBox3d bounds() const;
   /** The exact ellipsoid when the object is one, to use closed-form sections. */

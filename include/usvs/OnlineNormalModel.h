@@ -52,21 +52,10 @@
 #include <Eigen/Core>
 #include <visp3/core/vpHomogeneousMatrix.h>
 
+#include "usvs/Config.h"
 #include "usvs/SurfaceNormalModel.h"
 
 namespace usvs {
-
-/** Parameters of the online normal estimate (see the file comment for the equations). */
-struct OnlineModelConfig {
-  double forgetting_factor = 0.95;        ///< λ of (4), in (0, 1]: weight of a key frame relative to the next
-  int max_keyframes = 40;                 ///< key frames kept: 4 mm of elevation travel at δ_kf, λ^40 ≈ 0.13
-  int neighbours = 2;                     ///< k of (2): samples on each side of the nearest point, ≥ 1
-  double neighbourhood_radius_m = 5e-3;   ///< r of (2) [m]: support of the spatial kernel
-  double keyframe_motion_m = 0.1e-3;      ///< δ_kf of (8) [m]
-  double min_excitation_m = 0.3e-3;       ///< E_min of (7) [m]
-  double robust_threshold_m = 0.2e-3;     ///< δ of (4) [m], Huber's threshold on the residual along e_m
-  int robust_iterations = 3;              ///< reweighting passes of (4) after the least-squares one, ≥ 0
-};
 
 /** Throws std::invalid_argument naming the first field of \p config out of range. */
 void validate(const OnlineModelConfig& config);
@@ -83,10 +72,10 @@ class OnlineNormalModel : public SurfaceNormalModel {
    *         ray θ_n = 2πn/N; N ≥ 2k + 1. A change of N forgets the history.
    *  \param wMp probe pose in the world frame at this frame
    *  \throws std::invalid_argument when N < 2k + 1 or a coordinate is not finite. */
-  void update(const std::vector<Eigen::Vector2d>& contour_xy, const vpHomogeneousMatrix& wMp);
+  void update(const std::vector<Eigen::Vector2d>& contour_xy, const vpHomogeneousMatrix& wMp) override;
 
   /** Forgets the history (e.g. when the tracker restarts cold): every direction falls back. */
-  void reset();
+  void reset() override;
 
   /** \copydoc SurfaceNormalModel::normal
    *  The estimate (5) or the fallback (7) for direction \p index of the last update(), whose
@@ -97,7 +86,7 @@ class OnlineNormalModel : public SurfaceNormalModel {
   /** Whether direction \p index has its estimate (5) rather than the fallback (7) or no normal. */
   bool converged(std::size_t index) const;
   /** Number of directions not converged(): on the fallback (7) or with no normal. */
-  std::size_t fallbackCount() const;
+  std::size_t fallbackCount() const override;
   /** E of (6) for direction \p index at the last update [m] (0 where undefined). */
   double excitation(std::size_t index) const;
   /** Number N of directions of the last update (0 before the first). */

@@ -20,8 +20,9 @@ namespace usvs {
  *  probe frame (vx..wz), the probe pose after the motion (tx..tuz), then the true features
  *  (_true), the Dice of the segmented region against the true section, cond(L), the number
  *  of grazing contour points, whether the velocity was saturated, the contour's
- *  iterations and whether it succeeded, and whether the frame was dropped (black or
- *  frozen). Unavailable values are written as nan. */
+ *  iterations and whether it succeeded, whether the frame was dropped (black or frozen),
+ *  the contour points whose normal is the model's fallback, and the mean angle [rad]
+ *  between the model's normals and the true surface normals. Unavailable values: nan. */
 class CsvRunLog : public ServoObserver {
  public:
   /** \throws std::runtime_error when the file cannot be written */

@@ -36,10 +36,11 @@ class SectionTracker {
   explicit SectionTracker(const ContourConfig& config);
 
   /** Measures the section in \p image taken at probe pose \p wMp. The first call (and the
-   *  first after reset()) starts cold from the automatic initial circle; later calls track
-   *  from the previous contour. Stage durations go to \p timer when given
+   *  first after reset()) starts cold from the automatic initial circle, and resets the
+   *  model; later calls track from the previous contour. The model is updated with each
+   *  contour before L is computed from it. Stage durations go to \p timer when given
    *  (preprocess, contour, moments, interaction). */
-  SectionMeasurement measure(const BScan& image, const vpHomogeneousMatrix& wMp, const SurfaceNormalModel& model,
+  SectionMeasurement measure(const BScan& image, const vpHomogeneousMatrix& wMp, SurfaceNormalModel& model,
                              StageTimer* timer = nullptr);
   /** Fraction of each pixel inside the last contour (for overlaps with the truth). */
   FloatImage coverage(const ImageGeometry& geometry) const { return contour_.coverage(geometry); }

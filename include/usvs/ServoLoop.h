@@ -3,6 +3,7 @@
  *  The closed loop of the paper: teach by showing at probe.desired (s*), then servo from
  *  probe.initial with v = −λ L̂⁺ (s − s*) through vpServo, the probe a free-flying
  *  vpSimulatorCamera moved at servo.rate_hz. */
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
@@ -37,7 +38,7 @@ struct Teaching {
   Pose pose;                       ///< probe.desired
   BScan image;
   SectionMeasurement measurement;  ///< s* = measurement.s, with L at the desired pose
-  double cond_L = 0;               ///< cond(L*) from the model normals
+  double cond_L = std::numeric_limits<double>::quiet_NaN();  ///< cond(L*) from the model normals (NaN: online)
   bool near_singular = false;      ///< cond_L ≥ kNearSingularCondition: warn
   std::optional<TrueSection> truth;
 };
@@ -56,6 +57,8 @@ struct IterationRecord {
   double cond_L = 0;
   bool saturated = false;
   bool frame_dropped = false;           ///< black or frozen frame: not measured, zero velocity held
+  std::size_t fallback_points = 0;      ///< contour points whose normal is the model's fallback (online)
+  double normal_error_rad = std::numeric_limits<double>::quiet_NaN();  ///< mean angle, model vs true normals
   const TrueSection* truth = nullptr;   ///< at pose_measured (simulated volumes only)
   double dice_segmented = -1;           ///< segmented region vs true section (−1: no truth)
 };
@@ -75,6 +78,7 @@ struct RunResult {
   Eigen::Matrix<double, 5, 1> final_error = Eigen::Matrix<double, 5, 1>::Zero();
   Pose final_pose;
   double dice_final_vs_desired = -1;  ///< true sections at the final and desired poses (−1: no truth)
+  double cond_L_final = 0;            ///< cond(L) at the last measured frame
   BScan initial_image, final_image;                            ///< the first and the last segmented frames
   std::vector<Eigen::Vector2d> initial_contour_px, final_contour_px;
   std::vector<std::string> warnings;
@@ -98,6 +102,9 @@ class ServoLoop {
  private:
   class Probe;
   bool withinTolerance(const Eigen::Matrix<double, 5, 1>& e) const;
+  /** The elevation dither v_z = A·2πf·cos(2πf·t) that lets the online estimate see motion
+   *  while its directions are on the fallback (model.online.excitation_mm, excitation_hz). */
+  Screw excitation(double t) const;
   /** v = −λ L⁺ (s − s*) through vpServo, saturated; zero (and result's status set) when
    *  not finite. Fills r.error, r.cond_L, r.saturated. */
   Screw control(vpServo& task, FeatureMoments& s, const SectionMeasurement& m, IterationRecord& r,

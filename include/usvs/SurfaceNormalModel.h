@@ -3,8 +3,10 @@
  *  Where the interaction matrix takes the organ's surface normals from
  *  (../shared/method.md, "Interaction matrix"): an estimated model, never the true object. */
 #include <cstddef>
+#include <vector>
 
 #include <Eigen/Core>
+#include <visp3/core/vpHomogeneousMatrix.h>
 
 #include "usvs/Ellipsoid.h"
 
@@ -19,6 +21,16 @@ class SurfaceNormalModel {
    *  (the interaction matrix is even in n). The zero vector when the model has no
    *  normal there; the interaction matrix then treats the point as grazing. */
   virtual Eigen::Vector3d normal(const Eigen::Vector3d& wP, std::size_t index) const = 0;
+  /** Takes a new frame's contour (probe plane [m]) and the probe pose wMp, before L is
+   *  computed from it. A fixed model ignores it; an estimator learns from it. */
+  virtual void update(const std::vector<Eigen::Vector2d>& contour_xy, const vpHomogeneousMatrix& wMp) {
+    (void)contour_xy;
+    (void)wMp;
+  }
+  /** Forgets what was learned (the tracker restarted cold). */
+  virtual void reset() {}
+  /** Contour points whose normal is a documented fallback rather than the model's. */
+  virtual std::size_t fallbackCount() const { return 0; }
 };
 
 /** The normals of an ellipsoid model F(P) = (P − c)ᵀ Q (P − c) − 1:
