@@ -60,9 +60,11 @@ def perturbed(desired: ProbePose, dt_mm: np.ndarray, dr_deg: np.ndarray) -> Prob
 
 
 def section_in_image(config: os.PathLike, pose: ProbePose, extra_args: tuple[str, ...] = (),
-                     min_area_px: int = 400) -> bool:
+                     min_area_px: int = 1000) -> bool:
     """Whether the true section at ``pose`` lies wholly inside the image, with at least
-    ``min_area_px`` pixels (from ``usvs slice --truth``)."""
+    ``min_area_px`` pixels (from ``usvs slice --truth``). 1000 px (40 mm² at 0.2 mm) keeps
+    out planes that only graze the object: through a 1 mm thick slice such a section is a
+    faint smudge that no segmentation can start on."""
     with tempfile.TemporaryDirectory() as tmp:
         truth = Path(tmp) / "truth.png"
         r = run_usvs("slice", config, "--pose", pose.as_argument(), "--no-noise", "--out", Path(tmp) / "b.png",
