@@ -578,8 +578,8 @@ def main(argv: list[str] | None = None) -> int:
         if not args.config.is_file():
             raise UsageError(f"{args.config}: no such config file")
         args.config = args.config.resolve()
-        args.out.mkdir(parents=True, exist_ok=True)
         campaign = make_campaign(args)
+        args.out.mkdir(parents=True, exist_ok=True)
         check_resumable(campaign, args.out / "campaign.json")
         csv_path = args.out / "runs.csv"
         with executor_for(args.scheduler, args.workers) as executor:
