@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import argparse
 import csv
+import io
 import json
 import math
 import os
@@ -52,7 +53,7 @@ from usvs_tools.poses import (ProbePose, perturbed, rotation_from_thetau,  # noq
 
 XYZ = ("x", "y", "z")
 #: The columns of runs.csv, in order: the run, its inputs, its outputs, where and how long it ran.
-COLUMNS = (
+COLUMNS = tuple(
     ["run_id", "seed"]
     + [f"initial_{a}_mm" for a in XYZ] + [f"initial_r{a}_deg" for a in XYZ]
     + [f"start_offset_{a}_mm" for a in XYZ] + [f"start_turn_{a}_deg" for a in XYZ]
@@ -175,6 +176,7 @@ class RunSpec:
     gain: float
 
     def set_args(self, campaign: Campaign) -> tuple[str, ...]:
+        """The ``--set`` arguments of this run: the campaign's overrides, then the drawn values."""
         model = self.model.as_sets() if self.model else ()
         return campaign.set_args((f"probe.initial={self.initial.as_config()}", *model,
                                   f"servo.gain={self.gain}", f"ultrasound.frame_noise_gray={self.frame_noise_gray}"))
@@ -205,6 +207,7 @@ def _draw_start(campaign: Campaign, rng: np.random.Generator) -> tuple[ProbePose
 
 
 def _draw_model_error(ranges: Ranges, rng: np.random.Generator) -> ModelError:
+    """Semi-axes scales, centre shift and turn, each uniform within its range."""
     scale = 1 + rng.uniform(-ranges.model_axes_pct, ranges.model_axes_pct, 3) / 100
     shift = rng.uniform(-ranges.model_centre_mm, ranges.model_centre_mm, 3)
     turn = rng.uniform(-ranges.model_rotation_deg, ranges.model_rotation_deg, 3)
@@ -222,6 +225,7 @@ def draw_spec(campaign: Campaign, index: int) -> RunSpec:
 
 
 def _input_columns(campaign: Campaign, spec: RunSpec) -> dict[str, object]:
+    """The run id, the seed and every drawn input of a run (model columns empty without a model)."""
     row: dict[str, object] = {"run_id": run_id(spec.index), "seed": campaign.seed}
     row.update({f"initial_{a}_mm": v for a, v in zip(XYZ, spec.initial.position_mm)})
     row.update({f"initial_r{a}_deg": v for a, v in zip(XYZ, spec.initial.rotation_deg)})
@@ -305,30 +309,29 @@ def run_one(campaign: Campaign, index: int) -> dict[str, object]:
 
 # ---- runs.csv ---------------------------------------------------------------------------
 
-def _cut_partial_line(path: Path) -> None:
-    """Drops a last row cut short by a kill, so the next row starts on a line of its own."""
-    data = path.read_bytes()
-    if data and not data.endswith(b"\n"):
-        path.write_bytes(data[: data.rfind(b"\n") + 1])
+def _complete_lines(path: Path) -> str:
+    """The text of ``path`` without a last line cut short by a kill (every row ends in a newline)."""
+    text = path.read_text() if path.is_file() else ""
+    return text[: text.rfind("\n") + 1]
 
 
 def read_rows(path: Path) -> list[dict[str, str]]:
-    """The rows of a runs.csv (empty if absent); UsageError if its header is not :data:`COLUMNS`."""
-    if not path.is_file() or path.stat().st_size == 0:
+    """The complete rows of a runs.csv (none if absent); UsageError if its header is not :data:`COLUMNS`."""
+    text = _complete_lines(path)
+    if not text:
         return []
-    with path.open(newline="") as f:
-        reader = csv.DictReader(f)
-        if reader.fieldnames != COLUMNS:
-            raise UsageError(f"{path}: header differs from this version's columns; use a new --out")
-        return [row for row in reader if row["host"] is not None]
+    reader = csv.DictReader(io.StringIO(text, newline=""))
+    if tuple(reader.fieldnames or ()) != COLUMNS:
+        raise UsageError(f"{path}: header differs from this version's columns; use a new --out")
+    return list(reader)
 
 
 @contextmanager
 def row_writer(path: Path) -> Iterator[Callable[[dict[str, object]], None]]:
     """A function that appends one row to runs.csv and flushes it (header first when new)."""
-    new = not path.is_file() or path.stat().st_size == 0
-    if not new:
-        _cut_partial_line(path)
+    text = _complete_lines(path)
+    path.write_text(text)
+    new = not text
     with path.open("a", newline="") as f:
         writer = csv.DictWriter(f, fieldnames=COLUMNS)
         if new:
