@@ -23,17 +23,6 @@ double rawMoment(const Moments& m, int i, int j) {
   return table[i][j];
 }
 
-/** Signed area ½∮(x dy − y dx) of the closed polygon [m²]. */
-double signedArea(const std::vector<Eigen::Vector2d>& xy) {
-  double twice = 0.0;
-  for (std::size_t k = 0; k < xy.size(); ++k) {
-    const Eigen::Vector2d& p = xy[k];
-    const Eigen::Vector2d& q = xy[(k + 1) % xy.size()];
-    twice += p.x() * q.y() - q.x() * p.y();
-  }
-  return 0.5 * twice;
-}
-
 }  // namespace
 
 std::pair<int, int> momentOrder(int k) {

@@ -4,6 +4,16 @@
 
 namespace usvs {
 
+double signedArea(const std::vector<Eigen::Vector2d>& xy) {
+  double twice = 0.0;
+  for (std::size_t k = 0; k < xy.size(); ++k) {
+    const Eigen::Vector2d& p = xy[k];
+    const Eigen::Vector2d& q = xy[(k + 1) % xy.size()];
+    twice += p.x() * q.y() - q.x() * p.y();
+  }
+  return 0.5 * twice;
+}
+
 Moments Moments::ofPolygon(const std::vector<Eigen::Vector2d>& xy) {
   Moments m;
   const std::size_t n = xy.size();

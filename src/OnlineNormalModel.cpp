@@ -55,17 +55,6 @@ Regressors regressors(const Sample& s, double r) {
   return phi;
 }
 
-/** Signed area ½∮(x dy − y dx) of the closed polygon [m²]. */
-double signedArea(const std::vector<Eigen::Vector2d>& xy) {
-  double twice = 0.0;
-  for (std::size_t k = 0; k < xy.size(); ++k) {
-    const Eigen::Vector2d& p = xy[k];
-    const Eigen::Vector2d& q = xy[(k + 1) % xy.size()];
-    twice += p.x() * q.y() - q.x() * p.y();
-  }
-  return 0.5 * twice;
-}
-
 /** Index of the point of \p points nearest to \p wP. */
 std::size_t nearestIndex(const std::vector<Eigen::Vector3d>& points, const Eigen::Vector3d& wP) {
   std::size_t best = 0;

@@ -11,6 +11,10 @@
 
 namespace usvs {
 
+/** Signed area ½∮(x dy − y dx) of a closed polygon [m²]: positive when it turns
+ *  counter-clockwise in (x, y) (on screen, with y pointing down: clockwise). */
+double signedArea(const std::vector<Eigen::Vector2d>& xy);
+
 /** Raw moments m_ij = ∬_S x^i y^j dx dy of a planar region S, i + j ≤ 2 [m^(2+i+j)]. */
 struct Moments {
   double m00 = 0, m10 = 0, m01 = 0, m20 = 0, m11 = 0, m02 = 0;
