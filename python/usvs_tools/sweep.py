@@ -371,9 +371,9 @@ def executor_for(scheduler: str | None, workers: int) -> Iterator[Executor]:
             executor.shutdown(wait=True)
 
 
-def run_campaign(campaign: Campaign, runs: int, csv_path: Path, executor: Executor) -> tuple[int, int]:
+def run_campaign(campaign: Campaign, runs: int, csv_path: Path, executor: Executor) -> int:
     """Runs the indices below ``runs`` that have no row yet, appending each row to ``csv_path``
-    as it arrives; returns (runs done now, runs that raised)."""
+    as it arrives; returns the number of runs that raised (they have no row)."""
     done = {row["run_id"] for row in read_rows(csv_path)}
     todo = [i for i in range(runs) if run_id(i) not in done]
     print(f"{len(done)} runs already done, {len(todo)} to run", flush=True)
@@ -390,7 +390,7 @@ def run_campaign(campaign: Campaign, runs: int, csv_path: Path, executor: Execut
             write(row)
             print(f"[{k}/{len(todo)}] run {row['run_id']}: {row['status']}, {row.get('iterations')} iterations, "
                   f"dice {row.get('dice_final_vs_desired')}", flush=True)
-    return len(todo) - failed, failed
+    return failed
 
 
 # ---- figures and statistics -------------------------------------------------------------
@@ -582,11 +582,11 @@ def main(argv: list[str] | None = None) -> int:
             raise UsageError(f"{args.config}: no such config file")
         args.config = args.config.resolve()
         campaign = make_campaign(args)
-        args.out.mkdir(parents=True, exist_ok=True)
-        check_resumable(campaign, args.out / "campaign.json")
         csv_path = args.out / "runs.csv"
         with executor_for(args.scheduler, args.workers) as executor:
-            _, failed = run_campaign(campaign, args.runs, csv_path, executor)
+            args.out.mkdir(parents=True, exist_ok=True)
+            check_resumable(campaign, args.out / "campaign.json")
+            failed = run_campaign(campaign, args.runs, csv_path, executor)
     except UsageError as e:
         print(f"usvs_tools.sweep: {e}", file=sys.stderr)
         return 2
