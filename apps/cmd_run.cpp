@@ -9,6 +9,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "commands.h"
+#include "usvs/Error.h"
 #include "usvs/RunLog.h"
 #include "usvs/ServoLoop.h"
 
@@ -40,13 +41,21 @@ void addRunCommand(CLI::App& app, Action& action) {
   auto options = std::make_shared<ConfigOptions>();
   auto out = std::make_shared<std::string>();
   auto no_plots = std::make_shared<bool>(false);
+  auto video = std::make_shared<std::string>();
   options->add(*cmd);
   cmd->add_option("--out", *out, "output folder (default: out/<config name>)")->type_name("DIR");
   cmd->add_flag("--no-plots", *no_plots, "skip the time plots drawn by Python (for campaigns of many runs); the "
                                          "B-scans with their contours are still written to figures/");
+  cmd->add_option("--video", *video, "also write a video of the run, contours drawn (Motion-JPEG AVI)")
+      ->type_name("FILE.avi");
   cmd->callback([=, &action] {
     action = [=] {
       const Config config = options->load();
+      if (!video->empty()) {
+        const fs::path parent = fs::absolute(*video).parent_path();
+        if (fs::path(*video).extension() != ".avi" || !fs::is_directory(parent))
+          throw InputError("--video " + *video, "a .avi file in an existing folder");
+      }
       const fs::path dir = out->empty() ? fs::path("out") / fs::path(config.source_file).stem() : fs::path(*out);
       Simulator simulator(config, &std::cerr);
       ServoLoop loop(config, simulator);
@@ -59,7 +68,12 @@ void addRunCommand(CLI::App& app, Action& action) {
       RunResult result;
       {
         CsvRunLog log((dir / "log.csv").string(), taught.measurement.s);
-        result = loop.run(&log);
+        if (video->empty()) {
+          result = loop.run(&log);
+        } else {
+          RunVideo recorder(*video, config.servo.rate_hz, config.image, taught.measurement.contour_px, log);
+          result = loop.run(&recorder);
+        }
       }
       const fs::path figures = dir / "figures";
       cv::imwrite((figures / "initial.png").string(),

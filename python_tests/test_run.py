@@ -83,3 +83,17 @@ def test_object_out_of_the_image_is_lost_with_zero_velocity(usvs, tmp_path):
     assert all(log[c][-1] == 0.0 for c in ("vx", "vy", "vz", "wx", "wy", "wz"))
     assert json.loads((out / "summary.json").read_text())["final_pose"] == pytest.approx(
         [0, 0.012, 0.020, *summary["initial_pose"][3:]], abs=1e-12)
+
+
+def test_video_of_the_run(usvs, tmp_path):
+    video = tmp_path / "run.avi"
+    r = usvs("run", CONFIGS["ellipsoid_exact"], "--out", tmp_path / "out", "--no-plots", "--video", video)
+    assert r.returncode == 0, r.stderr
+    data = video.read_bytes()
+    assert data[:4] == b"RIFF" and data[8:12] == b"AVI " and len(data) > 100_000
+
+
+def test_video_in_a_missing_folder_is_bad_input(usvs, tmp_path):
+    r = usvs("run", CONFIGS["ellipsoid_exact"], "--out", tmp_path / "out", "--video", tmp_path / "no" / "run.avi")
+    assert r.returncode == 2 and "--video" in r.stderr
+    assert not (tmp_path / "out").exists()

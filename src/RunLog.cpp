@@ -6,6 +6,8 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "usvs/Error.h"
+
 namespace usvs {
 namespace {
 
@@ -65,6 +67,21 @@ void CsvRunLog::onIteration(const IterationRecord& r) {
   row.push_back(r.normal_error_rad);
   for (std::size_t i = 0; i < row.size(); ++i) out_ << (i ? "," : "") << row[i];
   out_ << std::endl;  // flushed: a killed run leaves every completed row
+}
+
+RunVideo::RunVideo(const std::string& path, double rate_hz, const ImageGeometry& image,
+                   std::vector<Eigen::Vector2d> desired_px, ServoObserver& next)
+    : writer_(path, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), rate_hz, cv::Size(image.width, image.height)),
+      desired_px_(std::move(desired_px)),
+      next_(next) {
+  if (!writer_.isOpened()) throw InputError("--video " + path, "a writable .avi path");
+}
+
+void RunVideo::onIteration(const IterationRecord& r) {
+  next_.onIteration(r);
+  const std::vector<Eigen::Vector2d> none;
+  const bool ok = r.measurement && r.measurement->ok();
+  writer_.write(drawContours(*r.image, ok ? r.measurement->contour_px : none, desired_px_));
 }
 
 nlohmann::json runSummary(const Config& config, const Teaching& teaching, const RunResult& result,

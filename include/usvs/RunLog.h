@@ -9,6 +9,7 @@
 
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
+#include <opencv2/videoio.hpp>
 
 #include "usvs/ServoLoop.h"
 
@@ -34,6 +35,21 @@ class CsvRunLog : public ServoObserver {
  private:
   std::ofstream out_;
   Features s_star_;
+};
+
+/** A video of the run: each frame's B-scan with the current (green) and desired (red)
+ *  contours, Motion-JPEG in AVI at the loop's rate; also logs to \p next. */
+class RunVideo : public ServoObserver {
+ public:
+  /** \throws InputError naming \p path when the video cannot be opened for writing */
+  RunVideo(const std::string& path, double rate_hz, const ImageGeometry& image,
+           std::vector<Eigen::Vector2d> desired_px, ServoObserver& next);
+  void onIteration(const IterationRecord& r) override;
+
+ private:
+  cv::VideoWriter writer_;
+  std::vector<Eigen::Vector2d> desired_px_;
+  ServoObserver& next_;
 };
 
 /** summary.json of a run: status, iterations, final_error, final_pose, desired_pose,
