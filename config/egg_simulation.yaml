@@ -90,6 +90,8 @@ contour:                      # polar Fourier active contour (paper eqs. 4-7) th
   intensity: power            # region force acts on: power (log compression undone, unbiased edge) | envelope | log (grey levels)
   dynamic_range_db: 50        # log compression of the grey levels to undo (the scanner's; here ultrasound.dynamic_range_db)
   smoothing_px: 2.0           # sigma of the Gaussian smoothing of the intensity [px]
+  psf_sigma_px: 0.55          # sigma of the image's own blur of the power, |PSF|^2 in-plane [px]: the contour
+                              # corrects the half-way level of its curved edge, blurred by sigma_b^2 = this^2 + smoothing_px^2
   region_weight_px: 3.0       # w: radial speed of the region force at full contrast [px per step]
   length_weight: 1.0e-4       # alpha_s: length regularisation of E_int (eq. 5)
   curvature_weight: 1.0e-5    # beta_s: curvature regularisation of E_int (eq. 5)

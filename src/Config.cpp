@@ -351,6 +351,7 @@ void describeContour(Archive& ar, ContourConfig& c) {
   ar.choice("intensity", c.intensity, {"power", "envelope", "log"});
   ar.number("dynamic_range_db", c.dynamic_range_db, closed(1.0, 120.0));
   ar.number("smoothing_px", c.smoothing_px, closed(0.0, 50.0));
+  ar.number("psf_sigma_px", c.psf_sigma_px, closed(0.0, 50.0));
   ar.number("region_weight_px", c.region_weight_px, closed(0.01, 100.0));
   ar.number("length_weight", c.length_weight, kNonNegative);
   ar.number("curvature_weight", c.curvature_weight, kNonNegative);

@@ -74,8 +74,17 @@ PolarContour::PolarContour(const ContourConfig& config)
   basis_ = fourierBasis(n_, h_, false);
   dense_ = fourierBasis(4 * n_, h_, false);
   dense_d_ = fourierBasis(4 * n_, h_, true);
-  const Eigen::MatrixXd B = fourierBasis(n_, std::min(config.mean_harmonics, (n_ - 1) / 2), false);
-  mean_fit_ = B * (B.transpose() * B).ldlt().solve(B.transpose());
+  basis_d_ = fourierBasis(n_, h_, true);
+  basis_dd_ = basis_;
+  for (int k = 1; k <= h_; ++k) {
+    basis_dd_.col(k) *= -double(k) * k;
+    basis_dd_.col(k + h_) *= -double(k) * k;
+  }
+  basis_dd_.col(0).setZero();
+  mean_basis_ = fourierBasis(n_, std::min(config.mean_harmonics, (n_ - 1) / 2), false);
+  mean_projection_ = (mean_basis_.transpose() * mean_basis_).ldlt().solve(mean_basis_.transpose());
+  const double sigma_psf = config.psf_sigma_px, sigma_s = config.smoothing_px;
+  blur_variance_ = sigma_psf * sigma_psf + sigma_s * sigma_s;
   // C_j = ∫φ_j², K_j from E_int and the area term (eqs. 5–6; see the header).
   const double a = config.length_weight, b = config.curvature_weight, l = config.area_weight;
   c_over_tau_.resize(dim);
@@ -89,7 +98,7 @@ PolarContour::PolarContour(const ContourConfig& config)
     lhs_(k) = lhs_(k + h_) = M_PI / config.step + K;
   }
   q_ = Eigen::VectorXd::Zero(dim);
-  for (Eigen::VectorXd* v : {&rho_, &force_, &cin_, &cout_}) v->resize(n_);
+  for (Eigen::VectorXd* v : {&rho_, &drho_, &ddrho_, &offset_, &force_, &cin_, &cout_}) v->resize(n_);
   Q_.resize(dim);
 }
 
@@ -149,8 +158,8 @@ void PolarContour::regionMeans(const FloatImage& J, Means means) const {
     w_in += a_in;
   }
   if (means == Means::capture) cin_.setConstant(w_in > 0 ? sum_in / w_in : 0.0);
-  else cin_ = mean_fit_ * cin_;
-  cout_ = mean_fit_ * cout_;
+  else cin_ = mean_basis_ * (mean_projection_ * cin_);
+  cout_ = mean_basis_ * (mean_projection_ * cout_);
 }
 
 double PolarContour::polarity(double c_in, double c_out) const {
@@ -159,13 +168,27 @@ double PolarContour::polarity(double c_in, double c_out) const {
   return c_in >= c_out ? 1.0 : -1.0;
 }
 
+void PolarContour::halfLevelOffsets() const {
+  // b = ½σ_b²κ / cos γ, κ = (ρ² + 2ρ'² − ρρ'')/(ρ² + ρ'²)^(3/2), cos γ = ρ/(ρ² + ρ'²)^(1/2).
+  const double sigma_b = std::sqrt(blur_variance_);
+  drho_.noalias() = basis_d_ * q_;
+  ddrho_.noalias() = basis_dd_ * q_;
+  for (int n = 0; n < n_; ++n) {
+    const double r = rho_(n), dr = drho_(n), speed2 = r * r + dr * dr;
+    const double b = r > 0 ? 0.5 * blur_variance_ * (speed2 + dr * dr - r * ddrho_(n)) / (r * speed2) : 0.0;
+    offset_(n) = std::clamp(b, -sigma_b, sigma_b);
+  }
+}
+
 double PolarContour::step(const FloatImage& J, Means means) {
   rho_.noalias() = basis_ * q_;
+  halfLevelOffsets();
   regionMeans(J, means);
   const double s = polarity(cin_.mean(), cout_.mean()), contrast = s * (cin_.mean() - cout_.mean());
   const double w = config_.region_weight_px, W = J.pixels.cols - 0.5, H = J.pixels.rows - 0.5;
   for (int n = 0; n < n_; ++n) {
-    const double u = centre_.x() + rho_(n) * basis_(n, 1), v = centre_.y() + rho_(n) * basis_(n, h_ + 1);
+    const double r = rho_(n) - offset_(n);
+    const double u = centre_.x() + r * basis_(n, 1), v = centre_.y() + r * basis_(n, h_ + 1);
     const bool in_image = u >= -0.5 && v >= -0.5 && u <= W && v <= H;
     const double delta = std::max(s * (cin_(n) - cout_(n)), 0.5 * contrast);
     const double F = in_image ? w * s * (sampleBilinear(J.pixels, u, v) - 0.5 * (cin_(n) + cout_(n))) / delta : -w;

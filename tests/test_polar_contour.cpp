@@ -474,3 +474,37 @@ TEST(PolarContour, RecentringACurveNotStarShapedAboutItsCentroidMovesPartWayAndK
     EXPECT_NEAR(contour.rho(std::atan2(d.y(), d.x())), d.norm(), 1.0);  // truncation to h harmonics
   }
 }
+
+TEST(PolarContour, HalfWayLevelOfABlurredDiscIsCorrectedForItsCurvature) {
+  // A noise-free disc of radius R = 12 px in the power domain, blurred by a Gaussian of
+  // σ_b = 2 px: its half-way level lies ½σ_b²/R = 0.17 px inside, 2.8 % of the area (eq. B).
+  constexpr double R = 12, kSigma = 2;
+  const Eigen::Vector2d c(128.3, 127.6);
+  const ImageGeometry g;
+  constexpr int kSuper = 8;
+  FloatImage J(g);
+  for (int v = 0; v < g.height; ++v)
+    for (int u = 0; u < g.width; ++u) {
+      int in = 0;
+      for (int i = 0; i < kSuper * kSuper; ++i)
+        in += (Eigen::Vector2d(u + (i % kSuper + 0.5) / kSuper - 0.5, v + (i / kSuper + 0.5) / kSuper - 0.5) - c)
+                  .norm() < R;
+      J.pixels(v, u) = float(0.01 + 0.99 * in / (kSuper * kSuper));
+    }
+  cv::GaussianBlur(J.pixels, J.pixels, cv::Size(), kSigma, kSigma, cv::BORDER_REPLICATE);
+  ContourConfig config;
+  config.smoothing_px = kSigma;
+  config.psf_sigma_px = 0;
+  config.min_radius_px = 2;
+  PolarContour contour(config);
+  contour.initCircle(c + Eigen::Vector2d(2, -1), 16);
+  const ContourReport r = contour.segment(J);
+  ASSERT_TRUE(r.ok()) << r.message;
+  const Moments m = contour.momentsPx();
+  const double area_error = m.m00 / (M_PI * R * R) - 1;
+  const Eigen::Vector2d centroid(m.m10 / m.m00, m.m01 / m.m00);
+  std::cout << "blurred disc: area error " << 100 * area_error << " %, centroid error " << (centroid - c).norm()
+            << " px\n";
+  EXPECT_LT(std::abs(area_error), 0.005);
+  EXPECT_LT((centroid - c).norm(), 0.02);
+}

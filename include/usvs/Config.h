@@ -129,6 +129,7 @@ struct ContourConfig {
   std::string intensity = "power";  ///< image the region force acts on: power | envelope | log (grey levels)
   double dynamic_range_db = 50.0;   ///< log compression of the grey levels, undone for power and envelope [dB]
   double smoothing_px = 2.0;        ///< σ of the Gaussian smoothing of the intensity [px]
+  double psf_sigma_px = 0.55;       ///< σ of the image's own blur of the power, |PSF|² in-plane (RMS of lateral and axial) [px]
   double region_weight_px = 3.0;    ///< w: radial speed of the region force at full contrast [px per step]
   double length_weight = 1e-4;      ///< α_s of E_int (length, eq. 5) [1/px per step]
   double curvature_weight = 1e-5;   ///< β_s of E_int (curvature, eq. 5) [px per step]

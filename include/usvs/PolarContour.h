@@ -22,7 +22,15 @@
  *      F(θ) = w (J(x(θ)) − m(θ)) / Δ(θ), clamped to [−w, w],  m = (c_in + c_out)/2,
  *      Δ = |c_in − c_out| (at least half its mean along the curve), F = −w off the image.
  *    Zero where J is half-way between the two means: on the true boundary of the power
- *    image (Preprocessing.h). Either contrast (dark object, bright object) works.
+ *    image (Preprocessing.h) where it is straight. Either contrast (dark object, bright object) works.
+ *    J is read at x(θ) − b(θ)(cos θ, sin θ), inside the curve by
+ *      b = ½ σ_b² κ / cos γ,   σ_b² = psf_sigma_px² + smoothing_px²                 (eq. B)
+ *    (κ the curvature of the curve, > 0 where convex; γ the angle between its normal and
+ *    the ray): a curved boundary blurred by a Gaussian of std σ_b has its half-way level
+ *    ½σ_b²κ inside along the normal (the median of n + ½κt², n, t ~ N(0, σ_b²)). Without b the
+ *    contour of a convex section would be ~σ_b²/R too small: −0.6 % of the area of the
+ *    heart's sections, and a lateral centroid shift of 0.1 px towards the egg's blunt end,
+ *    measured on noise-free blurred sections.
  *    Two kinds of means, both a gap of 2σ + 1 px away from the curve (σ = smoothing_px):
  *    - c_out(θ) over a band of width b outside each ray, least-squares fitted by a Fourier
  *      series of order L (mean_harmonics) along the curve;
@@ -138,6 +146,10 @@ class PolarContour {
   int evolve(const FloatImage& J, Means means, double tolerance_px, bool& moving);
   /** One semi-implicit step with the given means; returns the RMS radial motion [px]. */
   double step(const FloatImage& J, Means means);
+  /** The radial offsets b(θ_n) of the half-way level inside the curve (eq. B) into offset_,
+   *  for rho_ [px]: b = ½σ_b²κ/cos γ, κ the curvature of the curve, γ the angle between
+   *  its normal and the ray; clamped to [−σ_b, σ_b]. */
+  void halfLevelOffsets() const;
   /** The means c_in(θ_n), c_out(θ_n) into cin_, cout_ (N each), for rho_. */
   void regionMeans(const FloatImage& J, Means means) const;
   /** Fraction of samples where J one half-band inside and outside differ with the sign
@@ -163,13 +175,17 @@ class PolarContour {
   Eigen::MatrixXd basis_;      ///< N × (2h+1): φ_j(θ_n)
   Eigen::MatrixXd dense_;      ///< 4N × (2h+1): φ_j(ψ_m), ψ_m = 2πm/(4N)
   Eigen::MatrixXd dense_d_;    ///< 4N × (2h+1): dφ_j/dψ (ψ_m)
-  Eigen::MatrixXd mean_fit_;   ///< N × N: least-squares fit of N values by a Fourier series of order L
+  Eigen::MatrixXd basis_d_;    ///< N × (2h+1): dφ_j/dθ (θ_n)
+  Eigen::MatrixXd basis_dd_;   ///< N × (2h+1): d²φ_j/dθ² (θ_n)
+  Eigen::MatrixXd mean_basis_; ///< N × (2L+1): the Fourier basis of order L of the local means
+  Eigen::MatrixXd mean_projection_;  ///< (2L+1) × N: least-squares coefficients of N values in mean_basis_
+  double blur_variance_;       ///< σ_b² = psf_sigma_px² + smoothing_px² [px²] (eq. B)
   Eigen::VectorXd c_over_tau_; ///< C_j/τ
   Eigen::VectorXd lhs_;        ///< C_j/τ + K_j
   Eigen::Vector2d centre_{0, 0};
   Eigen::VectorXd q_;
   // Work buffers (no allocation per step).
-  mutable Eigen::VectorXd rho_, force_, Q_, cin_, cout_, rho_dense_, drho_dense_;
+  mutable Eigen::VectorXd rho_, drho_, ddrho_, offset_, force_, Q_, cin_, cout_, rho_dense_, drho_dense_;
 };
 
 }  // namespace usvs
