@@ -1,10 +1,33 @@
 #include "usvs/GroundTruth.h"
 
 #include <algorithm>
+#include <cmath>
 
 #include "usvs/Pose.h"
 
 namespace usvs {
+namespace {
+
+/** Pixels that may hold the section: the bounding rectangle of the object's box corners
+ *  projected orthogonally onto the image plane, grown by one pixel, clipped to the image. */
+cv::Rect sectionBounds(const ObjectShape& object, const Eigen::Matrix3d& wRp, const Eigen::Vector3d& wtp,
+                       const ImageGeometry& image) {
+  const Eigen::AlignedBox3d box = object.bounds();
+  double u0 = 1e300, u1 = -1e300, v0 = 1e300, v1 = -1e300;
+  for (int c = 0; c < 8; ++c) {
+    const Eigen::Vector3d pP = wRp.transpose() * (box.corner(Eigen::AlignedBox3d::CornerType(c)) - wtp);
+    u0 = std::min(u0, image.u(pP.x()));
+    u1 = std::max(u1, image.u(pP.x()));
+    v0 = std::min(v0, image.v(pP.y()));
+    v1 = std::max(v1, image.v(pP.y()));
+  }
+  const cv::Rect all(0, 0, image.width, image.height);
+  const cv::Rect r(cv::Point(int(std::floor(u0)) - 1, int(std::floor(v0)) - 1),
+                   cv::Point(int(std::ceil(u1)) + 2, int(std::ceil(v1)) + 2));
+  return r & all;
+}
+
+}  // namespace
 
 TrueSection trueSection(const ObjectShape& object, const vpHomogeneousMatrix& wMp, const ImageGeometry& image,
                         int supersample) {
@@ -15,13 +38,16 @@ TrueSection trueSection(const ObjectShape& object, const vpHomogeneousMatrix& wM
   auto inside = [&](double u, double v) {
     return object.contains(wtp + wRp.col(0) * image.x(u) + wRp.col(1) * image.y(v));
   };
-  // Pixel centres first; pixels whose 3×3 neighbourhood is mixed are supersampled.
-  cv::Mat1b centre(image.height, image.width);
-  for (int v = 0; v < image.height; ++v)
-    for (int u = 0; u < image.width; ++u) centre(v, u) = inside(u, v) ? 1 : 0;
+  // Only the pixels where the object can be: the object's box projected onto the plane
+  // contains the section. Pixel centres first; pixels whose 3×3 neighbourhood is mixed are
+  // supersampled.
+  const cv::Rect roi = sectionBounds(object, wRp, wtp, image);
+  cv::Mat1b centre(image.height, image.width, uchar(0));
+  for (int v = roi.y; v < roi.y + roi.height; ++v)
+    for (int u = roi.x; u < roi.x + roi.width; ++u) centre(v, u) = inside(u, v) ? 1 : 0;
   const int s = std::max(1, supersample);
-  for (int v = 0; v < image.height; ++v) {
-    for (int u = 0; u < image.width; ++u) {
+  for (int v = roi.y; v < roi.y + roi.height; ++v) {
+    for (int u = roi.x; u < roi.x + roi.width; ++u) {
       bool mixed = false;
       for (int dv = -1; dv <= 1 && !mixed; ++dv)
         for (int du = -1; du <= 1 && !mixed; ++du) {
