@@ -100,7 +100,7 @@ def test_killed_run_leaves_a_readable_log(cache_dir, tmp_path):
                             stderr=subprocess.DEVNULL)
     log_path = out / "log.csv"
     deadline = time.time() + 60
-    while time.time() < deadline and (not log_path.exists() or log_path.read_text().count("\n") < 50):
+    while time.time() < deadline and (not log_path.exists() or log_path.read_text().count("\n") < 51):
         time.sleep(0.05)
     os.kill(proc.pid, signal.SIGKILL)
     proc.wait()
