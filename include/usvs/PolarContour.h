@@ -19,7 +19,7 @@
  *  - Q_j = Σ_n F(x(θ_n)) φ_j(θ_n) 2π/N: the Fourier projection over N samples of a
  *    region (Chan–Vese-like) force along the ray, which pushes outward where the
  *    intensity looks like the inside and inward where it looks like the outside:
- *      F(θ) = w (J(x(θ)) − m(θ)) / Δ(θ), clamped to [−w, w],  m = (c_in + c_out)/2,
+ *      F(θ) = w (J(x(θ) − b(θ)) − m(θ)) / Δ(θ), clamped to [−8w, 8w],  m = (c_in + c_out)/2,
  *      Δ = |c_in − c_out| (at least half its mean along the curve), F = −w off the image.
  *    Zero where J is half-way between the two means: on the true boundary of the power
  *    image (Preprocessing.h) where it is straight. Either contrast (dark object, bright object) works.
