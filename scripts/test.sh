@@ -8,7 +8,7 @@ scripts/install_deps.sh
 scripts/build.sh
 status=0
 (cd build && ctest --output-on-failure -j"$(nproc)") || status=1
-.venv/bin/python -m pytest python_tests -q -p no:cacheprovider || status=1
+.venv/bin/python -m pytest python_tests -q -p no:cacheprovider -n "$(nproc)" --dist load || status=1
 
 echo "usvs: unit tests under AddressSanitizer and UndefinedBehaviorSanitizer"
 cmake -S . -B build-sanitize -DCMAKE_BUILD_TYPE=RelWithDebInfo -DUSVS_SANITIZE=ON > build-sanitize.log 2>&1 &&

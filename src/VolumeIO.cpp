@@ -1,5 +1,7 @@
 #include "usvs/VolumeIO.h"
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
@@ -139,7 +141,9 @@ void writeMetaImage(const std::string& mhd_path, const Volume& volume) {
   const fs::path mhd(mhd_path);
   const fs::path raw = fs::path(mhd).replace_extension(".raw");
   const VolumeGeometry& g = volume.geometry();
-  const std::string tmp_suffix = ".part";
+  // A name of this process's own: concurrent writers of one cache entry (parallel test
+  // workers, a sweep) never write into each other's temporary file.
+  const std::string tmp_suffix = ".part" + std::to_string(::getpid());
   {
     std::ofstream out(raw.string() + tmp_suffix, std::ios::binary);
     out.write(reinterpret_cast<const char*>(volume.data()), std::streamsize(g.voxelCount()));
