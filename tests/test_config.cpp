@@ -20,11 +20,11 @@ std::string writeTemp(const std::string& name, const std::string& text) {
   return path.string();
 }
 
-/** The message of the InputError that loading throws ("" when it loads). */
+/** The message of the InputError that loading throws ("" when it loads). No file: ctest
+ *  runs the cases in parallel processes. */
 std::string loadError(const std::string& yaml, const std::vector<std::string>& overrides = {}) {
-  const std::string path = writeTemp("bad_config.yaml", yaml);
   try {
-    loadConfig(path, overrides);
+    loadConfigText(yaml, "bad_config.yaml", overrides);
   } catch (const InputError& e) {
     return e.what();
   }
