@@ -89,12 +89,14 @@ TEST_F(HomogeneousTissue, EnvelopeIsRayleighMeanOverStd191) {
   std::vector<double> A(volume_->geometry().voxelCount());
   for (std::size_t q = 0; q < A.size(); ++q) A[q] = logExpand(volume_->data()[q], config_->ultrasound);
   const Stats s = stats(A);
+  std::cout << "envelope mean/std " << s.mean / s.std << "\n";
   EXPECT_NEAR(s.mean / s.std, 1.91, 0.05) << "mean " << s.mean << " std " << s.std;
 }
 
 TEST_F(HomogeneousTissue, LogDomainStdIs557dB) {
   std::vector<double> dB(volume_->geometry().voxelCount());
   for (std::size_t q = 0; q < dB.size(); ++q) dB[q] = volume_->data()[q] * config_->ultrasound.dynamic_range_db / 255.0;
+  std::cout << "log-domain std " << stats(dB).std << " dB\n";
   EXPECT_NEAR(stats(dB).std, 5.57, 0.3);
 }
 
@@ -104,6 +106,7 @@ TEST_F(HomogeneousTissue, SpeckleWidthsMatchPsfWithin15Percent) {
   const char* axis[3] = {"lateral (x)", "axial (y)", "elevation (z)"};
   for (int a = 0; a < 3; ++a) {
     const double w = speckleFwhm(*volume_, us, a);
+    std::cout << axis[a] << " speckle -6 dB width " << w * 1e3 << " mm, PSF " << expected[a] * 1e3 << " mm\n";
     EXPECT_NEAR(w / expected[a], 1.0, 0.15) << axis[a] << ": speckle " << w * 1e3 << " mm, PSF " << expected[a] * 1e3
                                             << " mm";
   }
@@ -142,6 +145,7 @@ TEST(SpeckleSimulator, ObjectContrastToNoiseRatioAsConfigured) {
   const Stats si = stats(in), so = stats(out);
   const double cnr = std::abs(so.mean - si.mean) / std::hypot(si.std, so.std);
   const double expected = expectedCnr(c.ultrasound);
+  std::cout << "CNR " << cnr << ", configured " << expected << "\n";
   EXPECT_NEAR(expected, 1.52, 0.01);
   EXPECT_NEAR(cnr / expected, 1.0, 0.1) << "inside " << si.mean << "±" << si.std << " dB, outside " << so.mean << "±"
                                         << so.std << " dB";
