@@ -94,9 +94,10 @@ void Slicer::slice(const vpHomogeneousMatrix& wMp, BScan& out) const {
       const std::int32_t c10 = (p[sy] << 12) + fx * (p[sy + 1] - p[sy]);
       const std::int32_t c01 = (p[sz] << 12) + fx * (p[sz + 1] - p[sz]);
       const std::int32_t c11 = (p[sz + sy] << 12) + fx * (p[sz + sy + 1] - p[sz + sy]);
-      const std::int32_t c0 = c00 + ((fy * (c10 - c00)) >> 12);
-      const std::int32_t c1 = c01 + ((fy * (c11 - c01)) >> 12);
-      row[u_begin + n] = static_cast<std::uint8_t>((c0 + ((fz * (c1 - c0)) >> 12) + 2048) >> 12);
+      // c·· < 2^20 and weights < 2^12: the second and third blends need 64-bit products.
+      const std::int64_t c0 = c00 + ((std::int64_t(fy) * (c10 - c00)) >> 12);
+      const std::int64_t c1 = c01 + ((std::int64_t(fy) * (c11 - c01)) >> 12);
+      row[u_begin + n] = static_cast<std::uint8_t>((c0 + ((std::int64_t(fz) * (c1 - c0)) >> 12) + 2048) >> 12);
     }
     std::fill(row + u_end, row + image_.width, 0);
   }

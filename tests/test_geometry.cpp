@@ -119,6 +119,34 @@ TEST(Slicer, IdentityPoseReadsTheVolumePlane) {
   EXPECT_NEAR(b.pixels(10, 20), expected, 0.5 + 1e-9);
 }
 
+TEST(Slicer, SteepVoxelStepsInterpolateWithoutOverflow) {
+  // A checkerboard of 0 and 255: neighbouring corners differ by the full range, the worst
+  // case of the fixed-point blends; compare with the float trilinear interpolation.
+  VolumeGeometry g;
+  g.size = {40, 40, 40};
+  g.spacing_m = {0.3e-3, 0.3e-3, 0.3e-3};
+  g.origin_m = {-6e-3, -1e-3, -6e-3};
+  Volume volume(g);
+  for (int k = 0; k < 40; ++k)
+    for (int j = 0; j < 40; ++j)
+      for (int i = 0; i < 40; ++i) volume.at(i, j, k) = ((i + j + k) % 2) ? 255 : 0;
+  const ImageGeometry image{40, 30, 0.17e-3};
+  Slicer slicer(volume, image, 0.0, 1);
+  const vpHomogeneousMatrix wMp(0.3e-3, 0.2e-3, 0.1e-3, 0.3, -0.2, 0.4);
+  BScan b(image);
+  slicer.slice(wMp, b);
+  int compared = 0;
+  for (int v = 0; v < image.height; ++v)
+    for (int u = 0; u < image.width; ++u) {
+      const Eigen::Vector3d wP = transformPoint(wMp, {image.x(u), image.y(v), 0});
+      const Eigen::Vector3d q = g.toVoxel(wP);
+      if ((q.array() < 0.01).any() || (q.array() > 38.99).any()) continue;
+      ASSERT_NEAR(b.pixels(v, u), volume.sample(wP), 0.5 + 0.2) << "pixel " << u << "," << v;
+      ++compared;
+    }
+  EXPECT_GT(compared, 500);
+}
+
 TEST(Slicer, PlanesMissingTheVolumeAreBlack) {
   // Rows entirely beside the volume, planes far away, planes parallel to a face outside it.
   const Volume volume = rampVolume();
