@@ -17,9 +17,8 @@ void addVolumeCommand(CLI::App& app, Action& action) {
   cmd->callback([=, &action] {
     action = [=] {
       const Config config = options->load();
-      const auto object = makeObject(config.object);
-      const Volume volume = obtainVolume(config, config.volume.source == "synthetic" ? object.get() : nullptr, &std::cerr);
-      writeMetaImage(*out, volume);
+      const Simulator simulator(config, &std::cerr);
+      writeMetaImage(*out, simulator.volume());
       return 0;
     };
   });
