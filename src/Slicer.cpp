@@ -61,45 +61,65 @@ void Slicer::slice(const vpHomogeneousMatrix& wMp, BScan& out) const {
   const int n[3] = {g.size.x(), g.size.y(), g.size.z()};
   const std::size_t sy = std::size_t(n[0]), sz = std::size_t(n[0]) * n[1];
   const std::uint8_t* vol = volume_.data();
-  std::vector<std::int32_t> offset(image_.width), wx(image_.width), wy(image_.width), wz(image_.width);
-
-  for (int v = 0; v < image_.height; ++v) {
-    std::uint8_t* row = out.pixels.ptr<std::uint8_t>(v);
+  // Row v's voxel offsets and weights are planned one row ahead, and the planned row's
+  // voxels prefetched, so that the gathers of a tilted plane (which crosses many z
+  // slices per row) do not wait on memory one cache line at a time.
+  struct RowPlan {
+    int u_begin = 0, u_end = 0;
+    std::vector<std::int32_t> offset, wx, wy, wz;
+  };
+  RowPlan plans[2];
+  for (RowPlan& p : plans) p.offset.resize(image_.width), p.wx.resize(image_.width), p.wy.resize(image_.width), p.wz.resize(image_.width);
+  const std::int32_t DX = std::int32_t(std::lround(du.x() * kOne)), DY = std::int32_t(std::lround(du.y() * kOne)),
+                     DZ = std::int32_t(std::lround(du.z() * kOne));
+  auto plan = [&](int v, RowPlan& p) {
     const Eigen::Vector3d q0 = q00 + dv * v;
     double ulo = 0.0, uhi = image_.width - 1.0;
     for (int a = 0; a < 3; ++a) clipInterval(q0(a), du(a), n[a] - 1.0, ulo, uhi);
     // The columns [u_begin, u_end) inside the volume; empty when the row misses it.
     const bool hits = ulo <= uhi;
-    const int u_begin = hits ? std::clamp(int(std::ceil(ulo)), 0, image_.width) : image_.width;
-    const int u_end = hits ? std::clamp(int(std::floor(uhi)) + 1, u_begin, image_.width) : image_.width;
-    std::fill(row, row + u_begin, 0);
-    // 16.16 fixed point along the row, 12-bit interpolation weights; first the voxel
-    // offsets and weights of the row (vectorisable), then the gathers.
-    std::int32_t X = std::int32_t(std::lround((q0.x() + du.x() * u_begin) * kOne));
-    std::int32_t Y = std::int32_t(std::lround((q0.y() + du.y() * u_begin) * kOne));
-    std::int32_t Z = std::int32_t(std::lround((q0.z() + du.z() * u_begin) * kOne));
-    const std::int32_t DX = std::int32_t(std::lround(du.x() * kOne)), DY = std::int32_t(std::lround(du.y() * kOne)),
-                       DZ = std::int32_t(std::lround(du.z() * kOne));
-    const int count = u_end - u_begin;
+    p.u_begin = hits ? std::clamp(int(std::ceil(ulo)), 0, image_.width) : image_.width;
+    p.u_end = hits ? std::clamp(int(std::floor(uhi)) + 1, p.u_begin, image_.width) : image_.width;
+    // 16.16 fixed point along the row, 12-bit interpolation weights (vectorisable).
+    std::int32_t X = std::int32_t(std::lround((q0.x() + du.x() * p.u_begin) * kOne));
+    std::int32_t Y = std::int32_t(std::lround((q0.y() + du.y() * p.u_begin) * kOne));
+    std::int32_t Z = std::int32_t(std::lround((q0.z() + du.z() * p.u_begin) * kOne));
+    const int count = p.u_end - p.u_begin;
     for (int n = 0; n < count; ++n, X += DX, Y += DY, Z += DZ) {
-      offset[n] = (Z >> 16) * std::int32_t(sz) + (Y >> 16) * std::int32_t(sy) + (X >> 16);
-      wx[n] = (X & 0xFFFF) >> 4;
-      wy[n] = (Y & 0xFFFF) >> 4;
-      wz[n] = (Z & 0xFFFF) >> 4;
+      p.offset[n] = (Z >> 16) * std::int32_t(sz) + (Y >> 16) * std::int32_t(sy) + (X >> 16);
+      p.wx[n] = (X & 0xFFFF) >> 4;
+      p.wy[n] = (Y & 0xFFFF) >> 4;
+      p.wz[n] = (Z & 0xFFFF) >> 4;
     }
+    for (int n = 0; n < count; n += 2) {
+      const std::uint8_t* q = vol + p.offset[n];
+      __builtin_prefetch(q);
+      __builtin_prefetch(q + sy);
+      __builtin_prefetch(q + sz);
+      __builtin_prefetch(q + sz + sy);
+    }
+  };
+
+  plan(0, plans[0]);
+  for (int v = 0; v < image_.height; ++v) {
+    const RowPlan& p = plans[v & 1];
+    if (v + 1 < image_.height) plan(v + 1, plans[(v + 1) & 1]);
+    std::uint8_t* row = out.pixels.ptr<std::uint8_t>(v);
+    std::fill(row, row + p.u_begin, 0);
+    const int count = p.u_end - p.u_begin;
     for (int n = 0; n < count; ++n) {
-      const std::uint8_t* p = vol + offset[n];
-      const std::int32_t fx = wx[n], fy = wy[n], fz = wz[n];
-      const std::int32_t c00 = (p[0] << 12) + fx * (p[1] - p[0]);
-      const std::int32_t c10 = (p[sy] << 12) + fx * (p[sy + 1] - p[sy]);
-      const std::int32_t c01 = (p[sz] << 12) + fx * (p[sz + 1] - p[sz]);
-      const std::int32_t c11 = (p[sz + sy] << 12) + fx * (p[sz + sy + 1] - p[sz + sy]);
+      const std::uint8_t* q = vol + p.offset[n];
+      const std::int32_t fx = p.wx[n], fy = p.wy[n], fz = p.wz[n];
+      const std::int32_t c00 = (q[0] << 12) + fx * (q[1] - q[0]);
+      const std::int32_t c10 = (q[sy] << 12) + fx * (q[sy + 1] - q[sy]);
+      const std::int32_t c01 = (q[sz] << 12) + fx * (q[sz + 1] - q[sz]);
+      const std::int32_t c11 = (q[sz + sy] << 12) + fx * (q[sz + sy + 1] - q[sz + sy]);
       // c·· < 2^20 and weights < 2^12: the second and third blends need 64-bit products.
       const std::int64_t c0 = c00 + ((std::int64_t(fy) * (c10 - c00)) >> 12);
       const std::int64_t c1 = c01 + ((std::int64_t(fy) * (c11 - c01)) >> 12);
-      row[u_begin + n] = static_cast<std::uint8_t>((c0 + ((std::int64_t(fz) * (c1 - c0)) >> 12) + 2048) >> 12);
+      row[p.u_begin + n] = static_cast<std::uint8_t>((c0 + ((std::int64_t(fz) * (c1 - c0)) >> 12) + 2048) >> 12);
     }
-    std::fill(row + u_end, row + image_.width, 0);
+    std::fill(row + p.u_end, row + image_.width, 0);
   }
 }
 
