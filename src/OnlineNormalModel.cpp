@@ -55,13 +55,27 @@ Regressors regressors(const Sample& s, double r) {
   return phi;
 }
 
-/** Index of the point of \p points nearest to \p wP. */
+/** Index of the point of the closed contour \p points nearest to \p wP: the best of every
+ *  s-th point (s ≈ N/16), then a descent to the nearest neighbour that is no closer. Exact
+ *  when the squared distance along the contour has a single minimum in the winning stride,
+ *  which holds for points near a smooth contour (the key frames of one direction lie within
+ *  a few millimetres of each other); O(N/s + s) instead of O(N). */
 std::size_t nearestIndex(const std::vector<Eigen::Vector3d>& points, const Eigen::Vector3d& wP) {
+  const std::size_t N = points.size();
+  const std::size_t stride = std::max<std::size_t>(1, N / 16);
   std::size_t best = 0;
   double best_d2 = std::numeric_limits<double>::infinity();
-  for (std::size_t j = 0; j < points.size(); ++j) {
+  for (std::size_t j = 0; j < N; j += stride) {
     const double d2 = (points[j] - wP).squaredNorm();
     if (d2 < best_d2) {
+      best_d2 = d2;
+      best = j;
+    }
+  }
+  for (const std::size_t step : {std::size_t(1), N - 1}) {  // forwards, then backwards
+    for (std::size_t j = (best + step) % N; j != best; j = (j + step) % N) {
+      const double d2 = (points[j] - wP).squaredNorm();
+      if (!(d2 < best_d2)) break;
       best_d2 = d2;
       best = j;
     }
@@ -75,32 +89,32 @@ double huberWeight(double residual, double delta) {
   return a <= delta ? 1.0 : delta / a;
 }
 
-/** (4) and (6): robust weighted least squares of w on φ(u, z). */
+/** (4) and (6): robust weighted least squares of w on φ(u, z). The regressors are stacked
+ *  once into Φ (S×6); each pass forms M = Φᵀ diag(ω) Φ and Φᵀ diag(ω) w/r as matrix products. */
 HeightFit fitHeight(const std::vector<Sample>& samples, const OnlineModelConfig& config) {
   const double r = config.neighbourhood_radius_m;
-  std::vector<double> robust(samples.size(), 1.0);
+  const Eigen::Index S = static_cast<Eigen::Index>(samples.size());
+  Eigen::Matrix<double, Eigen::Dynamic, kRegressors> Phi(S, kRegressors);
+  Eigen::VectorXd w_r(S), prior(S);
+  for (Eigen::Index i = 0; i < S; ++i) {
+    Phi.row(i) = regressors(samples[std::size_t(i)], r).transpose();
+    w_r(i) = samples[std::size_t(i)].w / r;
+    prior(i) = samples[std::size_t(i)].weight;
+  }
+  Eigen::VectorXd omega = prior;
   HeightFit fit;
   Eigen::LDLT<Normal> ldlt;
   double total = 0.0;
   for (int pass = 0; pass <= config.robust_iterations; ++pass) {
-    Normal M = Normal::Zero();
-    Regressors rhs = Regressors::Zero();
-    total = 0.0;
-    for (std::size_t i = 0; i < samples.size(); ++i) {
-      const double omega = samples[i].weight * robust[i];
-      const Regressors phi = regressors(samples[i], r);
-      M.selfadjointView<Eigen::Lower>().rankUpdate(phi, omega);
-      rhs += omega * (samples[i].w / r) * phi;
-      total += omega;
-    }
-    M = M.selfadjointView<Eigen::Lower>();
+    const Eigen::Matrix<double, Eigen::Dynamic, kRegressors> weighted = omega.asDiagonal() * Phi;
+    Normal M = Phi.transpose() * weighted;
+    const Regressors rhs = weighted.transpose() * w_r;
+    total = omega.sum();
     M.diagonal().array() += kRidge * total;
     ldlt.compute(M);
     fit.theta = ldlt.solve(rhs);
-    for (std::size_t i = 0; i < samples.size(); ++i) {
-      const double residual = samples[i].w - r * regressors(samples[i], r).dot(fit.theta);
-      robust[i] = huberWeight(residual, config.robust_threshold_m);
-    }
+    const Eigen::VectorXd residual = r * (w_r - Phi * fit.theta);
+    for (Eigen::Index i = 0; i < S; ++i) omega(i) = prior(i) * huberWeight(residual(i), config.robust_threshold_m);
   }
   // [M⁻¹]_σσ of the scaled regressor z/r is r² times that of z: E = r sqrt(Σω / [M_scaled⁻¹]_σσ).
   const double inverse_sigma = ldlt.solve(Regressors::Unit(kSigma))(kSigma);
