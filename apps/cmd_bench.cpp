@@ -1,6 +1,8 @@
 // usvs bench: the cost of every stage of the loop, the volume build and load, peak memory.
 #include <unistd.h>
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <iomanip>
 #include <iostream>
@@ -20,6 +22,29 @@ namespace {
 /** Stages in the order a person reads them. */
 const std::vector<std::string> kStages{"slice", "preprocess", "contour", "moments", "interaction", "control",
                                        "logging", "iteration"};
+
+/** Logs like `usvs run` (so that the logging stage costs what it costs there) and keeps the
+ *  contour's steps of every measured frame, for the contour's cost per step. */
+class ContourStepLog : public ServoObserver {
+ public:
+  explicit ContourStepLog(CsvRunLog& log) : log_(log) {}
+  void onIteration(const IterationRecord& r) override {
+    log_.onIteration(r);
+    if (r.measurement) steps_.push_back(r.measurement->report.iterations);
+  }
+  /** The q-quantile (0..1, nearest rank) of the steps per frame; 0 when none. */
+  int quantile(double q) const {
+    if (steps_.empty()) return 0;
+    std::vector<int> s = steps_;
+    const auto k = std::min(s.size() - 1, std::size_t(std::ceil(q * double(s.size()))) - (q > 0 ? 1 : 0));
+    std::nth_element(s.begin(), s.begin() + std::ptrdiff_t(k), s.end());
+    return s[k];
+  }
+
+ private:
+  CsvRunLog& log_;
+  std::vector<int> steps_;
+};
 
 }  // namespace
 
@@ -56,9 +81,13 @@ void addBenchCommand(CLI::App& app, Action& action) {
       const Teaching& taught = loop.teach();
       const fs::path log_path = fs::temp_directory_path() / ("usvs_bench_log_" + std::to_string(getpid()) + ".csv");
       RunResult result;
+      int steps_median = 0, steps_p95 = 0;
       {
         CsvRunLog log(log_path.string(), taught.measurement.s);
-        result = loop.run(&log);
+        ContourStepLog steps(log);
+        result = loop.run(&steps);
+        steps_median = steps.quantile(0.5);
+        steps_p95 = steps.quantile(0.95);
       }
       fs::remove(log_path);
       fs::remove_all(scratch);
@@ -68,7 +97,8 @@ void addBenchCommand(CLI::App& app, Action& action) {
       j["iterations"] = result.iterations;
       j["status"] = toString(result.status);
       j["image_px"] = {config.image.width, config.image.height};
-      j["contour"] = {{"harmonics", config.contour.harmonics}, {"samples", config.contour.samples}};
+      j["contour"] = {{"harmonics", config.contour.harmonics}, {"samples", config.contour.samples},
+                      {"steps_median", steps_median}, {"steps_p95", steps_p95}};
       j["peak_rss_mb"] = peakRssMb();
       std::cout << j.dump(2) << std::endl;
       std::cerr << std::fixed << std::setprecision(3) << "stage          median ms    p95 ms\n";
