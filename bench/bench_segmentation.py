@@ -122,23 +122,22 @@ def speed_table(args):
                                                  j["cold_start_steps_median"]))
 
 
-def main():
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--usvs", default="build/usvs")
-    ap.add_argument("--images", type=int, default=4, help="poses per scene")
-    ap.add_argument("--cache", default=".usvs_cache", help="volume.cache_dir")
-    ap.add_argument("--bench-contour", default="", help="bench_contour executable (speed table; empty: skip)")
-    args = ap.parse_args()
-    if args.bench_contour:
-        speed_table(args)
+METHODS = [("ours (usvs segment)", None), ("skimage active_contour", snake),
+           ("skimage morph. Chan-Vese", chan_vese), ("skimage morph. geodesic AC", geodesic),
+           ("blur+Otsu+largest (skimage)", otsu_largest)]
+#: The scikit-image contours the speed-up is taken against (not the Otsu baseline).
+SKIMAGE_CONTOURS = [name for name, _ in METHODS[1:4]]
+
+
+def compare(args):
+    """Every method on args.images poses per scene: {scene: {method: (times_ms, dices)}} and
+    the messages of the poses where ours failed. args: usvs, images, cache."""
     rng = np.random.default_rng(1)
-    methods = [("ours (usvs segment)", None), ("skimage active_contour", snake),
-               ("skimage morph. Chan-Vese", chan_vese), ("skimage morph. geodesic AC", geodesic),
-               ("blur+Otsu+largest (skimage)", otsu_largest)]
+    results, failures = {}, []
     with tempfile.TemporaryDirectory() as workdir:
         for scene, sets in SCENES.items():
             args.sets = sets + ["volume.cache_dir=" + args.cache]
-            rows = {name: ([], []) for name, _ in methods}
+            rows = {name: ([], []) for name, _ in METHODS}
             for i in range(args.images):
                 pose = "%g,%g,%g,%g,%g,%g" % (rng.uniform(-2, 2), 5 + rng.uniform(-1, 1), 4 + rng.uniform(-1.5, 1.5),
                                                4 + rng.uniform(-3, 3), -6 + rng.uniform(-3, 3), rng.uniform(-10, 10))
@@ -148,24 +147,41 @@ def main():
                 img = iio.imread(img_path).astype(float) / 255.0
                 truth = iio.imread(truth_path).astype(float) / 255.0
                 c = far_circle(truth, rng)
-                for name, f in methods:
+                for name, f in METHODS:
                     if f is None:
                         t, mask, err = ours(args, img_path, c, workdir)
                         if mask is None:
-                            print("  ours failed on pose", pose, ":", err)
+                            failures.append("%s, pose %s: %s" % (scene, pose, err))
                             continue
                     else:
                         t, mask = timed(lambda: f(img, c), repeat=1 if f is snake else 3)
                     rows[name][0].append(t)
                     rows[name][1].append(dice(mask, truth))
-            print("\n%s, %d images 256x256, far initial circle (1.75 r, offset 0.2 r)" % (scene, args.images))
-            print("  %-30s %12s %10s %10s" % ("method", "median ms", "mean Dice", "min Dice"))
-            for name, _ in methods:
-                t, d = rows[name]
-                if d:
-                    print("  %-30s %12.3f %10.4f %10.4f" % (name, np.median(t), np.mean(d), np.min(d)))
-            ref = min(np.median(rows[n][0]) for n, f in methods[1:4] if rows[n][0])
-            print("  speed-up of ours over the fastest scikit-image contour: %.0fx" % (ref / np.median(rows[methods[0][0]][0])))
+            results[scene] = rows
+    return results, failures
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--usvs", default="build/usvs")
+    ap.add_argument("--images", type=int, default=4, help="poses per scene")
+    ap.add_argument("--cache", default=".usvs_cache", help="volume.cache_dir")
+    ap.add_argument("--bench-contour", default="", help="bench_contour executable (speed table; empty: skip)")
+    args = ap.parse_args()
+    if args.bench_contour:
+        speed_table(args)
+    results, failures = compare(args)
+    for failure in failures:
+        print("  ours failed on", failure)
+    for scene, rows in results.items():
+        print("\n%s, %d images 256x256, far initial circle (1.75 r, offset 0.2 r)" % (scene, args.images))
+        print("  %-30s %12s %10s %10s" % ("method", "median ms", "mean Dice", "min Dice"))
+        for name, _ in METHODS:
+            t, d = rows[name]
+            if d:
+                print("  %-30s %12.3f %10.4f %10.4f" % (name, np.median(t), np.mean(d), np.min(d)))
+        ref = min(np.median(rows[n][0]) for n in SKIMAGE_CONTOURS if rows[n][0])
+        print("  speed-up of ours over the fastest scikit-image contour: %.0fx" % (ref / np.median(rows[METHODS[0][0]][0])))
 
 
 if __name__ == "__main__":
