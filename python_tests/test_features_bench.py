@@ -2,10 +2,13 @@
 from __future__ import annotations
 
 import json
+import subprocess
+import sys
 
 import numpy as np
 
 from conftest import DEFAULT_CONFIG
+from usvs_tools import cli
 
 
 def test_features_at_the_desired_pose(usvs):
@@ -39,3 +42,49 @@ def test_bench_prints_every_field(usvs):
         assert j["stages"][stage]["median_ms"] > 0 and j["stages"][stage]["p95_ms"] >= j["stages"][stage]["median_ms"]
     assert j["iterations"] == 30 and j["image_px"] == [256, 256]
     assert j["peak_rss_mb"] > 0 and j["volume_load_s"] > 0 and j["volume_build_s"] is None
+    assert j["contour"]["harmonics"] == 8 and j["contour"]["samples"] == 64
+    assert 1 <= j["contour"]["steps_median"] <= j["contour"]["steps_p95"], j["contour"]
+
+
+def markdown_table(text, heading):
+    """The first table after the line '## heading': its header cells and its rows of cells."""
+    lines = text.split("## " + heading + "\n", 1)[1].splitlines()
+    first = next(i for i, line in enumerate(lines) if line.startswith("|"))
+    table = []
+    for line in lines[first:]:
+        if not line.startswith("|"):
+            break
+        table.append([c.strip() for c in line.strip("|").split("|")])
+    assert set(table[1]) == {"---"}, table[1]
+    return table[0], table[2:]
+
+
+def test_bench_report_quick(tmp_path, cache_dir):
+    """bench/run_all.py --quick writes the report: the machine, the stage table and a
+    well-formed scaling table (one row per case, every time a positive number)."""
+    out = tmp_path / "RESULTS.md"
+    r = subprocess.run([sys.executable, str(cli.SOURCE_ROOT / "bench" / "run_all.py"), "--usvs", str(cli.binary()),
+                        "--quick", "--no-segmentation", "--cache", str(cache_dir), "--out", str(out)],
+                       capture_output=True, text=True, timeout=600, stdin=subprocess.DEVNULL)
+    assert r.returncode == 0, r.stderr
+    text = out.read_text()
+    for fact in ("| CPU |", "| cores |", "| git commit |", "| idle |", "memory bandwidth", "Against the paper's budget"):
+        assert fact in text, fact
+
+    header, rows = markdown_table(text, "One iteration, stage by stage")
+    assert header[:3] == ["stage", "median ms", "p95 ms"]
+    stages = {row[0]: (float(row[1]), float(row[2])) for row in rows}
+    assert list(stages) == ["slice", "preprocess", "contour", "moments", "interaction", "control", "logging", "iteration"]
+    assert all(0 < median <= p95 for median, p95 in stages.values()), stages
+
+    header, rows = markdown_table(text, "Scaling")
+    assert header == ["image", "h", "N", "slice ms", "preprocess ms", "contour ms", "steps", "µs per step",
+                      "iteration ms", "inside 40 ms", "status"]
+    assert all(len(row) == len(header) for row in rows), rows
+    # --quick: two image sizes, two harmonics, two sample counts.
+    assert [row[0] for row in rows[:2]] == ["128²", "256²"] and len(rows) == 6, rows
+    assert [int(row[1]) for row in rows[2:4]] == [4, 8] and [int(row[2]) for row in rows[4:]] == [32, 64], rows
+    for row in rows:
+        assert all(float(row[i]) > 0 for i in (3, 4, 5, 7, 8)), row
+        assert int(row[6]) >= 1 and row[10] == "max_iterations", row
+    assert "How it grows" in text and "What bounds each stage" in text

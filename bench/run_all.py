@@ -1,0 +1,499 @@
+#!/usr/bin/env python3
+"""The performance report of usvs (issue 6), printed and written to bench/RESULTS.md:
+
+- the machine it ran on (CPU, cores, caches, date, git commit, load before the run);
+- the machine's roofs on one core: streaming-copy memory bandwidth over a buffer the size of
+  the B-mode volume, and the matrix-product rate (float32 and float64);
+- the cost of one loop iteration, stage by stage (`usvs bench`), against the paper's 40 ms
+  (25 Hz) budget;
+- how the iteration grows with the image size (128² to 1024², same field of view), the
+  harmonics h and the contour samples N;
+- what bounds each stage (memory traffic for the slice, arithmetic for the preprocessing
+  and the contour) and how close the stage runs to that bound;
+- our segmentation against scikit-image's active_contour, morphological_chan_vese and
+  morphological_geodesic_active_contour on the same B-scans (bench_segmentation.py): time
+  ratio and Dice.
+
+Everything runs pinned to one core (CPU 0), usvs included. Regenerate the report, on an idle
+machine, from the repository root:
+
+    python3 -m venv /tmp/venv-bench && /tmp/venv-bench/bin/pip install -r bench/requirements.txt
+    /tmp/venv-bench/bin/python bench/run_all.py --usvs build/usvs     # about 10 minutes
+
+--quick (few iterations, two sizes) with --no-segmentation needs only numpy and PyYAML (the
+project's .venv has both); python_tests/test_features_bench.py runs it so, into a scratch file:
+
+    .venv/bin/python bench/run_all.py --usvs build/usvs --quick --no-segmentation --out /tmp/RESULTS.md
+"""
+import os
+
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")  # one core: set before numpy loads its BLAS
+os.environ.setdefault("OMP_NUM_THREADS", "1")
+
+import argparse  # noqa: E402
+import datetime  # noqa: E402
+import json  # noqa: E402
+import math  # noqa: E402
+import platform  # noqa: E402
+import subprocess  # noqa: E402
+import sys  # noqa: E402
+import time  # noqa: E402
+from pathlib import Path  # noqa: E402
+
+import numpy as np  # noqa: E402
+import yaml  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[1]
+BUDGET_MS = 40.0  # the paper's loop: 25 Hz
+STAGES = ["slice", "preprocess", "contour", "moments", "interaction", "control", "logging", "iteration"]
+#: Reference geometry of the default config: the field of view is kept at 256 × 0.2 mm.
+REF_WIDTH_PX, REF_PIXEL_MM = 256, 0.2
+#: Contour keys in pixels, scaled with the image so that the contour sees the same physical
+#: scales (blur, bands, speeds, tolerances) at every image size.
+PIXEL_KEYS = ["smoothing_px", "psf_sigma_px", "region_weight_px", "band_px", "capture_tolerance_px", "tolerance_px",
+              "min_radius_px", "init_smoothing_px"]
+#: Equal-area radial samples per ray (PolarContour.cpp: kBandRings) of each band mean.
+BAND_RINGS = 2
+
+
+class Report:
+    """Markdown lines, printed as they come and written at the end."""
+
+    def __init__(self):
+        self.lines = []
+
+    def add(self, *lines):
+        for line in lines:
+            print(line, flush=True)
+            self.lines.append(line)
+
+    def table(self, header, rows):
+        self.add("| " + " | ".join(header) + " |", "|" + "---|" * len(header))
+        for row in rows:
+            self.add("| " + " | ".join(str(c) for c in row) + " |")
+        self.add("")
+
+    def write(self, path):
+        Path(path).write_text("\n".join(self.lines) + "\n")
+
+
+def log(msg):
+    print("run_all: " + msg, file=sys.stderr, flush=True)
+
+
+# --- the machine --------------------------------------------------------------------------
+
+def cpu_model():
+    for line in Path("/proc/cpuinfo").read_text().splitlines():
+        if line.startswith("model name"):
+            return line.split(":", 1)[1].strip()
+    return platform.processor() or "unknown"
+
+
+def caches():
+    """The caches of CPU 0, e.g. 'L1d 48K, L1i 64K, L2 2048K, L3 ...', from sysfs."""
+    out = []
+    for d in sorted(Path("/sys/devices/system/cpu/cpu0/cache").glob("index*")):
+        level, kind, size = ((d / f).read_text().strip() for f in ("level", "type", "size"))
+        out.append("L%s%s %s" % (level, {"Data": "d", "Instruction": "i"}.get(kind, ""), size))
+    return ", ".join(out) or "unknown"
+
+
+def cache_bytes(level):
+    """Size of CPU 0's data or unified cache of a level [B] (0 when sysfs does not say)."""
+    for d in Path("/sys/devices/system/cpu/cpu0/cache").glob("index*"):
+        if (d / "level").read_text().strip() == str(level) and (d / "type").read_text().strip() != "Instruction":
+            size = (d / "size").read_text().strip()
+            return int(size[:-1]) * {"K": 2**10, "M": 2**20}[size[-1]] if size[-1] in "KM" else int(size)
+    return 0
+
+
+def git_commit():
+    def git(*a):
+        return subprocess.run(["git", "-C", str(ROOT), *a], capture_output=True, text=True).stdout.strip()
+
+    commit = git("rev-parse", "--short", "HEAD") or "unknown"
+    return commit + (" + uncommitted changes" if git("status", "--porcelain", "--untracked-files=no") else "")
+
+
+def mem_total_gib():
+    for line in Path("/proc/meminfo").read_text().splitlines():
+        if line.startswith("MemTotal"):
+            return int(line.split()[1]) / 2**20
+    return float("nan")
+
+
+# --- the roofs ----------------------------------------------------------------------------
+
+def copy_bandwidth(nbytes, repeat):
+    """Streaming copy of nbytes on this core: the best [GB/s], counting each byte read and written."""
+    src = np.full(nbytes, 7, np.uint8)
+    dst = np.empty_like(src)
+    best = math.inf
+    for _ in range(repeat):
+        t = time.perf_counter()
+        np.copyto(dst, src)
+        best = min(best, time.perf_counter() - t)
+    return 2 * nbytes / best / 1e9
+
+
+def gemm_rate(n, dtype, repeat=3):
+    """Best rate of an n × n matrix product on this core [GFLOP/s] (2n³ flops)."""
+    rng = np.random.default_rng(0)
+    a, b = rng.standard_normal((n, n)).astype(dtype), rng.standard_normal((n, n)).astype(dtype)
+    best = math.inf
+    for _ in range(repeat):
+        t = time.perf_counter()
+        a @ b
+        best = min(best, time.perf_counter() - t)
+    return 2 * n**3 / best / 1e9
+
+
+# --- usvs bench ---------------------------------------------------------------------------
+
+def bench(args, iterations, sets=(), build=False):
+    """One `usvs bench` run: its JSON (status 'stopped' when the loop stopped early)."""
+    cmd = [args.usvs, "bench", str(args.config), "--iterations", str(iterations)]
+    cmd += [] if build else ["--skip-build"]
+    for s in list(sets) + ["volume.cache_dir=" + str(args.cache)]:
+        cmd += ["--set", s]
+    r = subprocess.run(cmd, capture_output=True, text=True, stdin=subprocess.DEVNULL)
+    if r.returncode not in (0, 1) or not r.stdout.strip():
+        raise SystemExit("run_all: %s failed (exit %d):\n%s" % (" ".join(cmd), r.returncode, r.stderr))
+    j = json.loads(r.stdout)
+    if r.returncode == 1:
+        j["status"] = "stopped after %d: %s" % (j["iterations"], r.stderr.strip().splitlines()[-1])
+    return j
+
+
+def median_of(runs, stage, key="median_ms"):
+    return float(np.median([r["stages"][stage][key] for r in runs]))
+
+
+def repeated(args, iterations, sets=(), repeat=1):
+    return [bench(args, iterations, sets) for _ in range(repeat)]
+
+
+def image_sets(config, width):
+    """Overrides for a square image of width px over the default field of view, the contour's
+    pixel keys scaled with it."""
+    f = width / REF_WIDTH_PX
+    sets = ["image.width_px=%d" % width, "image.height_px=%d" % width, "image.pixel_mm=%g" % (REF_PIXEL_MM / f)]
+    return sets + ["contour.%s=%g" % (k, config["contour"][k] * f) for k in PIXEL_KEYS]
+
+
+def growth_exponent(x, y):
+    """p of the least-squares fit y ∝ x^p on log-log axes."""
+    return float(np.polyfit(np.log(x), np.log(y), 1)[0])
+
+
+# --- what bounds each stage ---------------------------------------------------------------
+
+def rotation(theta_u_deg):
+    """Rotation matrix of a θu vector [deg] (Rodrigues)."""
+    w = np.radians(np.asarray(theta_u_deg, float))
+    t = np.linalg.norm(w)
+    if t < 1e-12:
+        return np.eye(3)
+    k = w / t
+    K = np.array([[0, -k[2], k[1]], [k[2], 0, -k[0]], [-k[1], k[0], 0]])
+    return np.eye(3) + math.sin(t) * K + (1 - math.cos(t)) * K @ K
+
+
+def volume_geometry(config):
+    """Size (voxels along x, y, z), origin [mm] and spacing [mm] of the synthetic volume
+    (SpeckleSimulator.cpp: n = ⌊(max − min)/voxel⌋ + 1, voxel 0 at min)."""
+    v = config["volume"]
+    lo, hi, d = (np.asarray(v[k], float) for k in ("min_mm", "max_mm", "voxel_mm"))
+    return np.floor((hi - lo) / d).astype(int) + 1, lo, d
+
+
+def slice_traffic(config, width, height, pixel_mm):
+    """What the slicer touches for one B-scan at probe.desired (Slicer.cpp: 8 voxels per pixel,
+    trilinear): (bytes requested, distinct 64-byte volume lines × 64 + image written + noise read) [B]."""
+    size, origin, spacing = volume_geometry(config)
+    pose = config["probe"]["desired"]
+    R, t = rotation(pose["rotation_deg"]), np.asarray(pose["position_mm"], float)
+    u, v = np.meshgrid(np.arange(width), np.arange(height))
+    xy = np.stack([(u.ravel() - (width - 1) / 2) * pixel_mm, v.ravel() * pixel_mm], axis=1)
+    q = ((t + xy @ R[:, :2].T) - origin) / spacing
+    inside = np.all((q >= 0) & (q < size - 1), axis=1)
+    i = np.floor(q[inside]).astype(np.int64)
+    sy, sz = int(size[0]), int(size[0]) * int(size[1])
+    base = i[:, 2] * sz + i[:, 1] * sy + i[:, 0]
+    corners = np.concatenate([base + d for d in (0, 1, sy, sy + 1, sz, sz + 1, sz + sy, sz + sy + 1)])
+    lines = np.unique(corners // 64).size
+    return 8 * int(inside.sum()), 64 * lines + 2 * width * height
+
+
+def gaussian_taps(sigma_px):
+    """Taps of OpenCV's Gaussian kernel for a float image: round(8σ + 1) | 1."""
+    return int(round(8 * sigma_px + 1)) | 1
+
+
+def preprocess_flops(sigma_px, width, height):
+    """LUT then a separable Gaussian blur of std sigma_px: 2 passes × 2 flops per tap per pixel."""
+    return 4 * gaussian_taps(sigma_px) * width * height
+
+
+def contour_step_flops(contour):
+    """Floating-point operations of one contour step (PolarContour::step), counted from the
+    code: ρ, ρ', ρ'' and the projection Q = Φᵀ F (4 products N × (2h+1)), the fitted means
+    (4 products N × (2L+1)), and per sample the 2 × BAND_RINGS band reads and the force
+    (about 20 flops per bilinear read with its radius, 30 for the rest)."""
+    n, h, L = contour["samples"], contour["harmonics"], contour["mean_harmonics"]
+    return 8 * n * (2 * h + 1) + 8 * n * (2 * L + 1) + n * (2 * BAND_RINGS * 20 + 30)
+
+
+# --- the report ---------------------------------------------------------------------------
+
+def machine_section(rep, args, load_before):
+    idle = load_before[0] < 0.3
+    rep.add("## Machine", "")
+    rep.table(["", ""], [
+        ["CPU", cpu_model()],
+        ["cores", "%d (%s)" % (os.cpu_count(), platform.machine())],
+        ["caches", caches()],
+        ["memory", "%.1f GiB" % mem_total_gib()],
+        ["date", datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")],
+        ["git commit", git_commit()],
+        ["load average before the run (1, 5, 15 min)", "%.2f, %.2f, %.2f" % load_before],
+        ["idle", "yes" if idle else "**no: the machine was shared while this ran; the times are contended "
+                                    "(upper bounds), regenerate on an idle machine**"],
+        ["pinned to", "CPU 0 (this script and every usvs it runs)"],
+    ])
+
+
+def roofs_section(rep, args, config):
+    size, _, _ = volume_geometry(config)
+    nbytes = int(np.prod(size))
+    log("memory bandwidth (copy of %.0f MB)" % (nbytes / 1e6))
+    bw = copy_bandwidth(nbytes, 3 if args.quick else 10)
+    n = 384 if args.quick else 1536
+    log("matrix products %d x %d" % (n, n))
+    roofs = {"bandwidth_gb_s": bw, "sgemm_gflop_s": gemm_rate(n, np.float32), "dgemm_gflop_s": gemm_rate(n, np.float64)}
+    rep.add("## The machine's roofs (one core)", "")
+    rep.table(["roof", "measured", "how"], [
+        ["memory bandwidth", "%.1f GB/s" % bw, "best of repeated `numpy.copyto` of %.0f MB (the volume's size), "
+                                                "bytes read + written" % (nbytes / 1e6)],
+        ["float32 arithmetic", "%.1f GFLOP/s" % roofs["sgemm_gflop_s"], "best %d³ matrix product (BLAS, one thread)" % n],
+        ["float64 arithmetic", "%.1f GFLOP/s" % roofs["dgemm_gflop_s"], "the same in float64"],
+    ])
+    return roofs
+
+
+def stages_section(rep, args):
+    iterations, repeat = (30, 1) if args.quick else (1000, 3)
+    log("usvs bench: %d x %d iterations" % (repeat, iterations))
+    runs = [bench(args, iterations, build=not args.quick)] + repeated(args, iterations, repeat=repeat - 1)
+    it = median_of(runs, "iteration")
+    rep.add("## One iteration, stage by stage", "",
+            "`taskset -c 0 %s bench %s --iterations %d`, median over %d run(s) of each run's median and p95:" %
+            (Path(args.usvs).name, args.config.relative_to(ROOT) if args.config.is_relative_to(ROOT) else args.config,
+             iterations, repeat), "")
+    rep.table(["stage", "median ms", "p95 ms", "share of the iteration"],
+              [[s, "%.3f" % median_of(runs, s), "%.3f" % median_of(runs, s, "p95_ms"),
+                "%.0f %%" % (100 * median_of(runs, s) / it) if s != "iteration" else ""] for s in STAGES])
+    j = runs[0]
+    build = j["volume_build_s"]
+    rep.add("Image %d × %d px, contour h = %d, N = %d (%d steps per frame, median); peak RSS %.0f MiB; volume "
+            "load %.2f s%s." % (j["image_px"][0], j["image_px"][1], j["contour"]["harmonics"], j["contour"]["samples"],
+                               j["contour"]["steps_median"], j["peak_rss_mb"], j["volume_load_s"],
+                               ", fresh build %.1f s" % build if build is not None else ""), "",
+            "**Against the paper's budget:** the whole iteration takes %.2f ms (p95 %.2f ms), %.0f times inside the "
+            "%.0f ms of the paper's 25 Hz loop (p95: %.0f times)." %
+            (it, median_of(runs, "iteration", "p95_ms"), BUDGET_MS / it, BUDGET_MS,
+             BUDGET_MS / median_of(runs, "iteration", "p95_ms")), "")
+    return runs
+
+
+def scaling_section(rep, args, config):
+    iterations, repeat = (20, 1) if args.quick else (200, 3)
+    sizes = [128, 256] if args.quick else [128, 256, 512, 1024]
+    harmonics = [4, 8] if args.quick else [2, 4, 8, 16, 32]
+    samples = [32, 64] if args.quick else [32, 64, 128, 256, 512]
+    n_for_h = max(4 * max(harmonics), config["contour"]["samples"])
+    cases = ([("image", w, image_sets(config, w)) for w in sizes] +
+             [("harmonics", h, ["contour.harmonics=%d" % h, "contour.samples=%d" % n_for_h]) for h in harmonics] +
+             [("samples", n, ["contour.samples=%d" % n]) for n in samples])
+    rows, table = [], []
+    for kind, x, sets in cases:
+        log("scaling: %s = %d" % (kind, x))
+        runs = repeated(args, iterations, sets, repeat)
+        j = runs[0]
+        steps = int(np.median([r["contour"]["steps_median"] for r in runs]))
+        row = {"kind": kind, "x": x, "image": j["image_px"][0], "h": j["contour"]["harmonics"],
+               "N": j["contour"]["samples"], "steps": steps, "status": j["status"],
+               **{s: median_of(runs, s) for s in STAGES}}
+        rows.append(row)
+        table.append(["%d²" % row["image"], row["h"], row["N"], "%.3f" % row["slice"], "%.3f" % row["preprocess"],
+                      "%.3f" % row["contour"], row["steps"],
+                      "%.1f" % (1e3 * row["contour"] / max(row["steps"], 1)), "%.3f" % row["iteration"],
+                      "%.0f×" % (BUDGET_MS / row["iteration"]), row["status"]])
+    rep.add("## Scaling", "",
+            "`usvs bench --iterations %d`, median of %d run(s) each. Image sizes over the same field of view "
+            "(%.1f mm square: `image.pixel_mm` = %g × %d / width), with the contour's pixel keys (%s) scaled with "
+            "the image so that it sees the same physical scales; the harmonics at N = %d; the samples at h = %d." %
+            (iterations, repeat, REF_WIDTH_PX * REF_PIXEL_MM, REF_PIXEL_MM, REF_WIDTH_PX,
+             ", ".join("`%s`" % k for k in PIXEL_KEYS), n_for_h, config["contour"]["harmonics"]), "")
+    rep.table(["image", "h", "N", "slice ms", "preprocess ms", "contour ms", "steps", "µs per step", "iteration ms",
+               "inside 40 ms", "status"], table)
+
+    def exponent(kind, stage, per_step=False):
+        rs = [r for r in rows if r["kind"] == kind]
+        y = [r[stage] / (max(r["steps"], 1) if per_step else 1) for r in rs]
+        return growth_exponent([r["x"] for r in rs], y)
+
+    rep.add("**How it grows.** Fitted as cost ∝ x^p over each sweep: against the image width the iteration grows "
+            "with p = %.2f; the slice (p = %.2f) and the preprocessing (p = %.2f) touch every pixel, so p = 2 is "
+            "their model (the preprocessing a little more: its Gaussian's taps grow with the scaled σ), fixed costs "
+            "pull p below it on small images; the contour (p = %.2f, per step p = %.2f) reads the image only at its "
+            "N samples, so its cost hardly depends on the image. Against the harmonics h the contour per step grows "
+            "with p = %.2f and the iteration with p = %.2f (only the products N × (2h+1) grow with h); against the "
+            "samples N the contour per step grows with p = %.2f and the iteration with p = %.2f (the contour is "
+            "linear in N above a fixed per-frame cost). At the default size the slice and the preprocessing "
+            "dominate, so the image size is what the iteration's cost follows." %
+            (exponent("image", "iteration"), exponent("image", "slice"), exponent("image", "preprocess"),
+             exponent("image", "contour"), exponent("image", "contour", True),
+             exponent("harmonics", "contour", True), exponent("harmonics", "iteration"),
+             exponent("samples", "contour", True), exponent("samples", "iteration")), "")
+    return rows
+
+
+def bounds_section(rep, config, roofs, stage_runs, scaling_rows):
+    rep.add("## What bounds each stage", "",
+            "Roofs from above: %.1f GB/s streaming, %.1f GFLOP/s float32, %.1f GFLOP/s float64 (one core)." %
+            (roofs["bandwidth_gb_s"], roofs["sgemm_gflop_s"], roofs["dgemm_gflop_s"]), "")
+    table = []
+    for r in (x for x in scaling_rows if x["kind"] == "image"):
+        w = r["image"]
+        requested, touched = slice_traffic(config, w, w, REF_PIXEL_MM * REF_WIDTH_PX / w)
+        bound_ms = touched / roofs["bandwidth_gb_s"] / 1e6
+        flops = preprocess_flops(config["contour"]["smoothing_px"] * w / REF_WIDTH_PX, w, w)
+        table.append(["%d²" % w, "%.2f" % (requested / 1e6), "%.2f" % (touched / 1e6),
+                      "yes" if touched < cache_bytes(2) else "no", "%.3f" % bound_ms,
+                      "%.3f" % r["slice"], "%.0f %%" % (100 * bound_ms / r["slice"]),
+                      "%.1f" % (flops / 1e6), "%.2f" % (flops / r["preprocess"] / 1e6),
+                      "%.0f %%" % (100 * flops / r["preprocess"] / 1e6 / roofs["sgemm_gflop_s"])])
+    rep.add("**Slice: memory traffic.** Each pixel blends 8 voxels (1 byte each) of a %s-voxel volume that does "
+            "not fit in the private caches; the bytes that must come from memory are the distinct 64-byte lines of "
+            "the volume that the 8 × pixels reads fall in, plus the image written and the noise read (computed for "
+            "the B-scan at `probe.desired`, replicating Slicer.cpp's geometry). At the streaming bandwidth they "
+            "would take the bound below; the percentage is bound / measured (100 %% = at the roof). Where those "
+            "lines fit in the L2 cache (%.0f MiB) most of them are still there from the previous frame (the probe "
+            "moves little between frames), and the slice can beat the memory bound (> 100 %%); above, the "
+            "percentage is how close the gathers come to streaming." %
+            (" × ".join(str(n) for n in volume_geometry(config)[0]), cache_bytes(2) / 2**20), "",
+            "**Preprocessing: arithmetic.** A LUT then a separable Gaussian of %d taps at σ = %g px (2 passes × 2 "
+            "flops per tap per pixel, the taps growing with σ, which scales with the image); its rate is compared "
+            "with the float32 roof." % (gaussian_taps(config["contour"]["smoothing_px"]),
+                                        config["contour"]["smoothing_px"]), "")
+    rep.table(["image", "slice: MB requested", "MB from memory", "fits in L2", "bound ms", "measured ms", "bound / measured",
+               "preprocess: MFLOP", "GFLOP/s", "of float32 roof"], table)
+
+    table = []
+    for r in scaling_rows:
+        if r["kind"] == "image":
+            continue
+        contour = dict(config["contour"], harmonics=r["h"], samples=r["N"])
+        per_step_ms = r["contour"] / max(r["steps"], 1)
+        rate = contour_step_flops(contour) / per_step_ms / 1e6
+        table.append([r["h"], r["N"], contour_step_flops(contour), "%.1f" % (1e3 * per_step_ms), "%.2f" % rate,
+                      "%.1f %%" % (100 * rate / roofs["dgemm_gflop_s"])])
+    rep.add("**Contour: arithmetic.** The contour reads only about N × (1 + 2 × %d) pixels of the smoothed image per "
+            "step, a few kB that stay in L1/L2, so memory does not bound it; its work is the float64 products of "
+            "the N × (2h+1) Fourier basis and the per-sample band reads (flops counted in `contour_step_flops`). "
+            "Per step (the contour stage over its median steps, so the fixed per-frame work, re-centring and "
+            "the final checks, is included):" % BAND_RINGS, "")
+    rep.table(["h", "N", "flops per step", "µs per step", "GFLOP/s", "of float64 roof"], table)
+    j = {s: median_of(stage_runs, s) for s in STAGES}
+    rep.add("The contour runs far below its arithmetic roof: its vectors are short (N = %d, 2h + 1 = %d), so the "
+            "time goes to the dependent scalar chain of each sample (a square root, a bilinear gather at a "
+            "data-dependent address, a division, a clamp) rather than to flops; the products with the basis are "
+            "the part that grows with h." % (config["contour"]["samples"], 2 * config["contour"]["harmonics"] + 1), "",
+            "**The rest** (moments %.3f ms, interaction matrix %.3f ms, control %.3f ms, logging %.3f ms at the "
+            "default): fixed costs of O(N) sums and 5 × 6 matrices (the pseudo-inverse in vpServo), bound by call "
+            "and allocation overhead, not by memory or arithmetic; logging formats one CSV row and flushes it (one "
+            "write system call per iteration)." % (j["moments"], j["interaction"], j["control"], j["logging"]), "")
+
+
+def segmentation_section(rep, args):
+    sys.path.insert(0, str(Path(__file__).resolve().parent))
+    import bench_segmentation  # scikit-image: bench/requirements.txt
+
+    seg_args = argparse.Namespace(usvs=args.usvs, images=args.images, cache=str(args.cache))
+    log("segmentation: %d images per scene" % args.images)
+    results, failures = bench_segmentation.compare(seg_args)
+    rep.add("## Segmentation: ours against scikit-image", "",
+            "`bench/bench_segmentation.py`: %d simulated 256 × 256 B-scan(s) per scene, every method from the same "
+            "far initial circle (1.75 × the section's equivalent radius, offset by 20 %% of it), Dice against the "
+            "true section. Ours is `usvs segment`'s own `time_ms` (preprocessing and cold start, median of 5 runs); "
+            "scikit-image's is the best of 3 calls (1 for active_contour) in this process, same core." %
+            args.images, "")
+    ours = bench_segmentation.METHODS[0][0]
+    for scene, rows in results.items():
+        t_ours = float(np.median(rows[ours][0])) if rows[ours][0] else float("nan")
+        table = []
+        for name, _ in bench_segmentation.METHODS:
+            t, d = rows[name]
+            if d:
+                table.append([name, "%.2f" % np.median(t), "%.0f×" % (np.median(t) / t_ours) if name != ours else "1×",
+                              "%.4f" % np.mean(d), "%.4f" % np.min(d)])
+        rep.add("**%s**" % scene, "")
+        rep.table(["method", "median ms", "time / ours", "mean Dice", "min Dice"], table)
+        fastest = min((float(np.median(rows[n][0])), n) for n in bench_segmentation.SKIMAGE_CONTOURS if rows[n][0])
+        rep.add("Ours is %.0f times faster than the fastest scikit-image contour (%s) here." %
+                (fastest[0] / t_ours, fastest[1]), "")
+    for failure in failures:
+        rep.add("- ours failed: " + failure)
+    if failures:
+        rep.add("")
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--usvs", default=str(ROOT / "build" / "usvs"), help="the usvs binary (default build/usvs)")
+    ap.add_argument("--config", type=Path, default=ROOT / "config" / "egg_simulation.yaml",
+                    help="the config every bench runs on (synthetic volume)")
+    ap.add_argument("--cache", type=Path, default=ROOT / ".usvs_cache", help="volume.cache_dir")
+    ap.add_argument("--out", type=Path, default=ROOT / "bench" / "RESULTS.md", help="the report (default bench/RESULTS.md)")
+    ap.add_argument("--images", type=int, default=4, help="B-scans per scene in the segmentation comparison")
+    ap.add_argument("--quick", action="store_true", help="few iterations and two sizes: checks that it runs")
+    ap.add_argument("--no-segmentation", action="store_true", help="skip the scikit-image comparison")
+    args = ap.parse_args()
+    args.usvs = str(Path(args.usvs).resolve())
+    args.config = args.config.resolve()
+    if not Path(args.usvs).is_file():
+        ap.error("--usvs %s: no such file (build it: scripts/build.sh)" % args.usvs)
+    config = yaml.safe_load(args.config.read_text())
+    if config.get("volume", {}).get("source", "synthetic") != "synthetic":
+        ap.error("--config %s: volume.source must be synthetic (the slice's traffic model needs its grid)" % args.config)
+    if not args.no_segmentation:
+        try:
+            import skimage  # noqa: F401
+        except ImportError:
+            ap.error("scikit-image is missing: run in the bench venv (see the top of %s) or pass --no-segmentation" %
+                     Path(__file__).name)
+    load_before = os.getloadavg()
+    os.sched_setaffinity(0, {0})
+    started = time.time()
+
+    rep = Report()
+    rep.add("# usvs performance report", "",
+            "Generated by `bench/run_all.py%s%s`; regenerate it with the command at the top of "
+            "`bench/run_all.py`. All times are wall-clock on one core (CPU 0)." %
+            (" --quick" if args.quick else "", " --no-segmentation" if args.no_segmentation else ""), "")
+    machine_section(rep, args, load_before)
+    roofs = roofs_section(rep, args, config)
+    stage_runs = stages_section(rep, args)
+    scaling_rows = scaling_section(rep, args, config)
+    bounds_section(rep, config, roofs, stage_runs, scaling_rows)
+    if not args.no_segmentation:
+        segmentation_section(rep, args)
+    rep.add("The report took %.0f s to generate." % (time.time() - started))
+    rep.write(args.out)
+    log("wrote %s" % args.out)
+
+
+if __name__ == "__main__":
+    main()
