@@ -2,7 +2,7 @@
 for every shipped scene, each with the config's own model, a wrong model and no model.
 
 ``python -m usvs_tools.campaigns --out DIR [--runs 200] [--seed 7] [--workers N |
---scheduler ADDRESS] [--only egg_simulation:wrong,...]`` runs, for each cell of
+--scheduler ADDRESS] [--only egg_simulation:wrong,...] [--config-dir DIR]`` runs, for each cell of
 :data:`SCENES` × :data:`MODELS`, the campaign ``DIR/<scene>/<model>`` (resumable, as every
 sweep), then writes ``DIR/table.md``: per cell the runs, the successes, the convergence time
 and the final Dice. Every cell of one scene draws the same initial poses (the draws of a
@@ -64,10 +64,10 @@ def cell_dir(out: Path, scene: str, model: str) -> Path:
 
 
 def sweep_args(scene: str, model: str, runs: int, seed: int, out: Path, executor_args: list[str],
-               cache_dir: Path) -> list[str]:
+               cache_dir: Path, config_dir: Path = SOURCE_ROOT / "config") -> list[str]:
     """The ``usvs_tools.sweep`` command line of one cell."""
     s = SCENES[scene]
-    return [str(SOURCE_ROOT / "config" / s.config), "--runs", str(runs), "--seed", str(seed),
+    return [str(config_dir / s.config), "--runs", str(runs), "--seed", str(seed),
             "--out", str(cell_dir(out, scene, model)), "--min-dice", str(s.min_dice), "--no-keep-logs",
             "--set", f"volume.cache_dir={cache_dir}", *MODELS[model].args, *executor_args]
 
@@ -128,6 +128,10 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--scheduler", help="address of a Dask scheduler (tcp://host:port)")
     p.add_argument("--only", type=_cells, help="comma-separated SCENE:MODEL cells (default: all)")
     p.add_argument("--cache-dir", type=Path, default=SOURCE_ROOT / ".usvs_cache", help="volume cache")
+    p.add_argument("--config-dir", type=Path, default=SOURCE_ROOT / "config",
+                   help="where the scenes' configs are (e.g. a copy frozen with the binary of $USVS_BIN)")
+    p.add_argument("--commit", default=None, help="the commit the binary was built from, for the table "
+                   "(default: the source tree's)")
     return p
 
 
@@ -139,11 +143,11 @@ def main(argv: list[str] | None = None) -> int:
     for scene, model in cells:
         print(f"usvs_tools.campaigns: {scene} with {model} model", flush=True)
         code = sweep.main(sweep_args(scene, model, args.runs, args.seed, args.out, executor_args,
-                                     args.cache_dir.resolve()))
+                                     args.cache_dir.resolve(), args.config_dir.resolve()))
         if code == 2:
             return 2
         status = max(status, code)
-    text = table(args.out, cells, _commit())
+    text = table(args.out, cells, args.commit or _commit())
     (args.out / "table.md").write_text(text)
     print(text)
     return status
