@@ -18,7 +18,7 @@ Everything runs pinned to one core (CPU 0), usvs included. Regenerate the report
 machine, from the repository root:
 
     python3 -m venv /tmp/venv-bench && /tmp/venv-bench/bin/pip install -r bench/requirements.txt
-    /tmp/venv-bench/bin/python bench/run_all.py --usvs build/usvs     # about 10 minutes
+    /tmp/venv-bench/bin/python bench/run_all.py --usvs build/usvs     # about 3 minutes
 
 --quick (few iterations, two sizes) with --no-segmentation needs only numpy and PyYAML (the
 project's .venv has both); python_tests/test_features_bench.py runs it so, into a scratch file:
@@ -54,6 +54,8 @@ PIXEL_KEYS = ["smoothing_px", "psf_sigma_px", "region_weight_px", "band_px", "ca
               "min_radius_px", "init_smoothing_px"]
 #: Equal-area radial samples per ray (PolarContour.cpp: kBandRings) of each band mean.
 BAND_RINGS = 2
+#: The machine counts as idle when its 1-minute load average before the run is below this.
+IDLE_LOAD = 0.3
 
 
 class Report:
@@ -99,6 +101,14 @@ def caches():
     return ", ".join(out) or "unknown"
 
 
+def cpu_hz():
+    """Nominal clock of CPU 0 [Hz] (/proc/cpuinfo's cpu MHz; nan when absent)."""
+    for line in Path("/proc/cpuinfo").read_text().splitlines():
+        if line.startswith("cpu MHz"):
+            return float(line.split(":", 1)[1]) * 1e6
+    return float("nan")
+
+
 def cache_bytes(level):
     """Size of CPU 0's data or unified cache of a level [B] (0 when sysfs does not say)."""
     for d in Path("/sys/devices/system/cpu/cpu0/cache").glob("index*"):
@@ -137,7 +147,7 @@ def copy_bandwidth(nbytes, repeat):
     return 2 * nbytes / best / 1e9
 
 
-def gemm_rate(n, dtype, repeat=3):
+def gemm_rate(n, dtype, repeat=5):
     """Best rate of an n × n matrix product on this core [GFLOP/s] (2n³ flops)."""
     rng = np.random.default_rng(0)
     a, b = rng.standard_normal((n, n)).astype(dtype), rng.standard_normal((n, n)).astype(dtype)
@@ -248,11 +258,11 @@ def contour_step_flops(contour):
 # --- the report ---------------------------------------------------------------------------
 
 def machine_section(rep, args, load_before):
-    idle = load_before[0] < 0.3
+    idle = load_before[0] < IDLE_LOAD
     rep.add("## Machine", "")
     rep.table(["", ""], [
         ["CPU", cpu_model()],
-        ["cores", "%d (%s)" % (os.cpu_count(), platform.machine())],
+        ["cores", "%d (%s), %.0f MHz" % (os.cpu_count(), platform.machine(), cpu_hz() / 1e6)],
         ["caches", caches()],
         ["memory", "%.1f GiB" % mem_total_gib()],
         ["date", datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")],
@@ -268,7 +278,7 @@ def roofs_section(rep, args, config):
     size, _, _ = volume_geometry(config)
     nbytes = int(np.prod(size))
     log("memory bandwidth (copy of %.0f MB)" % (nbytes / 1e6))
-    bw = copy_bandwidth(nbytes, 3 if args.quick else 10)
+    bw = copy_bandwidth(nbytes, 3 if args.quick else 20)
     n = 384 if args.quick else 1536
     log("matrix products %d x %d" % (n, n))
     roofs = {"bandwidth_gb_s": bw, "sgemm_gflop_s": gemm_rate(n, np.float32), "dgemm_gflop_s": gemm_rate(n, np.float64)}
@@ -344,19 +354,24 @@ def scaling_section(rep, args, config):
         y = [r[stage] / (max(r["steps"], 1) if per_step else 1) for r in rs]
         return growth_exponent([r["x"] for r in rs], y)
 
-    rep.add("**How it grows.** Fitted as cost ∝ x^p over each sweep: against the image width the iteration grows "
-            "with p = %.2f; the slice (p = %.2f) and the preprocessing (p = %.2f) touch every pixel, so p = 2 is "
-            "their model (the preprocessing a little more: its Gaussian's taps grow with the scaled σ), fixed costs "
-            "pull p below it on small images; the contour (p = %.2f, per step p = %.2f) reads the image only at its "
-            "N samples, so its cost hardly depends on the image. Against the harmonics h the contour per step grows "
-            "with p = %.2f and the iteration with p = %.2f (only the products N × (2h+1) grow with h); against the "
-            "samples N the contour per step grows with p = %.2f and the iteration with p = %.2f (the contour is "
-            "linear in N above a fixed per-frame cost). At the default size the slice and the preprocessing "
-            "dominate, so the image size is what the iteration's cost follows." %
+    ref = next(r for r in rows if r["kind"] == "image" and r["image"] == REF_WIDTH_PX)
+    big = sorted((s for s in STAGES if s != "iteration"), key=lambda s: -ref[s])[:2]
+    rep.add("**How it grows.** Fitted as cost ∝ x^p over each sweep. Against the image width the iteration grows "
+            "with p = %.2f. The slice (p = %.2f) touches every pixel: p = 2 is its model, fixed costs pull it below "
+            "on small images. The preprocessing (p = %.2f) blurs every pixel with taps that grow with the scaled σ: "
+            "its model is pixels × taps, p = 3. The contour (p = %.2f, per step p = %.2f) reads the image only at "
+            "its samples, so its flops do not depend on the image; what grows is the cost of those reads once the "
+            "float image (4 bytes a pixel) outgrows the caches, and its fixed per-frame work spread over fewer "
+            "steps. Against the harmonics h the contour per step grows with p = %.2f and the iteration with "
+            "p = %.2f: only the products N × (2h+1) grow with h. Against the samples N the contour per step grows "
+            "with p = %.2f (linear in N above a fixed cost) and the iteration with p = %.2f. At the default size "
+            "the largest stages are the %s (%.0f %%) and the %s (%.0f %%), so the image size is what the "
+            "iteration's cost follows." %
             (exponent("image", "iteration"), exponent("image", "slice"), exponent("image", "preprocess"),
              exponent("image", "contour"), exponent("image", "contour", True),
              exponent("harmonics", "contour", True), exponent("harmonics", "iteration"),
-             exponent("samples", "contour", True), exponent("samples", "iteration")), "")
+             exponent("samples", "contour", True), exponent("samples", "iteration"),
+             big[0], 100 * ref[big[0]] / ref["iteration"], big[1], 100 * ref[big[1]] / ref["iteration"]), "")
     return rows
 
 
@@ -364,32 +379,56 @@ def bounds_section(rep, config, roofs, stage_runs, scaling_rows):
     rep.add("## What bounds each stage", "",
             "Roofs from above: %.1f GB/s streaming, %.1f GFLOP/s float32, %.1f GFLOP/s float64 (one core)." %
             (roofs["bandwidth_gb_s"], roofs["sgemm_gflop_s"], roofs["dgemm_gflop_s"]), "")
-    table = []
-    for r in (x for x in scaling_rows if x["kind"] == "image"):
+    images = [x for x in scaling_rows if x["kind"] == "image"]
+    hz = cpu_hz()
+    slice_rows, ratios, cycles = [], [], []
+    for r in images:
         w = r["image"]
         requested, touched = slice_traffic(config, w, w, REF_PIXEL_MM * REF_WIDTH_PX / w)
         bound_ms = touched / roofs["bandwidth_gb_s"] / 1e6
-        flops = preprocess_flops(config["contour"]["smoothing_px"] * w / REF_WIDTH_PX, w, w)
-        table.append(["%d²" % w, "%.2f" % (requested / 1e6), "%.2f" % (touched / 1e6),
-                      "yes" if touched < cache_bytes(2) else "no", "%.3f" % bound_ms,
-                      "%.3f" % r["slice"], "%.0f %%" % (100 * bound_ms / r["slice"]),
-                      "%.1f" % (flops / 1e6), "%.2f" % (flops / r["preprocess"] / 1e6),
-                      "%.0f %%" % (100 * flops / r["preprocess"] / 1e6 / roofs["sgemm_gflop_s"])])
-    rep.add("**Slice: memory traffic.** Each pixel blends 8 voxels (1 byte each) of a %s-voxel volume that does "
-            "not fit in the private caches; the bytes that must come from memory are the distinct 64-byte lines of "
-            "the volume that the 8 × pixels reads fall in, plus the image written and the noise read (computed for "
-            "the B-scan at `probe.desired`, replicating Slicer.cpp's geometry). At the streaming bandwidth they "
-            "would take the bound below; the percentage is bound / measured (100 %% = at the roof). Where those "
-            "lines fit in the L2 cache (%.0f MiB) most of them are still there from the previous frame (the probe "
-            "moves little between frames), and the slice can beat the memory bound (> 100 %%); above, the "
-            "percentage is how close the gathers come to streaming." %
-            (" × ".join(str(n) for n in volume_geometry(config)[0]), cache_bytes(2) / 2**20), "",
-            "**Preprocessing: arithmetic.** A LUT then a separable Gaussian of %d taps at σ = %g px (2 passes × 2 "
-            "flops per tap per pixel, the taps growing with σ, which scales with the image); its rate is compared "
-            "with the float32 roof." % (gaussian_taps(config["contour"]["smoothing_px"]),
-                                        config["contour"]["smoothing_px"]), "")
-    rep.table(["image", "slice: MB requested", "MB from memory", "fits in L2", "bound ms", "measured ms", "bound / measured",
-               "preprocess: MFLOP", "GFLOP/s", "of float32 roof"], table)
+        ratios.append(bound_ms / r["slice"])
+        cycles.append(r["slice"] * 1e-3 * hz / (w * w))
+        slice_rows.append(["%d²" % w, "%.2f" % (requested / 1e6), "%.2f" % (touched / 1e6),
+                           "yes" if touched < cache_bytes(2) else "no", "%.3f" % bound_ms, "%.3f" % r["slice"],
+                           "%.0f %%" % (100 * ratios[-1]), "%.1f" % (1e6 * r["slice"] / (w * w)), "%.0f" % cycles[-1]])
+    rep.add("**Slice: memory traffic.** Each pixel blends 8 voxels (1 byte each) of a %s-voxel volume (%.0f MB) "
+            "that does not fit in the private caches; the bytes that must come from memory are the distinct 64-byte "
+            "lines of the volume that the 8 × pixels reads fall in, plus the image written and the noise read "
+            "(computed for the B-scan at `probe.desired`, replicating Slicer.cpp's geometry). At the streaming "
+            "bandwidth they would take the bound below; bound / measured is how close the slice runs to it (100 %% "
+            "= at the roof). Where those lines fit in the L2 cache (%.0f MiB) most of them are still there from the "
+            "previous frame (the probe moves little between frames), so the slice may beat the bound there. Cycles "
+            "at the nominal %.0f MHz." % (" × ".join(str(n) for n in volume_geometry(config)[0]),
+                                         np.prod(volume_geometry(config)[0]) / 1e6, cache_bytes(2) / 2**20, hz / 1e6),
+            "")
+    rep.table(["image", "MB requested", "MB from memory", "fits in L2", "memory bound ms", "measured ms",
+               "bound / measured", "ns per pixel", "cycles per pixel"], slice_rows)
+    near = [r["image"] for r, x in zip(images, ratios) if x >= 0.7]
+    work = [r["image"] for r, x in zip(images, ratios) if x < 0.5]
+    verdict = "Bound / measured: %s." % ", ".join("%.0f %% at %d²" % (100 * x, r["image"]) for r, x in zip(images, ratios))
+    if near:
+        verdict += " Near its memory bound (≥ 70 %%) at %s." % ", ".join("%d²" % w for w in near)
+    if work:
+        verdict += (" Below half of it at %s, where the work per pixel bounds the slice: %.0f–%.0f cycles a pixel "
+                    "over the sizes for 8 byte loads at computed addresses and 7 fixed-point blends, scalar (the "
+                    "gathers do not vectorise), then the noise." % (", ".join("%d²" % w for w in work), min(cycles),
+                                                                    max(cycles)))
+    rep.add(verdict + " Either way its cost follows the pixel count.", "")
+
+    pre_rows = []
+    for r in images:
+        w = r["image"]
+        sigma = config["contour"]["smoothing_px"] * w / REF_WIDTH_PX
+        flops = preprocess_flops(sigma, w, w)
+        rate = flops / r["preprocess"] / 1e6
+        pre_rows.append(["%d²" % w, "%g" % sigma, gaussian_taps(sigma), "%.1f" % (flops / 1e6), "%.3f" % r["preprocess"],
+                         "%.1f" % rate, "%.0f %%" % (100 * rate / roofs["sgemm_gflop_s"])])
+    rep.add("**Preprocessing: arithmetic.** A LUT to the linear intensity, then a separable Gaussian blur in float32 "
+            "(2 passes × 2 flops per tap per pixel; σ scales with the image, and the taps, round(8σ + 1), with it). "
+            "Its traffic, about 17 bytes a pixel (1 read, 4 written by the LUT; 4 read and 4 written by each pass), "
+            "is small next to its 4 × taps flops a pixel, so its bound is arithmetic; its rate against the float32 "
+            "roof:", "")
+    rep.table(["image", "σ px", "taps", "MFLOP", "measured ms", "GFLOP/s", "of float32 roof"], pre_rows)
 
     table = []
     for r in scaling_rows:
@@ -483,6 +522,9 @@ def main():
             "Generated by `bench/run_all.py%s%s`; regenerate it with the command at the top of "
             "`bench/run_all.py`. All times are wall-clock on one core (CPU 0)." %
             (" --quick" if args.quick else "", " --no-segmentation" if args.no_segmentation else ""), "")
+    if load_before[0] >= IDLE_LOAD:
+        rep.add("**Measured on a shared machine** (load average %.2f before the run): the times are contended, "
+                "upper bounds of the idle ones." % load_before[0], "")
     machine_section(rep, args, load_before)
     roofs = roofs_section(rep, args, config)
     stage_runs = stages_section(rep, args)
