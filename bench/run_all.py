@@ -267,6 +267,10 @@ def machine_section(rep, args, load_before):
         ["memory", "%.1f GiB" % mem_total_gib()],
         ["date", datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")],
         ["git commit", git_commit()],
+        ["usvs", "%s (%s), built %s" % (
+            os.path.relpath(args.usvs, ROOT) if args.usvs.startswith(str(ROOT)) else args.usvs, subprocess.run([args.usvs, "--version"], capture_output=True, text=True).stdout.strip(),
+            datetime.datetime.fromtimestamp(Path(args.usvs).stat().st_mtime, datetime.timezone.utc)
+            .strftime("%Y-%m-%d %H:%M UTC"))],
         ["load average before the run (1, 5, 15 min)", "%.2f, %.2f, %.2f" % load_before],
         ["idle", "yes" if idle else "**no: the machine was shared while this ran; the times are contended "
                                     "(upper bounds), regenerate on an idle machine**"],
