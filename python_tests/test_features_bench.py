@@ -87,4 +87,12 @@ def test_bench_report_quick(tmp_path, cache_dir):
     for row in rows:
         assert all(float(row[i]) > 0 for i in (3, 4, 5, 7, 8)), row
         assert int(row[6]) >= 1 and row[10] == "max_iterations", row
-    assert "How it grows" in text and "What bounds each stage" in text
+    assert "How it grows" in text
+
+    # The slice's traffic model: at probe.desired the whole B-scan lies in the volume, so it
+    # requests 8 voxel bytes per pixel; the distinct lines it falls in are at least its pixels' bytes.
+    header, rows = markdown_table(text, "What bounds each stage")
+    assert header[:3] == ["image", "MB requested", "MB from memory"], header
+    for row in rows:
+        pixels = int(row[0].rstrip("²")) ** 2
+        assert float(row[1]) == round(8 * pixels / 1e6, 2) and float(row[2]) >= pixels / 1e6, row
