@@ -57,10 +57,13 @@ void addRunCommand(CLI::App& app, Action& action) {
           throw InputError("--video " + *video, "a .avi file in an existing folder");
       }
       const fs::path dir = out->empty() ? fs::path("out") / fs::path(config.source_file).stem() : fs::path(*out);
+      if (fs::exists(dir) && !fs::is_directory(dir)) throw InputError("--out " + dir.string(), "a folder", "a file");
       Simulator simulator(config, &std::cerr);
       ServoLoop loop(config, simulator);
       const Teaching& taught = loop.teach();
-      fs::create_directories(dir / "figures");
+      std::error_code ec;
+      fs::create_directories(dir / "figures", ec);
+      if (ec) throw InputError("--out " + dir.string(), "a folder that can be created", ec.message());
       std::ofstream(dir / "config.yaml") << toYaml(config);
       if (taught.near_singular)
         std::cerr << "usvs: warning: cond(L) at the desired pose is " << taught.cond_L

@@ -1,4 +1,5 @@
 // usvs slice: the B-scan at a probe pose, as PNG.
+#include <filesystem>
 #include <iostream>
 #include <memory>
 
@@ -10,6 +11,18 @@
 #include "usvs/Simulator.h"
 
 namespace usvs::app {
+
+namespace {
+
+/** Refuses, before any work, an output path that cv::imwrite cannot write as a PNG (it
+ *  throws on an unknown extension) or whose folder does not exist. */
+void requirePngPath(const std::string& path, const std::string& option) {
+  const std::filesystem::path p = std::filesystem::absolute(path);
+  if (p.extension() != ".png" || !std::filesystem::is_directory(p.parent_path()))
+    throw InputError(option + " " + path, "a .png file in an existing folder");
+}
+
+}  // namespace
 
 void addSliceCommand(CLI::App& app, Action& action) {
   auto* cmd = app.add_subcommand("slice", "write the B-scan that the probe sees at a pose as a PNG image");
@@ -31,6 +44,8 @@ void addSliceCommand(CLI::App& app, Action& action) {
     action = [=] {
       const Config config = options->load();
       const Pose wPp = poseArgument(*pose, config);
+      requirePngPath(*out, "--out");
+      if (!truth->empty()) requirePngPath(*truth, "--truth");
       Simulator simulator(config, &std::cerr);
       BScan image(config.image);
       if (*clean) simulator.slicer().slice(wPp.matrix(), image);

@@ -434,6 +434,9 @@ void validate(const Config& c, const Reader& r) {
   for (int i = 0; i < 3; ++i)
     if (!(c.volume.max_m(i) > c.volume.min_m(i)))
       r.fail("volume.max_mm", "each component greater than volume.min_mm's");
+  if (c.contour.samples < 4 * c.contour.harmonics)  // PolarContour's Fourier projection needs N ≥ 4h
+    r.fail("contour.samples", "at least 4 × contour.harmonics = " + std::to_string(4 * c.contour.harmonics),
+           std::to_string(c.contour.samples));
   if (c.volume.source != "synthetic" && c.volume.path.empty())
     r.fail("volume.path", "the file or folder to load when volume.source is " + c.volume.source);
 }

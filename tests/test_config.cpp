@@ -112,6 +112,8 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"negative_seed", std::string(kModel) + "seed: -1\n", {}, {"seed", "non-negative"}},
         BadCase{"inverted_extent", std::string(kModel) + "volume: {min_mm: [0,0,0], max_mm: [1,-1,1]}\n", {},
                 {"volume.max_mm"}},
+        BadCase{"contour_samples_below_4h", std::string(kModel) + "contour: {harmonics: 8, samples: 31}\n", {},
+                {"bad_config.yaml: contour.samples", "4 × contour.harmonics = 32", "31"}},
         BadCase{"file_source_without_path", std::string(kModel) + "volume: {source: mhd}\n", {}, {"volume.path"}},
         BadCase{"set_unknown_key", kModel, {"servo.speed=1"}, {"--set servo.speed", "unknown key"}},
         BadCase{"set_bad_value", kModel, {"servo.gain=-1"}, {"--set servo.gain", "> 0"}},
