@@ -404,17 +404,41 @@ std::vector<Eigen::Vector2d> PolarContour::pointsProbe(const ImageGeometry& geom
   return p;
 }
 
-Moments PolarContour::momentsPx() const { return Moments::ofPolygon(pointsPx()); }
+Moments PolarContour::momentsAbout(const Eigen::Vector2d& origin, double scale) const {
+  // About the centre, in polar coordinates: M_pq = ∮ ρ^(p+q+2)/(p+q+2) cos^p ψ sin^q ψ dψ.
+  // The integrands are trigonometric polynomials of degree ≤ 4h + 2 < 4N: the rectangle
+  // rule on the 4N dense samples is exact.
+  const Eigen::ArrayXd r = (dense_ * q_).array() * scale;
+  const Eigen::ArrayXd c = dense_.col(1).array(), s = dense_.col(h_ + 1).array();
+  const Eigen::ArrayXd r2 = r.square(), r3 = r2 * r, r4 = r2 * r2;
+  const double d = 2 * M_PI / double(r.size());
+  const double M00 = d * r2.sum() / 2, M10 = d * (r3 * c).sum() / 3, M01 = d * (r3 * s).sum() / 3;
+  const double M20 = d * (r4 * c * c).sum() / 4, M11 = d * (r4 * c * s).sum() / 4, M02 = d * (r4 * s * s).sum() / 4;
+  // Raw moments about the origin of the frame in which the centre is at `origin`.
+  const double x = origin.x(), y = origin.y();
+  Moments m;
+  m.m00 = M00;
+  m.m10 = M10 + x * M00;
+  m.m01 = M01 + y * M00;
+  m.m20 = M20 + 2 * x * M10 + x * x * M00;
+  m.m11 = M11 + x * M01 + y * M10 + x * y * M00;
+  m.m02 = M02 + 2 * y * M01 + y * y * M00;
+  return m;
+}
+
+Moments PolarContour::momentsPx() const { return momentsAbout(centre_, 1.0); }
 
 Moments PolarContour::momentsProbe(const ImageGeometry& geometry) const {
-  return Moments::ofPolygon(pointsProbe(geometry));
+  return momentsAbout(geometry.toProbe(centre_), geometry.pixel_m);
 }
 
 FloatImage PolarContour::coverage(const ImageGeometry& geometry) const {
   constexpr int kSuper = 4, kShift = 8;
   cv::Mat1b fine(geometry.height * kSuper, geometry.width * kSuper, uchar(0));
   std::vector<cv::Point> poly;
-  for (const Eigen::Vector2d& p : pointsPx()) {
+  const Eigen::VectorXd r = dense_ * q_;
+  for (int m = 0; m < r.size(); ++m) {
+    const Eigen::Vector2d p = centre_ + r(m) * Eigen::Vector2d(dense_(m, 1), dense_(m, h_ + 1));
     // Pixel centre u of the image is at (u + ½)·s − ½ on the fine grid.
     const double fu = (p.x() + 0.5) * kSuper - 0.5, fv = (p.y() + 0.5) * kSuper - 0.5;
     poly.emplace_back(int(std::lround(fu * (1 << kShift))), int(std::lround(fv * (1 << kShift))));

@@ -33,7 +33,7 @@ SectionMeasurement SectionTracker::measure(const BScan& image, const vpHomogeneo
   if (!m.ok()) return m;
   m.contour_px = contour_.pointsPx();
   m.contour_xy = contour_.pointsProbe(image.geometry);
-  m.moments = Moments::ofPolygon(m.contour_xy);
+  m.moments = contour_.momentsProbe(image.geometry);
   m.s = Features::of(m.moments);
   if (timer) t = timer->lap("moments", t);
   model.update(m.contour_xy, wMp);

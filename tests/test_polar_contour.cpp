@@ -346,6 +346,47 @@ TEST(PolarContour, RecentringAnOffCentreCircleGivesTheCircleAboutItsCentre) {
   EXPECT_LT(contour.q().tail(2 * h).cwiseAbs().maxCoeff(), 2e-3);
 }
 
+TEST(PolarContour, MomentsAreThoseOfTheCurveNotOfThePolygonOfItsSamples) {
+  // A circle of radius R about c + d, written about c (as above): exact moments πR², the
+  // centroid c + d, μ20 = μ02 = πR⁴/4, μ11 = 0; the N-gon of the samples would lose
+  // (2π/N)²/6 = 0.16 % of the area.
+  ContourConfig c;
+  PolarContour contour(c);
+  const Eigen::Vector2d c0(100, 120), d(3, -2);
+  const double R = 30;
+  const Eigen::VectorXd& theta = contour.angles();
+  const int N = int(theta.size()), h = contour.harmonics();
+  Eigen::VectorXd q = Eigen::VectorXd::Zero(2 * h + 1);
+  for (int n = 0; n < N; ++n) {
+    const Eigen::Vector2d e(std::cos(theta(n)), std::sin(theta(n)));
+    const double cr = d.x() * e.y() - d.y() * e.x();
+    const double rho = d.dot(e) + std::sqrt(R * R - cr * cr);
+    q(0) += rho / N;
+    for (int k = 1; k <= h; ++k) {
+      q(k) += 2 * rho * std::cos(k * theta(n)) / N;
+      q(k + h) += 2 * rho * std::sin(k * theta(n)) / N;
+    }
+  }
+  contour.set(c0, q);
+  const Moments m = contour.momentsPx();
+  const double a = M_PI * R * R;
+  EXPECT_NEAR(m.m00 / a, 1.0, 1e-6);
+  EXPECT_NEAR(m.m10 / m.m00, c0.x() + d.x(), 1e-6);
+  EXPECT_NEAR(m.m01 / m.m00, c0.y() + d.y(), 1e-6);
+  EXPECT_NEAR(m.mu20() / (a * R * R / 4), 1.0, 1e-6);
+  EXPECT_NEAR(m.mu02() / (a * R * R / 4), 1.0, 1e-6);
+  EXPECT_NEAR(m.mu11() / (a * R * R / 4), 0.0, 1e-6);
+  EXPECT_LT(Moments::ofPolygon(contour.pointsPx()).m00 / a, 1 - 1e-3);
+  // In the probe plane: the same region through x = (u − u0)·s, y = v·s.
+  const ImageGeometry g;
+  const Moments p = contour.momentsProbe(g);
+  const double s = g.pixel_m;
+  EXPECT_NEAR(p.m00 / (a * s * s), 1.0, 1e-6);
+  EXPECT_NEAR(p.m10 / p.m00, g.x(c0.x() + d.x()), 1e-9);
+  EXPECT_NEAR(p.m01 / p.m00, g.y(c0.y() + d.y()), 1e-9);
+  EXPECT_NEAR(p.mu20() / (m.mu20() * std::pow(s, 4)), 1.0, 1e-6);
+}
+
 TEST(PolarContour, NotStarShapedAboutItsCentroidIsRefused) {
   ContourConfig c;
   PolarContour contour(c);

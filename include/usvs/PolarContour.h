@@ -130,11 +130,13 @@ class PolarContour {
   std::vector<Eigen::Vector2d> pointsProbe(const ImageGeometry& geometry) const;
   /** Centroid of the curve itself (exact quadrature of the polar area integrals) [px]. */
   Eigen::Vector2d centroidPx() const;
-  /** Moments of the N-gon of the samples in pixel coordinates [px^(2+i+j)]. */
+  /** Moments of the region the curve encloses, exact (polar integrals of the Fourier
+   *  curve, not of the N-gon of its samples, which is ~(2π/N)²/6 smaller: −0.16 % of the
+   *  area at N = 64), in pixel coordinates [px^(2+i+j)]. */
   Moments momentsPx() const;
-  /** Moments of the N-gon in the probe plane [m^(2+i+j)]. */
+  /** The same moments in the probe plane [m^(2+i+j)]. */
   Moments momentsProbe(const ImageGeometry& geometry) const;
-  /** Fraction of each pixel inside the N-gon (4 × 4 supersampled), for overlaps. */
+  /** Fraction of each pixel inside the curve (its 4N-gon, 4 × 4 supersampled), for overlaps. */
   FloatImage coverage(const ImageGeometry& geometry) const;
 
  private:
@@ -168,6 +170,9 @@ class PolarContour {
   /** ρ about the new centre \p c on the N rays θ_n, the curve being star-shaped about it. */
   Eigen::VectorXd resampleAbout(const Eigen::Vector2d& c) const;
   ContourReport check(const FloatImage& J, int iterations, bool moving) const;
+  /** Moments of the enclosed region, the curve scaled by \p scale about its centre and the
+   *  centre placed at \p origin (pixels: 1, c; probe plane: pixel_m, c in metres). */
+  Moments momentsAbout(const Eigen::Vector2d& origin, double scale) const;
 
   ContourConfig config_;
   int h_, n_;
