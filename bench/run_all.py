@@ -172,12 +172,14 @@ def bench(args, iterations, sets=(), build=False):
         raise SystemExit("run_all: %s failed (exit %d):\n%s" % (" ".join(cmd), r.returncode, r.stderr))
     j = json.loads(r.stdout)
     if r.returncode == 1:
-        j["status"] = "stopped after %d: %s" % (j["iterations"], r.stderr.strip().splitlines()[-1])
+        j["status"] = "stopped after %d: %s" % (j["iterations"], (r.stderr.strip().splitlines() or ["?"])[-1])
     return j
 
 
-def median_of(runs, stage, key="median_ms"):
-    return float(np.median([r["stages"][stage][key] for r in runs]))
+def best_of(runs, stage, key="median_ms"):
+    """The least of the runs' values of a stage [ms]: another process sharing the core slows
+    some runs down, never speeds one up."""
+    return float(min(r["stages"][stage][key] for r in runs))
 
 
 def repeated(args, iterations, sets=(), repeat=1):
@@ -297,17 +299,17 @@ def roofs_section(rep, args, config):
 
 
 def stages_section(rep, args):
-    iterations, repeat = (30, 1) if args.quick else (1000, 3)
+    iterations, repeat = (30, 1) if args.quick else (1000, 5)
     log("usvs bench: %d x %d iterations" % (repeat, iterations))
     runs = [bench(args, iterations, build=not args.quick)] + repeated(args, iterations, repeat=repeat - 1)
-    it = median_of(runs, "iteration")
+    it = best_of(runs, "iteration")
     rep.add("## One iteration, stage by stage", "",
-            "`taskset -c %d %s bench %s --iterations %d`, median over %d run(s) of each run's median and p95:" %
+            "`taskset -c %d %s bench %s --iterations %d`, the least over %d run(s) of each run's median and p95:" %
             (args.cpu, Path(args.usvs).name, args.config.relative_to(ROOT) if args.config.is_relative_to(ROOT) else args.config,
              iterations, repeat), "")
     rep.table(["stage", "median ms", "p95 ms", "share of the iteration"],
-              [[s, "%.3f" % median_of(runs, s), "%.3f" % median_of(runs, s, "p95_ms"),
-                "%.0f %%" % (100 * median_of(runs, s) / it) if s != "iteration" else ""] for s in STAGES])
+              [[s, "%.3f" % best_of(runs, s), "%.3f" % best_of(runs, s, "p95_ms"),
+                "%.0f %%" % (100 * best_of(runs, s) / it) if s != "iteration" else ""] for s in STAGES])
     j = runs[0]
     build = j["volume_build_s"]
     rep.add("Image %d × %d px, contour h = %d, N = %d (%d steps per frame, median); peak RSS %.0f MiB; volume "
@@ -316,8 +318,8 @@ def stages_section(rep, args):
                                ", fresh build %.1f s" % build if build is not None else ""), "",
             "**Against the paper's budget:** the whole iteration takes %.2f ms (p95 %.2f ms), %.0f times inside the "
             "%.0f ms of the paper's 25 Hz loop (p95: %.0f times)." %
-            (it, median_of(runs, "iteration", "p95_ms"), BUDGET_MS / it, BUDGET_MS,
-             BUDGET_MS / median_of(runs, "iteration", "p95_ms")), "")
+            (it, best_of(runs, "iteration", "p95_ms"), BUDGET_MS / it, BUDGET_MS,
+             BUDGET_MS / best_of(runs, "iteration", "p95_ms")), "")
     return runs
 
 
@@ -338,14 +340,14 @@ def scaling_section(rep, args, config):
         steps = int(np.median([r["contour"]["steps_median"] for r in runs]))
         row = {"kind": kind, "x": x, "image": j["image_px"][0], "h": j["contour"]["harmonics"],
                "N": j["contour"]["samples"], "steps": steps, "status": j["status"],
-               **{s: median_of(runs, s) for s in STAGES}}
+               **{s: best_of(runs, s) for s in STAGES}}
         rows.append(row)
         table.append(["%d²" % row["image"], row["h"], row["N"], "%.3f" % row["slice"], "%.3f" % row["preprocess"],
                       "%.3f" % row["contour"], row["steps"],
                       "%.1f" % (1e3 * row["contour"] / max(row["steps"], 1)), "%.3f" % row["iteration"],
                       "%.0f×" % (BUDGET_MS / row["iteration"]), row["status"]])
     rep.add("## Scaling", "",
-            "`usvs bench --iterations %d`, median of %d run(s) each. Image sizes over the same field of view "
+            "`usvs bench --iterations %d`, each time the least of %d run(s)' medians. Image sizes over the same field of view "
             "(%.1f mm square: `image.pixel_mm` = %g × %d / width), with the contour's pixel keys (%s) scaled with "
             "the image so that it sees the same physical scales; the harmonics at N = %d; the samples at h = %d." %
             (iterations, repeat, REF_WIDTH_PX * REF_PIXEL_MM, REF_PIXEL_MM, REF_WIDTH_PX,
@@ -434,26 +436,28 @@ def bounds_section(rep, config, roofs, stage_runs, scaling_rows):
             "roof:", "")
     rep.table(["image", "σ px", "taps", "MFLOP", "measured ms", "GFLOP/s", "of float32 roof"], pre_rows)
 
-    table = []
+    table, fractions = [], []
     for r in scaling_rows:
         if r["kind"] == "image":
             continue
         contour = dict(config["contour"], harmonics=r["h"], samples=r["N"])
         per_step_ms = r["contour"] / max(r["steps"], 1)
         rate = contour_step_flops(contour) / per_step_ms / 1e6
+        fractions.append(100 * rate / roofs["dgemm_gflop_s"])
         table.append([r["h"], r["N"], contour_step_flops(contour), "%.1f" % (1e3 * per_step_ms), "%.2f" % rate,
-                      "%.1f %%" % (100 * rate / roofs["dgemm_gflop_s"])])
-    rep.add("**Contour: arithmetic.** The contour reads only about N × (1 + 2 × %d) pixels of the smoothed image per "
-            "step, a few kB that stay in L1/L2, so memory does not bound it; its work is the float64 products of "
+                      "%.1f %%" % fractions[-1]])
+    rep.add("**Contour: arithmetic.** The contour makes N × (1 + 2 × %d) bilinear reads of the smoothed image per "
+            "step, a few kB out of an image that fits in L2 at the default size, so memory does not bound it; its work is the float64 products of "
             "the N × (2h+1) Fourier basis and the per-sample band reads (flops counted in `contour_step_flops`). "
             "Per step (the contour stage over its median steps, so the fixed per-frame work, re-centring and "
             "the final checks, is included):" % BAND_RINGS, "")
     rep.table(["h", "N", "flops per step", "µs per step", "GFLOP/s", "of float64 roof"], table)
-    j = {s: median_of(stage_runs, s) for s in STAGES}
-    rep.add("The contour runs far below its arithmetic roof: its vectors are short (N = %d, 2h + 1 = %d), so the "
+    j = {s: best_of(stage_runs, s) for s in STAGES}
+    rep.add("The contour runs at %.1f–%.1f %% of its arithmetic roof: its vectors are short (N = %d, 2h + 1 = %d), so the "
             "time goes to the dependent scalar chain of each sample (a square root, a bilinear gather at a "
             "data-dependent address, a division, a clamp) rather than to flops; the products with the basis are "
-            "the part that grows with h." % (config["contour"]["samples"], 2 * config["contour"]["harmonics"] + 1), "",
+            "the part that grows with h." % (min(fractions), max(fractions), config["contour"]["samples"],
+                                             2 * config["contour"]["harmonics"] + 1), "",
             "**The rest** (moments %.3f ms, interaction matrix %.3f ms, control %.3f ms, logging %.3f ms at the "
             "default): fixed costs of O(N) sums and 5 × 6 matrices (the pseudo-inverse in vpServo), bound by call "
             "and allocation overhead, not by memory or arithmetic; logging formats one CSV row and flushes it (one "
