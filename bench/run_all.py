@@ -86,10 +86,16 @@ def log(msg):
 # --- the machine --------------------------------------------------------------------------
 
 def cpu_model():
-    for line in Path("/proc/cpuinfo").read_text().splitlines():
-        if line.startswith("model name"):
-            return line.split(":", 1)[1].strip()
-    return platform.processor() or "unknown"
+    """CPU 0's model name, family and model numbers and widest vector extension (/proc/cpuinfo)."""
+    info = {}
+    for line in Path("/proc/cpuinfo").read_text().split("\n\n")[0].splitlines():
+        key, _, value = line.partition(":")
+        info[key.strip()] = value.strip()
+    flags = info.get("flags", "").split()
+    vector = next((v for f, v in (("avx512f", "AVX-512"), ("avx2", "AVX2"), ("sse4_2", "SSE4.2")) if f in flags), "")
+    return "%s (family %s, model %s%s)" % (info.get("model name", platform.processor() or "unknown"),
+                                          info.get("cpu family", "?"), info.get("model", "?"),
+                                          ", " + vector if vector else "")
 
 
 def caches():
