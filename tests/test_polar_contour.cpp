@@ -19,6 +19,7 @@
 #include "usvs/PolarContour.h"
 #include "usvs/Preprocessing.h"
 #include "usvs/Simulator.h"
+#include "usvs/SpeckleSimulator.h"
 
 #include <visp3/core/vpThetaUVector.h>
 #include <visp3/core/vpTranslationVector.h>
@@ -162,13 +163,23 @@ constexpr Bounds kTargets{0.97, 1.0, 0.02, 0.5};
 
 /** Where a scene does not meet kTargets yet, the floor measured now (worst case + ~10 %),
  *  so that a regression fails while issue 4 stays open for the gap; the report says
- *  which targets are met. Measured (seed-fixed): ellipsoid tracking centroid 0.65 px;
- *  egg centroid 0.86–0.89 px; heart Dice 0.958–0.965, area 3.9–5.3 %, centroid
- *  0.68–0.86 px, tracking mean distance 1.08 px. */
+ *  which targets are met. Measured (seed-fixed): ellipsoid tracking centroid 0.66 px;
+ *  egg centroid 0.83–0.87 px; heart Dice 0.958–0.965, area 3.6–5.1 %, centroid
+ *  0.69–0.88 px, tracking mean distance 1.08 px.
+ *  What the gap is: on the mean power image without speckle (EggWithoutSpeckle etc.) the
+ *  same contour meets the targets with margin (Dice ≥ 0.986, area ≤ 1.9 %, centroid
+ *  ≤ 0.17 px), so the gap is speckle, not a bias of the method: on other speckle
+ *  realisations (config seed 3, 4) the worst cases are as large (egg centroid 0.84, 0.88 px;
+ *  heart area 3.3, 5.0 %, Dice 0.963, 0.949), and neither more smoothing (σ 1.5–4 px), more
+ *  or fewer harmonics (4–12) or samples (64–256), wider bands, a log or power-law force, nor
+ *  curvature regularisation removes it (they trade one error for another). Of the heart's
+ *  mean area error (−1.5 %), −0.6 % comes from the slicer interpolating log-compressed grey
+ *  levels (a geometric mean, which darkens the blurred edge of bright tissue in water):
+ *  −0.9 % when the same volume is interpolated in power. */
 constexpr Bounds kEllipsoidTrackingFloor{0.97, 1.0, 0.02, 0.75};
-constexpr Bounds kEggFloor{0.97, 1.0, 0.02, 1.0};
-constexpr Bounds kHeartColdFloor{0.955, 1.0, 0.045, 0.95};
-constexpr Bounds kHeartTrackingFloor{0.95, 1.2, 0.06, 1.0};
+constexpr Bounds kEggFloor{0.97, 1.0, 0.02, 0.95};
+constexpr Bounds kHeartColdFloor{0.955, 1.0, 0.04, 0.9};
+constexpr Bounds kHeartTrackingFloor{0.95, 1.2, 0.056, 0.95};
 
 /** The worst value of each error over a run, with where it happened; printed with the
  *  issue's targets, then asserted against the required bounds. */
@@ -263,6 +274,67 @@ void coldStartAtRandomPoses(const std::string& name, bool far_init, const Bounds
     context << ", initial circle " << init.centre_px.transpose() << " r " << init.radius_px;
     contour.initCircle(init.centre_px, init.radius_px);
     const ContourReport report = contour.segment(pre.intensity(image));
+    if (!report.ok()) {
+      worst.fail(context.str() + ": " + toString(report.status) + ": " + report.message);
+      continue;
+    }
+    worst.add(accuracy(contour, s, pose.matrix()), context.str() + ", " + std::to_string(report.iterations) + " steps");
+  }
+  worst.report(required);
+}
+
+/** The mean power image without speckle at \p pose, smoothed as the Preprocessor smooths:
+ *  what the speckled B-scans average to. The echogenicity map's section weighted over the
+ *  slice thickness (the elevation |PSF|², by 5-point Gauss–Hermite quadrature of probe z),
+ *  blurred in-plane by the lateral and axial |PSF|² (Gaussians of σ = FWHM/(2√(2 ln 2))/√2),
+ *  attenuated along world depth by what the TGC leaves, in the units of the Preprocessor's
+ *  power map (white = 1, the log compression's floor 10^(−D/10) below). */
+FloatImage meanPowerImage(const Scene& s, const Pose& pose) {
+  const ImageGeometry& g = s.config.image;
+  const UltrasoundConfig& us = s.config.ultrasound;
+  const double to_sigma = 1.0 / (2 * std::sqrt(2 * std::log(2.0))) / std::sqrt(2.0);
+  const double sigma_z = us.elevation_fwhm_m * to_sigma;
+  constexpr double kNodes[5] = {-2.0201828705, -0.9585724646, 0, 0.9585724646, 2.0201828705};
+  constexpr double kWeights[5] = {0.0199532421, 0.3936193232, 0.9453087205, 0.3936193232, 0.0199532421};
+  cv::Mat1f inside(g.height, g.width, 0.f);
+  for (int i = 0; i < 5; ++i) {
+    const vpHomogeneousMatrix dz(vpTranslationVector(0, 0, std::sqrt(2.0) * sigma_z * kNodes[i]), vpThetaUVector(0, 0, 0));
+    inside += float(kWeights[i] / std::sqrt(M_PI)) * trueSection(*s.simulator->object(), pose.matrix() * dz, g, 8).coverage.pixels;
+  }
+  cv::GaussianBlur(inside, inside, cv::Size(), us.lateral_fwhm_m * to_sigma / g.pixel_m,
+                   PointSpreadFunction::axialFwhm(us) * to_sigma / g.pixel_m, cv::BORDER_REPLICATE);
+  const double white = us.display_top_db, floor = std::pow(10.0, -us.dynamic_range_db / 10);
+  const double p_in = std::pow(10.0, (us.object_echogenicity_db - white) / 10);
+  const double p_out = std::pow(10.0, (us.background_echogenicity_db - white) / 10);
+  const double residual_db_per_m =
+      (1 - us.tgc_compensation) * 2 * us.attenuation_db_cm_mhz * us.center_frequency_hz * 1e-6 * 100;
+  FloatImage J(g);
+  for (int v = 0; v < g.height; ++v)
+    for (int u = 0; u < g.width; ++u) {
+      const double depth = std::max(0.0, transformPoint(pose.matrix(), Eigen::Vector3d(g.x(u), g.y(v), 0)).y());
+      const double p = (p_in * inside(v, u) + p_out * (1 - inside(v, u))) * std::pow(10.0, -residual_db_per_m * depth / 10);
+      J.pixels(v, u) = float(std::max(p, floor));
+    }
+  const double sigma = s.config.contour.smoothing_px;
+  cv::GaussianBlur(J.pixels, J.pixels, cv::Size(), sigma, sigma, cv::BORDER_REPLICATE);
+  return J;
+}
+
+/** The method's own error, without speckle: the contour on meanPowerImage() from the far
+ *  circle, at the poses of coldStartAtRandomPoses(). */
+void withoutSpeckleAtRandomPoses(const std::string& name, const Bounds& required) {
+  Scene& s = scene(name);
+  PolarContour contour(s.config.contour);
+  Worst worst(name + " without speckle (mean power image), from a far circle");
+  for (int seed = 1; seed <= kPoses; ++seed) {
+    std::mt19937 rng(seed);
+    const Pose pose = randomPoseInside(s, rng);
+    const Circle init = farCircle(s, pose, rng);
+    std::ostringstream context;
+    context << name << " seed " << seed << " " << describe(pose) << ", initial circle " << init.centre_px.transpose()
+            << " r " << init.radius_px;
+    contour.initCircle(init.centre_px, init.radius_px);
+    const ContourReport report = contour.segment(meanPowerImage(s, pose));
     if (!report.ok()) {
       worst.fail(context.str() + ": " + toString(report.status) + ": " + report.message);
       continue;
@@ -414,6 +486,16 @@ TEST(PolarContour, HeartInWaterFromAutomaticInitialisation) { coldStartAtRandomP
 TEST(PolarContour, EllipsoidFromAFarCircle) { coldStartAtRandomPoses("ellipsoid", true); }
 TEST(PolarContour, EggFromAFarCircle) { coldStartAtRandomPoses("egg", true, kEggFloor); }
 TEST(PolarContour, HeartInWaterFromAFarCircle) { coldStartAtRandomPoses("heart", true, kHeartColdFloor); }
+// Without speckle the method meets issue 4's targets, with margin but for the heart's area:
+// what separates the speckled results from them is the speckle (see kEggFloor), not a bias
+// of the method. Measured: worst Dice 0.998, 0.996, 0.987; area 0.21, 0.23, 1.89 %; centroid
+// 0.06, 0.09, 0.17 px (ellipsoid, egg, heart). The heart's 1.9 % (seed 17, 0.24 px outside
+// all round) is the slice thickness: the image shows the section averaged over the 1 mm
+// elevation beam, larger there than the section of the plane itself.
+constexpr Bounds kWithoutSpeckle{0.985, 0.3, 0.02, 0.2};
+TEST(PolarContour, EllipsoidWithoutSpeckle) { withoutSpeckleAtRandomPoses("ellipsoid", kWithoutSpeckle); }
+TEST(PolarContour, EggWithoutSpeckle) { withoutSpeckleAtRandomPoses("egg", kWithoutSpeckle); }
+TEST(PolarContour, HeartInWaterWithoutSpeckle) { withoutSpeckleAtRandomPoses("heart", kWithoutSpeckle); }
 TEST(PolarContour, TracksTheEllipsoidOver100Frames) { trackAlongAPath("ellipsoid", kEllipsoidTrackingFloor); }
 TEST(PolarContour, TracksTheEggOver100Frames) { trackAlongAPath("egg", kEggFloor); }
 TEST(PolarContour, TracksTheHeartInWaterOver100Frames) { trackAlongAPath("heart", kHeartTrackingFloor); }
