@@ -2,6 +2,10 @@
 # speckled tissue suspended in an anechoic water tank, an ellipsoid model fitted to it
 # roughly (it is clearly not an ellipsoid), lambda = 0.07 at 25 Hz, an initial error
 # like Fig. 3a. Keys not given here take the defaults documented in egg_simulation.yaml.
+# Its three lobes make many sections nearly isotropic (μ20 ≈ μ02, μ11 ≈ 0), where α is
+# ill-defined and cond(L) in SI passes 1e6; the loop hands vpServo L's rows in metres so
+# that the area's direction is not cut by the pseudo-inverse there (README, "Units of the
+# rows given to vpServo"): all 20 random starts of python_tests/test_random_starts.py converge.
 
 seed: 2
 

@@ -1,13 +1,14 @@
 """Seeded random starts around each config's desired pose (within ±8 mm and ±15°, the
-section inside the image) converge (issue 5).
+section inside the image) converge (issue 5): all 20 starts of every config.
 
-Issue 5 asks all 20 starts of every config to converge. The egg and the exact ellipsoid
-do, each to a final section that overlaps the desired one with Dice ≥ 0.98. The lobed
-heart does not yet: 18 of 20 converge (seed 2026); the two others stall with the area
-error near 9 % (the rough ellipsoid model's L points the area the wrong way there), and
-for a non-ellipsoidal object the pose left free by five features changes the section's
-shape, so its Dice is reported, not required. REQUIRED holds the measured floor so that
-a regression fails; the issue stays open until the heart reaches 20.
+The egg and the exact ellipsoid converge each to a final section that overlaps the
+desired one with Dice ≥ 0.98. The lobed heart converged 18 of 20 (seed 2026) until the
+control law's rows were put in commensurate units (FeatureMoments.h,
+commensurateWeights): starts 15 and 16 ended on nearly isotropic sections where α is
+ill-defined, cond(L) in SI rose past 1e6 and vpServo's pseudo-inverse (threshold 1e-6·σ_max)
+dropped the area's direction, leaving v = 0 with the area 9 % off. For a non-ellipsoidal
+object the pose left free by five features changes the section's shape, so the heart's
+Dice is reported, not required.
 """
 from __future__ import annotations
 
@@ -19,7 +20,6 @@ from usvs_tools import read_summary
 from usvs_tools.poses import ProbePose, random_starts
 
 STARTS = 20
-REQUIRED = {"egg_simulation": 20, "ellipsoid_exact": 20, "heart_exvivo": 18}
 DICE_REQUIRED = {"egg_simulation": 0.98, "ellipsoid_exact": 0.98}
 
 
@@ -44,4 +44,4 @@ def test_random_starts_converge(usvs, cache_dir, tmp_path, name):
         converged += ok
         if not ok:
             failures.append(f"start {k} {start}: {summary['status']} {summary['message']} Dice {dice:.3f}")
-    assert converged >= REQUIRED[name], f"{converged}/{STARTS} converged:\n" + "\n".join(failures)
+    assert converged == STARTS, f"{converged}/{STARTS} converged:\n" + "\n".join(failures)

@@ -1,5 +1,6 @@
 #include "usvs/FeatureMoments.h"
 
+#include <cmath>
 #include <iostream>
 
 #include <visp3/visual_features/vpFeatureException.h>
@@ -9,6 +10,13 @@ namespace usvs {
 namespace {
 constexpr unsigned int kDimension = Features::size;
 }  // namespace
+
+RowWeights commensurateWeights(const Features& s_star) {
+  RowWeights w = RowWeights::Ones();
+  w(2) = s_star.l1;
+  w(3) = 1.0 / (2.0 * std::sqrt(s_star.a));
+  return w;
+}
 
 FeatureMoments::FeatureMoments() { init(); }
 
@@ -37,7 +45,7 @@ vpMatrix FeatureMoments::interaction(unsigned int select) {
                              "FeatureMoments::interaction: build() was not called");
   vpMatrix L;
   for (unsigned int i = 0; i < dim_s; ++i)
-    if (FEATURE_LINE[i] & select) L.stack(L_.getRow(i));
+    if (FEATURE_LINE[i] & select) L.stack(w_(i) * L_.getRow(i));
   return L;
 }
 
@@ -49,7 +57,7 @@ vpColVector FeatureMoments::error(const vpBasicFeature& s_star, unsigned int sel
   for (unsigned int i = 0; i < dim_s; ++i) {
     if (!(FEATURE_LINE[i] & select)) continue;
     const double d = s[i] - s_star[i];
-    e.stack(i == kAlpha ? wrapAlpha(d) : d);
+    e.stack(w_(i) * (i == kAlpha ? wrapAlpha(d) : d));
   }
   return e;
 }

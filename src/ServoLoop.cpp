@@ -149,6 +149,9 @@ RunResult ServoLoop::run(ServoObserver* observer) {
   Probe probe(config_.servo, config_.probe.initial);
   FeatureMoments s, s_star;
   s_star.build(taught.measurement.s, taught.measurement.interaction.L);
+  const RowWeights w = commensurateWeights(taught.measurement.s);  // rows in metres for vpServo's pseudo-inverse
+  s.setWeights(w);
+  s_star.setWeights(w);
   vpServo task;
   task.setServo(vpServo::EYEINHAND_CAMERA);
   task.setInteractionMatrixType(vpServo::CURRENT, vpServo::PSEUDO_INVERSE);

@@ -129,6 +129,67 @@ TEST(FeatureMoments, DuplicateCopiesFeaturesAndInteraction) {
   for (unsigned int i = 0; i < 5; ++i) EXPECT_EQ((*copy)[i], f.vector()(i));
 }
 
+/** v = −λ (W L)⁺ W e through vpServo, for row weights w on s and s*. */
+Eigen::Matrix<double, 6, 1> weightedLaw(const Features& s, const FeaturesInteraction& L, const Features& desired,
+                                        const RowWeights& w, double lambda) {
+  FeatureMoments current, goal;
+  current.build(s, L);
+  goal.build(desired, FeaturesInteraction::Zero());
+  current.setWeights(w);
+  goal.setWeights(w);
+  vpServo task;
+  task.setServo(vpServo::EYEINHAND_CAMERA);
+  task.setInteractionMatrixType(vpServo::CURRENT);
+  task.setLambda(lambda);
+  task.addFeature(current, goal);
+  return toEigen(task.computeControlLaw());
+}
+
+TEST(FeatureMoments, CommensurateWeightsLeaveAWellConditionedLawUnchanged) {
+  const Ellipsoid object = paperEllipsoid();
+  const vpHomogeneousMatrix wMp(0.001, 0.004, 0.003, 5 * kDeg, -4 * kDeg, 8 * kDeg);
+  FeatureMoments s;
+  measure(object, wMp, s);
+  const FeaturesInteraction L =
+      interactionMatrix(polygonOf(*object.section(wMp)), wMp, EllipsoidNormalModel(object)).L;
+  Features desired = s.features();
+  desired.a *= 1.05;
+  desired.alpha += 0.1;
+  desired.yg -= 0.001;
+  const RowWeights w = commensurateWeights(desired);
+  EXPECT_NEAR(w(2), desired.l1, 1e-15);
+  EXPECT_NEAR(w(3) * 2 * std::sqrt(desired.a), 1.0, 1e-12);
+  const Eigen::Matrix<double, 6, 1> plain = weightedLaw(s.features(), L, desired, RowWeights::Ones(), 0.3);
+  const Eigen::Matrix<double, 6, 1> weighted = weightedLaw(s.features(), L, desired, w, 0.3);
+  EXPECT_LE((weighted - plain).norm(), 1e-9 * plain.norm()) << "weighted " << weighted.transpose() << "\nplain "
+                                                           << plain.transpose();
+}
+
+/** The stall of issue 5: L of the heart config's random start 15 (seed 2026) where it
+ *  stopped with the area 8.8 % above a*. α is ill-defined on that nearly isotropic
+ *  section (∂α/∂vz = 204 rad/m), cond(L) = 1.43e6 in SI: vpServo's pseudo-inverse
+ *  zeroes the last singular value (< 1e-6·σ_max), the area's direction, and sends v ≈ 0.
+ *  With the rows in metres the law drives the area error at the rate −λ. */
+TEST(FeatureMoments, CommensurateWeightsKeepTheAreaDirectionOfAnIllDefinedAlpha) {
+  FeaturesInteraction L;
+  L << -1.0, 0.0, -8.067668e-02, -3.264011e-03, 1.132514e-02, 2.436392e-02,  //
+      0.0, -1.0, -2.873525e-01, -1.910621e-02, 1.752702e-03, -1.580957e-03,  //
+      0.0, 0.0, 2.037678e+02, 7.617142e+00, -3.554207e+00, -1.0,             //
+      0.0, 0.0, -7.301216e-02, -1.867398e-03, 1.402864e-04, 0.0,             //
+      0.0, 0.0, -8.732169e-01, -2.194239e-02, 3.732667e-03, 0.0;
+  const Features desired{1.5813e-03, 2.4366e-02, -1.5065, 2.8335e-04, 1.0987e-02};
+  Features s = desired;
+  s.a *= 1.088;
+  const double lambda = 0.07;
+  const Eigen::Matrix<double, 5, 1> e = featureError(s, desired);
+  ASSERT_GT(conditionNumber(L), 1e6);
+  const Eigen::Matrix<double, 6, 1> plain = weightedLaw(s, L, desired, RowWeights::Ones(), lambda);
+  const Eigen::Matrix<double, 6, 1> weighted = weightedLaw(s, L, desired, commensurateWeights(desired), lambda);
+  // ṡ = L v: the plain law leaves the area error nearly untouched, the weighted one is −λ e.
+  EXPECT_LT(std::abs((L * plain)(3)), 0.05 * lambda * e(3)) << "plain v " << plain.transpose();
+  EXPECT_LE((L * weighted + lambda * e).norm(), 1e-6 * lambda * e.norm()) << "weighted v " << weighted.transpose();
+}
+
 /** The loop of the paper on exact sections and the exact model: vpServo with these
  *  features brings s to s* taught at another pose (teach by showing). */
 TEST(FeatureMoments, ServoOnExactSectionsConverges) {

@@ -2,7 +2,9 @@
 /** \file ServoLoop.h
  *  The closed loop of the paper: teach by showing at probe.desired (s*), then servo from
  *  probe.initial with v = −λ L̂⁺ (s − s*) through vpServo, the probe a free-flying
- *  vpSimulatorCamera moved at servo.rate_hz. */
+ *  vpSimulatorCamera moved at servo.rate_hz. vpServo is given the rows of L̂ and s − s*
+ *  in metres (commensurateWeights(s*), FeatureMoments.h): the same law, but its relative
+ *  pseudo-inverse threshold then cuts true singularities only, not the m² of the area. */
 #include <limits>
 #include <optional>
 #include <string>
@@ -105,7 +107,7 @@ class ServoLoop {
   /** The elevation dither v_z = A·2πf·cos(2πf·t) that lets the online estimate see motion
    *  while its directions are on the fallback (model.online.excitation_mm, excitation_hz). */
   Screw excitation(double t) const;
-  /** v = −λ L⁺ (s − s*) through vpServo, saturated; zero (and result's status set) when
+  /** v = −λ L⁺ (s − s*) through vpServo (rows weighted to metres), saturated; zero (and result's status set) when
    *  not finite. Fills r.error, r.cond_L, r.saturated. */
   Screw control(vpServo& task, FeatureMoments& s, const SectionMeasurement& m, IterationRecord& r,
                 RunResult& result) const;
