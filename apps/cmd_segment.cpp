@@ -94,7 +94,8 @@ void addSegmentCommand(CLI::App& app, Action& action) {
       ->type_name("IMAGE.png");
   options->add(*cmd, true);
   cmd->add_option("--init", *init, "initial circle U,V,R in pixels (default: automatic, Otsu on the smoothed "
-                                   "image, largest region nearest the centre)")
+                                   "image flattened by depth, the largest region off the border nearest the centre; "
+                                   "ContourInitialisation.h)")
       ->type_name("U,V,R");
   cmd->add_option("--out", *out, "output folder (created)")->required()->type_name("DIR");
   cmd->callback([=, &action] {

@@ -19,15 +19,28 @@ struct Circle {
 };
 
 /** The initial circle of the object in \p image. Rule:
- *  1. Gaussian smoothing of the grey levels (σ = init_smoothing_px), Otsu threshold;
- *  2. the dark class (below) and the bright class (above), or only the one that
- *     contour.contrast names, opened by a 5 × 5 ellipse; their connected components;
- *  3. the score area · (1 − b)² / (1 + (d/R)²) of each component, b the share of the
- *     image's border pixels it holds (the background holds most of them), d the distance
- *     of its centroid to the image centre, R half the smaller image side: the largest
- *     component nearest the centre that is not the background wins; components smaller
- *     than a disc of radius 2·min_radius_px are ignored;
- *  4. the circle at its centroid with its equivalent radius √(area/π).
+ *  1. Gaussian smoothing of the grey levels (σ = init_smoothing_px). The void: the black
+ *     (grey level 0) regions that touch the image border, i.e. the parts of the plane
+ *     outside the scanned volume, or an anechoic medium. The scene is an object in an
+ *     anechoic medium when contour.contrast is bright, or auto and the void holds over half
+ *     of the image; otherwise an object in tissue;
+ *  2. two classes by Otsu's threshold. In an anechoic medium: of the smoothed grey levels.
+ *     In tissue: the void and a rim of 2⌈σ⌉ + 1 px around it are left out (so is the blur of
+ *     its edge), and Otsu runs on the smoothed grey levels divided by their depth profile:
+ *     the gain left by attenuation and time-gain compensation varies with depth and would
+ *     otherwise split the tissue by depth instead of the object from the tissue. The profile
+ *     is a quantile of each row's remaining grey levels, smoothed across rows (σ = 16 px):
+ *     the 70th percentile for the dark class, the 30th for the bright one, so that an object
+ *     may fill up to 70 % of a row without being taken for the tissue;
+ *  3. the dark class and the bright class, or only the one that contour.contrast names,
+ *     opened by a 5 × 5 ellipse; their connected components; components smaller than a
+ *     disc of radius 2·min_radius_px are ignored;
+ *  4. the frame: the image border and, in tissue, the rim of the void. A component with at
+ *     most 2 % of its outline on the frame beats any other (the background holds the
+ *     frame, and a contour that reaches it fails); among those, the score
+ *     area · (1 − b)² / (1 + (d/R)²) wins, b the share of the outline on the frame, d the
+ *     distance of the centroid to the image centre, R half the smaller image side;
+ *  5. the circle at its centroid with its equivalent radius √(area/π).
  *  \return nothing when no component qualifies; \p why then says so. */
 std::optional<Circle> automaticInitialCircle(const BScan& image, const ContourConfig& config, std::string* why);
 
