@@ -169,8 +169,8 @@ constexpr Bounds kTargets{0.97, 1.0, 0.02, 0.5};
  *  What the gap is: on the mean power image without speckle (EggWithoutSpeckle etc.) the
  *  same contour meets the targets with margin (Dice ≥ 0.986, area ≤ 1.9 %, centroid
  *  ≤ 0.17 px), so the gap is speckle, not a bias of the method: on other speckle
- *  realisations (config seed 3, 4) the worst cases are as large (egg centroid 0.84, 0.88 px;
- *  heart area 3.3, 5.0 %, Dice 0.963, 0.949), and neither more smoothing (σ 1.5–4 px), more
+ *  realisations (config seed 3, 4) the worst cases are as large (egg centroid 0.80, 0.85 px;
+ *  heart area 3.0, 4.7 %, Dice 0.963, 0.949, centroid 1.1, 1.5 px), and neither more smoothing (σ 1.5–4 px), more
  *  or fewer harmonics (4–12) or samples (64–256), wider bands, a log or power-law force, nor
  *  curvature regularisation removes it (they trade one error for another). Of the heart's
  *  mean area error (−1.5 %), −0.6 % comes from the slicer interpolating log-compressed grey
