@@ -327,6 +327,7 @@ void describeFaults(Archive& ar, FaultConfig& c) {
 template <class Archive>
 void describeServo(Archive& ar, ServoConfig& c) {
   ar.number("gain", c.gain, kPositive);
+  ar.choice("interaction", c.interaction, {"current", "desired", "mean"});
   ar.number("rate_hz", c.rate_hz, closed(0.1, 10000.0));
   ar.integer("max_iterations", c.max_iterations, 1, 10000000);
   ar.number("max_linear_speed_mm_s", c.max_linear_speed_m_s, kPositive, kMm);
@@ -434,6 +435,9 @@ void validate(const Config& c, const Reader& r) {
   for (int i = 0; i < 3; ++i)
     if (!(c.volume.max_m(i) > c.volume.min_m(i)))
       r.fail("volume.max_mm", "each component greater than volume.min_mm's");
+  if (c.servo.interaction != "current" && c.model.kind == "online")
+    r.fail("servo.interaction", "current with model.kind online (L* at the desired pose is not known before the "
+                                "online estimate has seen the probe move)", c.servo.interaction);
   if (c.contour.samples < 4 * c.contour.harmonics)  // PolarContour's Fourier projection needs N ≥ 4h
     r.fail("contour.samples", "at least 4 × contour.harmonics = " + std::to_string(4 * c.contour.harmonics),
            std::to_string(c.contour.samples));

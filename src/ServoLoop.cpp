@@ -59,6 +59,12 @@ const Teaching& ServoLoop::teach() {
   return *teaching_;
 }
 
+vpServo::vpServoIteractionMatrixType interactionType(const std::string& name) {
+  if (name == "desired") return vpServo::DESIRED;
+  if (name == "mean") return vpServo::MEAN;
+  return vpServo::CURRENT;
+}
+
 bool ServoLoop::withinTolerance(const Eigen::Matrix<double, 5, 1>& e) const {
   const ConvergenceConfig& c = config_.servo.convergence;
   const double a_star = teaching_->measurement.s.a;
@@ -154,7 +160,7 @@ RunResult ServoLoop::run(ServoObserver* observer) {
   s_star.setWeights(w);
   vpServo task;
   task.setServo(vpServo::EYEINHAND_CAMERA);
-  task.setInteractionMatrixType(vpServo::CURRENT, vpServo::PSEUDO_INVERSE);
+  task.setInteractionMatrixType(interactionType(config_.servo.interaction), vpServo::PSEUDO_INVERSE);
   task.setLambda(config_.servo.gain);
   task.addFeature(s, s_star);
   FaultInjector faults(config_.faults, config_.ultrasound.dynamic_range_db, config_.servo.rate_hz);

@@ -52,6 +52,8 @@ TEST(Config, SetOverridesByDottedPath) {
   EXPECT_NEAR(c.probe.initial.t_m.y(), -3e-3, 1e-15);
   EXPECT_NEAR(c.probe.desired.thetau_rad.x(), M_PI / 2, 1e-12);
   EXPECT_EQ(c.object.shape, "lobed");
+  EXPECT_EQ(c.servo.interaction, "current");
+  EXPECT_EQ(loadConfig(defaultConfigPath(), {"servo.interaction=mean"}).servo.interaction, "mean");
 }
 
 TEST(Config, YamlOfTheConfigLoadsBackToTheSameConfig) {
@@ -112,6 +114,10 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"negative_seed", std::string(kModel) + "seed: -1\n", {}, {"seed", "non-negative"}},
         BadCase{"inverted_extent", std::string(kModel) + "volume: {min_mm: [0,0,0], max_mm: [1,-1,1]}\n", {},
                 {"volume.max_mm"}},
+        BadCase{"bad_interaction", std::string(kModel) + "servo: {interaction: inverse}\n", {},
+                {"servo.interaction", "current desired mean", "inverse"}},
+        BadCase{"desired_interaction_online", "model: {kind: online}\nservo: {interaction: desired}\n", {},
+                {"servo.interaction", "model.kind online"}},
         BadCase{"contour_samples_below_4h", std::string(kModel) + "contour: {harmonics: 8, samples: 31}\n", {},
                 {"bad_config.yaml: contour.samples", "4 × contour.harmonics = 32", "31"}},
         BadCase{"file_source_without_path", std::string(kModel) + "volume: {source: mhd}\n", {}, {"volume.path"}},

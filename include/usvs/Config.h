@@ -102,6 +102,9 @@ struct ConvergenceConfig {
 /** Visual servoing loop parameters. */
 struct ServoConfig {
   double gain = 0.3;          ///< λ of v = −λ L̂⁺ (s − s*) [1/s]
+  /** L̂ of the law, as vpServo's interaction-matrix types: current L(s) (the paper's law) |
+   *  desired L* = L(s*), constant | mean (L + L*)/2. desired and mean need model.kind ellipsoid. */
+  std::string interaction = "current";
   double rate_hz = 25.0;      ///< control and image rate
   int max_iterations = 2000;
   double max_linear_speed_m_s = 10e-3;          ///< key max_linear_speed_mm_s: the screw is scaled down to it

@@ -128,6 +128,10 @@ class ServoLoop {
  *  acquisition noise makes every real frame new). */
 bool frameDropped(const BScan& image, const BScan& previous, bool should_change);
 
+/** vpServo's interaction-matrix type for servo.interaction: current → CURRENT (L̂ = L(s),
+ *  the paper), desired → DESIRED (L* from the teaching, constant), mean → MEAN ((L + L*)/2). */
+vpServo::vpServoIteractionMatrixType interactionType(const std::string& servo_interaction);
+
 /** The normal model that config.model describes. */
 std::unique_ptr<SurfaceNormalModel> makeNormalModel(const ModelConfig& config);
 
