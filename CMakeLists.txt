@@ -18,6 +18,7 @@ find_package(yaml-cpp REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(Threads REQUIRED)
+find_package(ZLIB REQUIRED)
 
 if(USVS_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
@@ -33,7 +34,7 @@ target_include_directories(usvs_lib PUBLIC
   $<INSTALL_INTERFACE:include>
   ${VISP_INCLUDE_DIRS})
 target_link_libraries(usvs_lib PUBLIC ${VISP_LIBRARIES} ${OpenCV_LIBS} Eigen3::Eigen yaml-cpp
-  nlohmann_json::nlohmann_json Threads::Threads)
+  nlohmann_json::nlohmann_json Threads::Threads ZLIB::ZLIB)
 target_compile_options(usvs_lib PRIVATE -Wall -Wextra -Wpedantic)
 target_compile_definitions(usvs_lib PUBLIC USVS_VERSION="${PROJECT_VERSION}"
   USVS_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")

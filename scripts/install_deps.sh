@@ -7,7 +7,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 
 DEBIAN_PACKAGES=(build-essential cmake pkg-config libvisp-dev libopencv-dev libeigen3-dev libyaml-cpp-dev
-  libgtest-dev libcli11-dev nlohmann-json3-dev python3-venv python3-dev)
+  libgtest-dev libcli11-dev nlohmann-json3-dev zlib1g-dev python3-venv python3-dev)
 
 missing=()
 for p in "${DEBIAN_PACKAGES[@]}"; do

@@ -126,6 +126,30 @@ TEST(PngStack, RefusesEmptyFolderAndCorruptPng) {
             std::string::npos);
 }
 
+TEST(PngStructure, AcceptsAValidPngAndRefusesDamagedOnesBeforeDecoding) {
+  const fs::path dir = scratch("damaged");
+  const fs::path good = dir / "good.png";
+  cv::imwrite(good.string(), cv::Mat1b(12, 10, uchar(7)));
+  EXPECT_NO_THROW(checkPngStructure(good.string()));
+  std::ifstream in(good, std::ios::binary);
+  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  struct Damage {
+    std::string name, bytes, message;
+  };
+  std::string flipped = bytes;
+  flipped[bytes.size() / 2] = char(flipped[bytes.size() / 2] ^ 0x10);  // a bit inside a chunk's data
+  const std::vector<Damage> damages{{"flipped.png", flipped, "wrong CRC"},
+                                    {"truncated.png", bytes.substr(0, bytes.size() - 20), "truncated"},
+                                    {"nosignature.png", "GIF89a" + bytes.substr(6), "no PNG signature"},
+                                    {"missing.png", "", "cannot open"}};
+  for (const Damage& d : damages) {
+    if (d.name != "missing.png") std::ofstream(dir / d.name, std::ios::binary) << d.bytes;
+    const std::string e = errorOf([&] { checkPngStructure((dir / d.name).string()); });
+    EXPECT_NE(e.find(d.name), std::string::npos) << e;
+    EXPECT_NE(e.find(d.message), std::string::npos) << d.name << ": " << e;
+  }
+}
+
 TEST(VolumeCache, BuildsOnceThenLoadsTheSameVolume) {
   Config c = loadConfig(defaultConfigPath(), {"volume.min_mm=[-3, 30, -2]", "volume.max_mm=[3, 34, 2]"});
   c.volume.cache_dir = scratch("cache").string();

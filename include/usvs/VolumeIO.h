@@ -22,6 +22,12 @@ Volume readMetaImage(const std::string& mhd_path, double max_bytes);
  *  file renamed at the end, so a reader never sees half a volume). */
 void writeMetaImage(const std::string& mhd_path, const Volume& volume);
 
+/** Checks the PNG file structure of \p path (signature, then chunks with their CRC-32,
+ *  ending with IEND), so that a damaged file is refused with one message naming it before
+ *  a decoder (libpng, which prints its own complaints on stderr) sees it.
+ *  \throws InputError naming the file and what is wrong. */
+void checkPngStructure(const std::string& path);
+
 /** Reads the PNG files of \p folder, sorted by name, as the slices k = 0, 1, ... of a
  *  volume: column → world x, row → world y, slice → world z; colour images are
  *  converted to grey. \p origin_m is the world point of pixel (0, 0) of the first slice.
