@@ -132,7 +132,11 @@ FeaturesInteraction featuresInteraction(const Moments& m, const MomentsInteracti
 
 Interaction interactionMatrix(const std::vector<Eigen::Vector2d>& contour, const vpHomogeneousMatrix& wMp,
                               const SurfaceNormalModel& model, double tau) {
-  const Moments m = Moments::ofPolygon(contour);
+  return interactionMatrix(Moments::ofPolygon(contour), contour, wMp, model, tau);
+}
+
+Interaction interactionMatrix(const Moments& m, const std::vector<Eigen::Vector2d>& contour,
+                              const vpHomogeneousMatrix& wMp, const SurfaceNormalModel& model, double tau) {
   if (contour.size() < 3 || !(m.m00 > 0.0))
     throw std::invalid_argument("interactionMatrix: the contour must be a polygon of positive area");
   const SurfaceSlopes slopes = surfaceSlopes(contour, wMp, model, tau);

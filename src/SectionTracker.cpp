@@ -37,7 +37,7 @@ SectionMeasurement SectionTracker::measure(const BScan& image, const vpHomogeneo
   m.s = Features::of(m.moments);
   if (timer) t = timer->lap("moments", t);
   model.update(m.contour_xy, wMp);
-  m.interaction = interactionMatrix(m.contour_xy, wMp, model);
+  m.interaction = interactionMatrix(m.moments, m.contour_xy, wMp, model);
   if (timer) timer->lap("interaction", t);
   return m;
 }

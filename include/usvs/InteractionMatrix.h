@@ -106,6 +106,16 @@ struct Interaction {
 Interaction interactionMatrix(const std::vector<Eigen::Vector2d>& contour, const vpHomogeneousMatrix& wMp,
                               const SurfaceNormalModel& model, double tau = kDefaultGrazingThreshold);
 
+/** The same, with the moments \p m of the section given (e.g. the exact moments of a smooth
+ *  curve, PolarContour::momentsProbe()) instead of those of the polygon: the in-plane part
+ *  (eq. 3) and the chain rule to the features then use the moments the features s are
+ *  computed from, so that L's rows are those of this s (L_xg = (−1, 0, …, yg) with the same
+ *  yg); the out-of-plane contour integral still runs over the polygon \p contour.
+ *  \throws std::invalid_argument when the contour has fewer than 3 points or m has no area. */
+Interaction interactionMatrix(const Moments& m, const std::vector<Eigen::Vector2d>& contour,
+                              const vpHomogeneousMatrix& wMp, const SurfaceNormalModel& model,
+                              double tau = kDefaultGrazingThreshold);
+
 /** cond(L) = σ_max / σ_min of the 5 singular values of the 5×6 L (SI units as in this
  *  file; the value depends on them). +∞ when σ_min = 0. */
 double conditionNumber(const FeaturesInteraction& L);
