@@ -73,7 +73,10 @@ def test_shadow_band_crossing_the_object(usvs, tmp_path):
 
 @pytest.mark.parametrize("start, why", [
     ("{position_mm: [18, 12, 3], rotation_deg: [3, -15, 0]}", "object partly out of the image"),
-    ("{position_mm: [0, 12, 9.95], rotation_deg: [0, 0, 0]}", "plane almost tangent to the object"),
+    # The egg's surface is at z = 10 mm: this plane passes 0.1 mm beside it, within the 1 mm
+    # slice thickness, so the image holds a faint smudge (about -1 dB) but no section. (At
+    # z = 9.95 mm the section, 46 mm², is segmented and the loop converges from there.)
+    ("{position_mm: [0, 12, 10.1], rotation_deg: [0, 0, 0]}", "plane tangent to the object"),
 ])
 def test_object_lost_within_one_frame(usvs, tmp_path, start, why):
     out = tmp_path / "lost"
