@@ -179,6 +179,7 @@ def test_bad_input_exits_2_names_the_culprit_and_writes_nothing(usvs, tmp_path, 
         assert part.format(dir=case_dir) in r.stderr, f"missing {part!r} in the message of {context}"
     assert "expected" in r.stderr, context
     assert not any(sign in r.stderr for sign in CRASH_SIGNS), context
+    assert len(r.stderr.strip().splitlines()) == 1, f"{context}\nmore than usvs's one message on stderr"
     assert r.stdout == "", context
     assert not out.exists(), f"{context}\n{out} was written"
     assert sorted(case_dir.rglob("*")) == before, f"{context}\nfiles were written in {case_dir}"

@@ -178,7 +178,7 @@ void checkPngStructure(const std::string& path) {
   if (!in) throw InputError(path, "a readable PNG image", "cannot open it");
   const std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   static const unsigned char signature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1A, '\n'};
-  auto corrupt = [&](const std::string& what) { throw InputError(path, "a valid PNG image", what); };
+  auto corrupt = [&](const std::string& what) { throw InputError(path, "a readable PNG image", what); };
   if (bytes.size() < 8 || !std::equal(signature, signature + 8, bytes.begin())) corrupt("no PNG signature");
   for (std::size_t at = 8;;) {
     if (bytes.size() - at < 12) corrupt("truncated: the file ends inside a chunk, before IEND");
