@@ -15,7 +15,7 @@ CONFIGS = {p.stem: p for p in sorted((cli.SOURCE_ROOT / "config").glob("*.yaml")
 
 @pytest.fixture(scope="session")
 def cache_dir() -> Path:
-    path = cli.SOURCE_ROOT / "build" / "pytest_volume_cache"
+    path = cli.SOURCE_ROOT / "build" / "test_volume_cache"  # shared with ctest (tests/CMakeLists.txt)
     path.mkdir(parents=True, exist_ok=True)
     return path
 

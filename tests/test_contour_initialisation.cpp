@@ -8,7 +8,6 @@
 #include <opencv2/imgproc.hpp>
 
 #include <cmath>
-#include <cstdlib>
 #include <filesystem>
 #include <map>
 #include <memory>
@@ -37,8 +36,7 @@ Scene& scene(const std::string& file) {
   static std::map<std::string, Scene> scenes;
   auto it = scenes.find(file);
   if (it != scenes.end()) return it->second;
-  const char* dir = std::getenv("USVS_TEST_DATA");
-  const std::string cache = (std::filesystem::path(dir ? dir : ".") / "contour_volumes").string();
+  const std::string cache = USVS_TEST_VOLUMES;  // tests/CMakeLists.txt
   const std::string path = (std::filesystem::path(USVS_SOURCE_DIR) / "config" / file).string();
   Scene s{loadConfig(path, {"volume.cache_dir=" + cache}), nullptr};
   s.simulator = std::make_unique<Simulator>(s.config, nullptr);

@@ -46,8 +46,7 @@ Scene& scene(const std::string& name) {
   if (it != scenes.end()) return it->second;
   const std::map<std::string, std::string> files{
       {"egg", "egg_simulation.yaml"}, {"ellipsoid", "ellipsoid_exact.yaml"}, {"heart", "heart_exvivo.yaml"}};
-  const char* dir = std::getenv("USVS_TEST_DATA");
-  const std::string cache = (std::filesystem::path(dir ? dir : ".") / "contour_volumes").string();
+  const std::string cache = USVS_TEST_VOLUMES;  // tests/CMakeLists.txt
   const std::string path = (std::filesystem::path(USVS_SOURCE_DIR) / "config" / files.at(name)).string();
   Scene s{name, loadConfig(path, {"volume.cache_dir=" + cache}), nullptr};
   s.simulator = std::make_unique<Simulator>(s.config, nullptr);
