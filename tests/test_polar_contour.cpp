@@ -388,14 +388,9 @@ void trackAlongAPath(const std::string& name, const Bounds& required = kTargets)
   worst.report(required);
 }
 
-}  // namespace
-
-TEST(PolarContour, RecentringAnOffCentreCircleGivesTheCircleAboutItsCentre) {
-  ContourConfig c;
-  PolarContour contour(c);
-  // A circle of radius R about c + d, written about c: ρ(θ) = d·e + √(R² − |d × e|²).
-  const Eigen::Vector2d c0(100, 120), d(3, -2);
-  const double R = 30;
+/** The Fourier coefficients q of a circle of radius \p R about c + \p d, written about c
+ *  on \p contour's sample angles: ρ(θ) = d·e + √(R² − |d × e|²). */
+Eigen::VectorXd offCentreCircle(const PolarContour& contour, const Eigen::Vector2d& d, double R) {
   const Eigen::VectorXd& theta = contour.angles();
   const int N = int(theta.size()), h = contour.harmonics();
   Eigen::VectorXd q = Eigen::VectorXd::Zero(2 * h + 1);
@@ -409,12 +404,23 @@ TEST(PolarContour, RecentringAnOffCentreCircleGivesTheCircleAboutItsCentre) {
       q(k + h) += 2 * rho * std::sin(k * theta(n)) / N;
     }
   }
-  contour.set(c0, q);
+  return q;
+}
+
+}  // namespace
+
+TEST(PolarContour, RecentringAnOffCentreCircleGivesTheCircleAboutItsCentre) {
+  ContourConfig c;
+  PolarContour contour(c);
+  // A circle of radius R about c + d, written about c: ρ(θ) = d·e + √(R² − |d × e|²).
+  const Eigen::Vector2d c0(100, 120), d(3, -2);
+  const double R = 30;
+  contour.set(c0, offCentreCircle(contour, d, R));
   ASSERT_TRUE(contour.recentre());
   EXPECT_NEAR(contour.centre().x(), c0.x() + d.x(), 1e-3);
   EXPECT_NEAR(contour.centre().y(), c0.y() + d.y(), 1e-3);
   EXPECT_NEAR(contour.q()(0), R, 2e-3);
-  EXPECT_LT(contour.q().tail(2 * h).cwiseAbs().maxCoeff(), 2e-3);
+  EXPECT_LT(contour.q().tail(2 * contour.harmonics()).cwiseAbs().maxCoeff(), 2e-3);
 }
 
 TEST(PolarContour, MomentsAreThoseOfTheCurveNotOfThePolygonOfItsSamples) {
@@ -425,20 +431,7 @@ TEST(PolarContour, MomentsAreThoseOfTheCurveNotOfThePolygonOfItsSamples) {
   PolarContour contour(c);
   const Eigen::Vector2d c0(100, 120), d(3, -2);
   const double R = 30;
-  const Eigen::VectorXd& theta = contour.angles();
-  const int N = int(theta.size()), h = contour.harmonics();
-  Eigen::VectorXd q = Eigen::VectorXd::Zero(2 * h + 1);
-  for (int n = 0; n < N; ++n) {
-    const Eigen::Vector2d e(std::cos(theta(n)), std::sin(theta(n)));
-    const double cr = d.x() * e.y() - d.y() * e.x();
-    const double rho = d.dot(e) + std::sqrt(R * R - cr * cr);
-    q(0) += rho / N;
-    for (int k = 1; k <= h; ++k) {
-      q(k) += 2 * rho * std::cos(k * theta(n)) / N;
-      q(k + h) += 2 * rho * std::sin(k * theta(n)) / N;
-    }
-  }
-  contour.set(c0, q);
+  contour.set(c0, offCentreCircle(contour, d, R));
   const Moments m = contour.momentsPx();
   const double a = M_PI * R * R;
   EXPECT_NEAR(m.m00 / a, 1.0, 1e-6);
