@@ -12,7 +12,7 @@ import yaml
 
 from conftest import DEFAULT_CONFIG
 from usvs_tools import read_log, read_summary
-from usvs_tools.analysis import decay_rate, normalised_errors, tolerances_si
+from usvs_tools.analysis import first_half_decay
 
 INTERACTIONS = ("current", "desired", "mean")
 VELOCITY = ("vx", "vy", "vz", "wx", "wy", "wz")
@@ -44,10 +44,7 @@ def test_error_decays_at_the_gain(runs, kind):
     _, folder = runs[kind]
     log = read_log(folder / "log.csv")
     config = yaml.safe_load((folder / "config.yaml").read_text())
-    e = np.linalg.norm(normalised_errors(log, tolerances_si(config)), axis=1)
-    half = len(e) // 2
-    slope = decay_rate(log["time_s"][:half], e[:half])
-    gain = config["servo"]["gain"]
+    slope, gain = first_half_decay(log, config)
     assert abs(slope + gain) <= 0.3 * gain, f"{kind}: slope of log|e| {slope:.3f} 1/s, gain {gain}"
 
 

@@ -10,7 +10,7 @@ import yaml
 
 from conftest import CONFIGS
 from usvs_tools import read_log, read_summary
-from usvs_tools.analysis import decay_rate, normalised_errors, tolerances_si
+from usvs_tools.analysis import first_half_decay
 from usvs_tools.logs import CONTRACT_COLUMNS
 
 
@@ -34,10 +34,7 @@ def test_errors_decay_exponentially_at_the_gain(run):
     name, _, out = run
     log = read_log(out / "log.csv")
     config = yaml.safe_load((out / "config.yaml").read_text())
-    e = np.linalg.norm(normalised_errors(log, tolerances_si(config)), axis=1)
-    half = len(e) // 2
-    slope = decay_rate(log["time_s"][:half], e[:half])
-    gain = config["servo"]["gain"]
+    slope, gain = first_half_decay(log, config)
     assert abs(slope + gain) <= 0.3 * gain, f"{name}: slope of log|e| {slope:.3f} 1/s, gain {gain}"
 
 

@@ -33,3 +33,11 @@ def decay_rate(time_s: np.ndarray, error_norm: np.ndarray) -> float:
     ok = np.isfinite(error_norm) & (error_norm > 0)
     slope, _ = np.polyfit(time_s[ok], np.log(error_norm[ok]), 1)
     return float(slope)
+
+
+def first_half_decay(log: dict[str, np.ndarray], config: dict) -> tuple[float, float]:
+    """(slope of log‖e‖ over the first half of a run [1/s], the run's gain λ [1/s]), e the
+    normalised feature errors: the pair that issue 5 requires within 30 % of each other."""
+    e = np.linalg.norm(normalised_errors(log, tolerances_si(config)), axis=1)
+    half = len(e) // 2
+    return decay_rate(log["time_s"][:half], e[:half]), float(config["servo"]["gain"])
