@@ -8,15 +8,13 @@
 #include <opencv2/imgproc.hpp>
 
 #include <cmath>
-#include <filesystem>
-#include <map>
-#include <memory>
 #include <random>
 #include <sstream>
 
 #include "usvs/ContourInitialisation.h"
 #include "usvs/GroundTruth.h"
 #include "usvs/Simulator.h"
+#include "scenes.h"
 
 #include <visp3/core/vpThetaUVector.h>
 
@@ -27,21 +25,7 @@ namespace {
 constexpr double kDeg = M_PI / 180.0;
 constexpr int kStarts = 60;
 
-struct Scene {
-  Config config;
-  std::unique_ptr<Simulator> simulator;
-};
-
-Scene& scene(const std::string& file) {
-  static std::map<std::string, Scene> scenes;
-  auto it = scenes.find(file);
-  if (it != scenes.end()) return it->second;
-  const std::string cache = USVS_TEST_VOLUMES;  // tests/CMakeLists.txt
-  const std::string path = (std::filesystem::path(USVS_SOURCE_DIR) / "config" / file).string();
-  Scene s{loadConfig(path, {"volume.cache_dir=" + cache}), nullptr};
-  s.simulator = std::make_unique<Simulator>(s.config, nullptr);
-  return scenes.emplace(file, std::move(s)).first->second;
-}
+using test::Scene;
 
 /** probe.desired moved by \p dt in the world [m] and turned by the θu vector \p dr [rad]
  *  about the probe's own axes (poses.perturbed). */
@@ -63,7 +47,7 @@ bool startable(const TrueSection& t) {
  *  within [0.5, 2] of its equivalent radius: where the contour then converges (the far
  *  circles of test_polar_contour are up to 2× and 20 % off). Prints every miss. */
 int goodInitialCircles(const std::string& file) {
-  Scene& s = scene(file);
+  Scene& s = test::sceneOfConfig(file);
   std::mt19937 rng(2026);
   std::uniform_real_distribution<double> U(-1, 1);
   int good = 0, starts = 0;

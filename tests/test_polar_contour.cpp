@@ -7,9 +7,7 @@
 
 #include <cmath>
 #include <cstdlib>
-#include <filesystem>
 #include <map>
-#include <memory>
 #include <random>
 #include <sstream>
 
@@ -19,6 +17,7 @@
 #include "usvs/PolarContour.h"
 #include "usvs/Preprocessing.h"
 #include "usvs/Simulator.h"
+#include "scenes.h"
 #include "usvs/SpeckleSimulator.h"
 
 #include <visp3/core/vpThetaUVector.h>
@@ -30,27 +29,15 @@ namespace {
 
 constexpr double kDeg = M_PI / 180.0;
 
-/** One simulated scene, from a config of the project, its volume built once. */
-struct Scene {
-  std::string name;
-  Config config;
-  std::unique_ptr<Simulator> simulator;
-};
+using test::Scene;
 
 /** The scene \p name: "egg" (config/egg_simulation.yaml), "ellipsoid"
  *  (config/ellipsoid_exact.yaml), dark in speckled tissue; "heart" (config/heart_exvivo.yaml),
  *  lobed, bright tissue in anechoic water. */
 Scene& scene(const std::string& name) {
-  static std::map<std::string, Scene> scenes;
-  auto it = scenes.find(name);
-  if (it != scenes.end()) return it->second;
-  const std::map<std::string, std::string> files{
+  static const std::map<std::string, std::string> files{
       {"egg", "egg_simulation.yaml"}, {"ellipsoid", "ellipsoid_exact.yaml"}, {"heart", "heart_exvivo.yaml"}};
-  const std::string cache = USVS_TEST_VOLUMES;  // tests/CMakeLists.txt
-  const std::string path = (std::filesystem::path(USVS_SOURCE_DIR) / "config" / files.at(name)).string();
-  Scene s{name, loadConfig(path, {"volume.cache_dir=" + cache}), nullptr};
-  s.simulator = std::make_unique<Simulator>(s.config, nullptr);
-  return scenes.emplace(name, std::move(s)).first->second;
+  return test::sceneOfConfig(files.at(name));
 }
 
 /** probe.desired moved in the probe frame by \p dt [m] and rotated by the θu vector \p dr [rad]. */
