@@ -29,7 +29,9 @@ model:                        # the estimated (pre-operative) ellipsoid behind L
     min_excitation_mm: 0.3         # below this spread in elevation a direction keeps the fallback normal (nz = 0)
     robust_threshold_mm: 0.2       # Huber threshold on the fit residual
     robust_iterations: 3
-    excitation_mm: 1          # elevation dither added to the command while directions are on the fallback
+    slope_smoothing: 8        # sigma [contour samples] of the Gaussian that smooths the slopes over the directions (0: none)
+    excitation_mm: 1          # elevation dither added to the command while directions are on the fallback:
+                              # from rest to 2x this and back, on the side where the section's area grows
     excitation_hz: 0.5
 
 probe:                        # world-frame poses of the probe (origin: middle of the transducer face)

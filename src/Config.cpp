@@ -271,6 +271,7 @@ void describeModel(Archive& ar, ModelConfig& c) {
     ar.number("min_excitation_mm", o.min_excitation_m, kPositive, kMm);
     ar.number("robust_threshold_mm", o.robust_threshold_m, kPositive, kMm);
     ar.integer("robust_iterations", o.robust_iterations, 0, 100);
+    ar.number("slope_smoothing", o.slope_smoothing, closed(0.0, 1000.0));
     ar.number("excitation_mm", o.excitation_m, kNonNegative, kMm);
     ar.number("excitation_hz", o.excitation_hz, kPositive);
   });

@@ -215,6 +215,31 @@ void OnlineNormalModel::update(const std::vector<Eigen::Vector2d>& contour_xy, c
   const double orientation = signedArea(contour_xy) < 0.0 ? -1.0 : 1.0;
   estimates_.resize(N);
   for (std::size_t n = 0; n < N; ++n) estimates_[n] = estimate(frame, n, orientation, keyframe);
+  if (config_.slope_smoothing > 0.0) smoothSlopes();
+}
+
+void OnlineNormalModel::smoothSlopes() {
+  const long N = static_cast<long>(estimates_.size());
+  const double s = config_.slope_smoothing;
+  const long half = std::min<long>((N - 1) / 2, static_cast<long>(std::ceil(3.0 * s)));
+  std::vector<double> smoothed(estimates_.size(), 0.0);
+  for (long n = 0; n < N; ++n) {
+    double sum = 0.0, total = 0.0;
+    for (long d = -half; d <= half; ++d) {
+      const Estimate& e = estimates_[static_cast<std::size_t>(((n + d) % N + N) % N)];
+      if (!e.converged) continue;
+      const double g = std::exp(-0.5 * double(d * d) / (s * s));
+      sum += g * e.sigma;
+      total += g;
+    }
+    smoothed[std::size_t(n)] = total > 0.0 ? sum / total : 0.0;
+  }
+  for (std::size_t n = 0; n < estimates_.size(); ++n) {
+    Estimate& e = estimates_[n];
+    if (!e.converged) continue;
+    e.sigma = smoothed[n];
+    e.wN = (e.in_plane - e.sigma * e.e_z).normalized();
+  }
 }
 
 OnlineNormalModel::Estimate OnlineNormalModel::estimate(const Frame& current, std::size_t n, double orientation,
@@ -238,8 +263,10 @@ OnlineNormalModel::Estimate OnlineNormalModel::estimate(const Frame& current, st
   if (!fit.finite) return e;
   e.excitation_m = fit.excitation_m;
   if (fit.excitation_m < config_.min_excitation_m) return e;
-  const Eigen::Vector3d gradient = f.e_m - fit.theta(kA1) * f.e_t - fit.theta(kSigma) * f.e_z;
-  e.wN = gradient.normalized();
+  e.in_plane = f.e_m - fit.theta(kA1) * f.e_t;
+  e.e_z = f.e_z;
+  e.sigma = fit.theta(kSigma);
+  e.wN = (e.in_plane - e.sigma * e.e_z).normalized();
   e.converged = true;
   return e;
 }

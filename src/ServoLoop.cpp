@@ -11,6 +11,7 @@
 #include "usvs/FaultInjector.h"
 #include "usvs/FeatureMoments.h"
 #include "usvs/ObjectShape.h"
+#include "usvs/ElevationDither.h"
 #include "usvs/OnlineNormalModel.h"
 
 namespace usvs {
@@ -119,13 +120,6 @@ class ServoLoop::Probe {
   std::deque<Screw> pending_;
 };
 
-Screw ServoLoop::excitation(double t) const {
-  const OnlineModelConfig& o = config_.model.online;
-  Screw v = Screw::Zero();
-  v(2) = o.excitation_m * 2 * M_PI * o.excitation_hz * std::cos(2 * M_PI * o.excitation_hz * t);
-  return v;
-}
-
 Screw ServoLoop::control(vpServo& task, FeatureMoments& s, const SectionMeasurement& m, IterationRecord& r,
                          RunResult& result) const {
   s.build(m.s, m.interaction.L);
@@ -169,7 +163,7 @@ RunResult ServoLoop::run(ServoObserver* observer) {
   BScan image(config_.image), previous;
   std::optional<TrueSection> truth;
   int within = 0, dropped = 0;
-  double excited_s = 0;  // time spent exciting the online estimate
+  ElevationDither dither(config_.model.online, dt);  // lets the online estimate see out-of-plane motion
   const bool noisy_scanner = config_.ultrasound.frame_noise_gray > 0;
   Pose previous_pose;
   tracker_.reset();
@@ -204,8 +198,8 @@ RunResult ServoLoop::run(ServoObserver* observer) {
         r.v = control(task, s, m, r, result);
         r.fallback_points = model_->fallbackCount();
         if (r.fallback_points > 0 && config_.model.kind == "online") {
-          r.v = saturate(r.v + excitation(excited_s), r.saturated);
-          excited_s += dt;
+          r.v(2) += dither.next(m.s.a);
+          r.v = saturate(r.v, r.saturated);
         }
         if (object) r.normal_error_rad = meanAngleError(*model_, TrueSurfaceNormals(*object), m.contour_xy, wMp);
       } else {

@@ -38,6 +38,7 @@ struct OnlineModelConfig {
   double min_excitation_m = 0.3e-3;       ///< E_min of (7) [m]
   double robust_threshold_m = 0.2e-3;     ///< δ of (4) [m], Huber's threshold on the residual along e_m
   int robust_iterations = 3;              ///< reweighting passes of (4) after the least-squares one, ≥ 0
+  double slope_smoothing = 8.0;           ///< s of (9) [contour samples]: σ of the Gaussian over the directions (0: none)
   double excitation_m = 1e-3;             ///< key excitation_mm: amplitude of the elevation dither while on the fallback
   double excitation_hz = 0.5;             ///< its frequency
 };

@@ -40,7 +40,17 @@
  *  (8) key frames, a minimum-motion gate: a frame becomes a key frame when the RMS elevation
  *      of its contour points above the plane of the last key frame reaches δ_kf (key frame
  *      motion). Only key frames age the history, so a still probe (or in-plane motion alone)
- *      neither forgets what was learned nor piles up copies of one plane.
+ *      neither forgets what was learned nor piles up copies of one plane;
+ *  (9) slope smoothing: the slopes σ_n of the converged directions are averaged over the
+ *      contour index with a Gaussian of standard deviation s samples (slope smoothing),
+ *        σ̄_n = Σ_d g_d σ_{n+d} / Σ_d g_d,  g_d = exp(−d²/2s²), |d| ≤ min(3s, (N−1)/2),
+ *      over converged directions only, and n = (e_m − a1 e_t − σ̄_n e_z)/‖·‖. The
+ *      segmentation's errors along a contour are correlated over frames (the speckle is
+ *      frozen in the tissue), so each direction's σ carries an error that the key frames do
+ *      not average out, up to ±0.5 in tan of the out-of-plane angle on the lobed heart; L
+ *      integrates K along the contour against low-order moments, so what it needs are σ's
+ *      low harmonics, and errors in them decide its weakest singular value. s = 8 of 64
+ *      samples keeps harmonics 1, 2, 3 of σ(θ) at 73, 29, 6 %.
  *
  *  The estimate of direction n is the normal at the current point P_n; n's sign is irrelevant
  *  to L (L is even in n) and kept outward (5). The zero vector is returned where no normal is
@@ -105,6 +115,9 @@ class OnlineNormalModel : public SurfaceNormalModel {
   /** The estimate of one direction. */
   struct Estimate {
     Eigen::Vector3d wN = Eigen::Vector3d::Zero();  ///< unit normal, world frame (zero: none)
+    Eigen::Vector3d in_plane = Eigen::Vector3d::Zero();  ///< e_m − a1 e_t of (5), world frame
+    Eigen::Vector3d e_z = Eigen::Vector3d::Zero();       ///< the probe's z axis, world frame
+    double sigma = 0.0;                                  ///< σ of (3): the slope along e_z
     double excitation_m = 0.0;
     bool converged = false;
   };
@@ -114,6 +127,8 @@ class OnlineNormalModel : public SurfaceNormalModel {
   /** (2)–(7) for direction \p n of \p current, whose contour has orientation \p orientation
    *  (+1 for a positive signed area, −1 otherwise). */
   Estimate estimate(const Frame& current, std::size_t n, double orientation, bool current_is_keyframe) const;
+  /** (9): σ of the converged directions smoothed over the contour index. */
+  void smoothSlopes();
 
   OnlineModelConfig config_;
   std::deque<Frame> keyframes_;     ///< newest first

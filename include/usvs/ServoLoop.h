@@ -104,9 +104,6 @@ class ServoLoop {
  private:
   class Probe;
   bool withinTolerance(const Eigen::Matrix<double, 5, 1>& e) const;
-  /** The elevation dither v_z = A·2πf·cos(2πf·t) that lets the online estimate see motion
-   *  while its directions are on the fallback (model.online.excitation_mm, excitation_hz). */
-  Screw excitation(double t) const;
   /** v = −λ L⁺ (s − s*) through vpServo (rows weighted to metres), saturated; zero (and result's status set) when
    *  not finite. Fills r.error, r.cond_L, r.saturated. */
   Screw control(vpServo& task, FeatureMoments& s, const SectionMeasurement& m, IterationRecord& r,

@@ -1,0 +1,47 @@
+#pragma once
+/** \file ElevationDither.h
+ *  The elevation motion added to the command while the online normal estimate
+ *  (OnlineNormalModel.h) has directions on its fallback: without out-of-plane motion a
+ *  contour tells nothing about the surface's slope, and with the fallback normals L has no
+ *  out-of-plane columns, so the servo alone would never move the plane out of itself.
+ *
+ *  (1) v_z(t) = s·A·2πf·sin(2πf·t), t the time spent dithering [s], A the amplitude [m],
+ *      f the frequency [Hz]: the plane starts at rest and moves to s·2A and back, along the
+ *      probe's z axis (elevation), at most A·2πf fast;
+ *  (2) the side s = ±1: +1 at first; after the first kDecisionFrames dithered frames, −1 if
+ *      the section's area a shrank meanwhile. Near the tip of an object the area falls
+ *      steeply with elevation, and a dither towards the tip loses the section within a few
+ *      frames; the other side grows it. Elsewhere the choice is immaterial. The time t
+ *      restarts with the decision, so v_z stays continuous (both sides start at rest). */
+#include "usvs/Config.h"
+
+namespace usvs {
+
+class ElevationDither {
+ public:
+  /** Dithered frames after which the side is chosen (2). */
+  static constexpr int kDecisionFrames = 4;
+  /** The dithered frame whose area the decision compares with: the first one tracked from
+   *  a previous contour (the first frame's contour is a cold start, biased differently). */
+  static constexpr int kReferenceFrame = 1;
+
+  /** \param config amplitude excitation_m [m] and frequency excitation_hz [Hz]
+   *  \param dt sampling period [s] */
+  ElevationDither(const OnlineModelConfig& config, double dt);
+
+  /** v_z of (1) [m/s] for the next dithered frame, whose section has area \p a [m²] (used
+   *  for the choice (2)); advances t by dt. */
+  double next(double a);
+
+  /** The side s of (2). */
+  double side() const { return side_; }
+
+ private:
+  double amplitude_m_, frequency_hz_, dt_;
+  double side_ = 1.0;
+  int frames_ = 0;        ///< dithered frames since the start or the decision
+  bool decided_ = false;
+  double a0_ = 0.0;       ///< the area at the first dithered frame [m²]
+};
+
+}  // namespace usvs
