@@ -11,8 +11,10 @@ double ElevationDither::next(double a) {
   if (frames_ == kReferenceFrame && !decided_) a0_ = a;
   if (!decided_ && frames_ == kDecisionFrames) {
     decided_ = true;
-    if (a < a0_) side_ = -1.0;
-    frames_ = 0;
+    if (a < a0_) {
+      side_ = -1.0;
+      frames_ = 0;
+    }
   }
   const double omega = 2 * M_PI * frequency_hz_;
   return side_ * amplitude_m_ * omega * std::sin(omega * dt_ * frames_++);

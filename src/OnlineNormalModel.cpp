@@ -170,6 +170,8 @@ void validate(const OnlineModelConfig& c) {
   require(c.min_excitation_m > 0.0 && std::isfinite(c.min_excitation_m), "min_excitation_m", "a finite length > 0");
   require(c.robust_threshold_m > 0.0, "robust_threshold_m", "a length > 0 (infinity: plain least squares)");
   require(c.robust_iterations >= 0, "robust_iterations", "at least 0");
+  require(c.slope_smoothing >= 0.0 && std::isfinite(c.slope_smoothing), "slope_smoothing",
+          "a finite number of samples >= 0 (0: none)");
 }
 
 OnlineNormalModel::OnlineNormalModel(const OnlineModelConfig& config) : config_(config) { validate(config_); }

@@ -99,16 +99,24 @@ Eigen::Matrix<double, 5, 1> rowError(const FeaturesInteraction& L, const Feature
   return ::testing::AssertionSuccess();
 }
 
+/** The estimate's config with the slope smoothing (9) \p s [samples]. */
+OnlineModelConfig smoothing(double s) {
+  OnlineModelConfig c;
+  c.slope_smoothing = s;
+  return c;
+}
+
 /** Runs the estimate along sinusoidalPose() for \p frames frames and checks from \p burn_in on
  *  that every direction is estimated, the mean angle error to the true normals is below 5°
- *  (15° for any one direction) and L's rows are within 10 % of the exact model's (rowError());
- *  prints the convergence every 5 frames. */
-void expectConvergence(double sigma_m, int frames, int burn_in) {
+ *  (15° for any one direction) and L's rows are within \p max_row_error of the exact model's
+ *  (rowError()); prints the convergence every 5 frames. */
+void expectConvergence(double sigma_m, int frames, int burn_in, const OnlineModelConfig& config,
+                       double max_row_error) {
   const Ellipsoid e = object();
   const EllipsoidNormalModel truth(e);
-  OnlineNormalModel model;
+  OnlineNormalModel model(config);
   std::mt19937 rng(20100601u);
-  std::cout << "noise " << sigma_m * 1e3 << " mm\n frame  mean_err_deg  fallback  keyframes  "
+  std::cout << "noise " << sigma_m * 1e3 << " mm, slope smoothing " << config.slope_smoothing << "\n frame  mean_err_deg  fallback  keyframes  "
             << "L_row_err (xg yg alpha a l1)\n";
   double worst = 0.0;
   Eigen::Matrix<double, 5, 1> worst_L = Eigen::Matrix<double, 5, 1>::Zero();
@@ -146,16 +154,68 @@ void expectConvergence(double sigma_m, int frames, int burn_in) {
     // printed, not judged.
     Eigen::Matrix<double, 5, 1> checked = row_error;
     if (sigma_m > 0) checked(2) = 0.0;
-    EXPECT_LT(checked.maxCoeff(), 0.10) << "frame " << k << ", rows (xg yg alpha a l1) " << row_error.transpose()
+    EXPECT_LT(checked.maxCoeff(), max_row_error) << "frame " << k << ", rows (xg yg alpha a l1) " << row_error.transpose()
                                        << "\nL\n" << L << "\nL_exact\n" << L_ref;
   }
   std::cout << "worst mean angle error from frame " << burn_in << ": " << worst
             << " deg; worst L row errors: " << worst_L.transpose() << '\n';
 }
 
-TEST(OnlineNormalModel, ConvergesToTheTrueNormalsOfAnExactEllipsoid) { expectConvergence(0.0, 100, 25); }
+/** The local fits alone (no slope smoothing): L within 10 % of the exact model's. */
+TEST(OnlineNormalModel, ConvergesToTheTrueNormalsOfAnExactEllipsoid) { expectConvergence(0.0, 100, 25, smoothing(0), 0.10); }
 
-TEST(OnlineNormalModel, ConvergesWithSegmentationNoise) { expectConvergence(0.05e-3, 100, 25); }
+TEST(OnlineNormalModel, ConvergesWithSegmentationNoise) { expectConvergence(0.05e-3, 100, 25, smoothing(0), 0.10); }
+
+/** With the default slope smoothing (9), s = 8 samples: the normals still within 5° on average,
+ *  but an ellipsoid's section has slopes with a strong second harmonic, which (9) keeps at
+ *  29 %: L's l1 row moves by up to 26 % and the xg and yg rows by 13 % (measured, noise-free
+ *  and noisy: l1 23 and 26 %, yg 12 and 13 %).
+ *  The price of the smoothing that makes the lobed heart converge (README, "Servoing
+ *  without a model"). */
+TEST(OnlineNormalModel, ConvergesWithTheDefaultSlopeSmoothing) {
+  ASSERT_EQ(OnlineModelConfig().slope_smoothing, 8.0);
+  expectConvergence(0.0, 100, 25, OnlineModelConfig(), 0.30);
+  expectConvergence(0.05e-3, 100, 25, OnlineModelConfig(), 0.30);
+}
+
+/** Slope of direction n of \p model in the probe frame: tan of its normal's angle out of the
+ *  image plane, n_z / ‖(n_x, n_y)‖, and the in-plane unit direction of the normal. */
+std::pair<double, Eigen::Vector2d> slope(const OnlineNormalModel& model, std::size_t n, const vpHomogeneousMatrix& wMp) {
+  const Eigen::Vector3d p = toEigen(wMp.getRotationMatrix()).transpose() * model.normal(Eigen::Vector3d::Zero(), n);
+  return {p.z() / p.head<2>().norm(), p.head<2>().normalized()};
+}
+
+/** (9) with a window wider than the contour (s = 1000 samples: nearly equal weights over
+ *  (N − 1)/2 directions on each side): every direction keeps the in-plane direction of its
+ *  normal, and the slopes, 0.14–1.0 in tan along this section, become nearly one value, their
+ *  average. */
+TEST(OnlineNormalModel, SlopeSmoothingAveragesTheSlopesAndKeepsTheInPlaneNormal) {
+  const Ellipsoid e = object();
+  OnlineNormalModel raw(smoothing(0)), smoothed(smoothing(1000));
+  std::mt19937 rng(1);
+  vpHomogeneousMatrix wMp;
+  for (int k = 0; k < 60; ++k) {
+    wMp = sinusoidalPose(k);
+    const std::vector<Eigen::Vector2d> xy = contourAt(e, wMp, 0.0, rng);
+    raw.update(xy, wMp);
+    smoothed.update(xy, wMp);
+  }
+  ASSERT_EQ(raw.fallbackCount(), 0u);
+  double raw_min = 1e9, raw_max = -1e9, smooth_min = 1e9, smooth_max = -1e9, raw_mean = 0.0, smooth_mean = 0.0;
+  for (std::size_t n = 0; n < raw.directions(); ++n) {
+    const auto [t_raw, d_raw] = slope(raw, n, wMp);
+    const auto [t_smooth, d_smooth] = slope(smoothed, n, wMp);
+    EXPECT_NEAR(d_raw.dot(d_smooth), 1.0, 1e-12) << "direction " << n;
+    raw_min = std::min(raw_min, t_raw), raw_max = std::max(raw_max, t_raw);
+    smooth_min = std::min(smooth_min, t_smooth), smooth_max = std::max(smooth_max, t_smooth);
+    raw_mean += t_raw / double(raw.directions()), smooth_mean += t_smooth / double(raw.directions());
+  }
+  std::cout << "tan of the slope: raw " << raw_min << " .. " << raw_max << " (mean " << raw_mean << "), smoothed "
+            << smooth_min << " .. " << smooth_max << " (mean " << smooth_mean << ")\n";
+  EXPECT_GT(raw_max - raw_min, 0.5);
+  EXPECT_LT(smooth_max - smooth_min, 0.1 * (raw_max - raw_min));
+  EXPECT_NEAR(smooth_mean, raw_mean, 0.15 * std::abs(raw_mean));
+}
 
 /** The fallback (7) of a direction: in the image plane, perpendicular to the contour chord,
  *  pointing away from the contour's centroid. */
@@ -309,6 +369,9 @@ TEST(OnlineModelConfig, ValidateNamesTheFieldOutOfRange) {
   c = OnlineModelConfig();
   c.min_excitation_m = 0.0;
   EXPECT_NE(message(c).find("min_excitation_m"), std::string::npos);
+  c = OnlineModelConfig();
+  c.slope_smoothing = -1.0;
+  EXPECT_NE(message(c).find("slope_smoothing"), std::string::npos);
   c = OnlineModelConfig();
   c.robust_threshold_m = -1.0;
   EXPECT_NE(message(c).find("robust_threshold_m"), std::string::npos);

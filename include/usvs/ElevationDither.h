@@ -11,8 +11,10 @@
  *  (2) the side s = ±1: +1 at first; after the first kDecisionFrames dithered frames, −1 if
  *      the section's area a shrank meanwhile. Near the tip of an object the area falls
  *      steeply with elevation, and a dither towards the tip loses the section within a few
- *      frames; the other side grows it. Elsewhere the choice is immaterial. The time t
- *      restarts with the decision, so v_z stays continuous (both sides start at rest). */
+ *      frames; the other side grows it. Elsewhere the choice is immaterial. A turn restarts
+ *      t, so that the plane sweeps the new side from rest (v_z steps down by at most
+ *      A·2πf·sin(2πf·(kDecisionFrames − 1)·dt), 1.2 mm/s by default, and the plane keeps the
+ *      ≤ 0.1 mm it moved towards the old side). */
 #include "usvs/Config.h"
 
 namespace usvs {
