@@ -102,8 +102,9 @@ void addSegmentCommand(CLI::App& app, Action& action) {
   cmd->callback([=, &action] {
     action = [=] {
       const Config config = options->load();
-      if (std::filesystem::path(*image_path).extension() == ".png") checkPngStructure(*image_path);
-      const cv::Mat1b grey = cv::imread(*image_path, cv::IMREAD_GRAYSCALE);
+      const cv::Mat1b grey = std::filesystem::path(*image_path).extension() == ".png"
+                                 ? cv::imdecode(readPngFile(*image_path), cv::IMREAD_GRAYSCALE)
+                                 : cv::imread(*image_path, cv::IMREAD_GRAYSCALE);
       if (grey.empty()) throw InputError("IMAGE " + *image_path, "a readable 8-bit image file (PNG)");
       if (grey.cols < 16 || grey.rows < 16) throw InputError("IMAGE " + *image_path, "an image of at least 16x16 pixels");
       ImageGeometry geometry = config.image;

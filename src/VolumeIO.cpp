@@ -173,10 +173,10 @@ void writeMetaImage(const std::string& mhd_path, const Volume& volume) {
   fs::rename(mhd.string() + tmp_suffix, mhd);
 }
 
-void checkPngStructure(const std::string& path) {
+std::vector<unsigned char> readPngFile(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path, "a readable PNG image", "cannot open it");
-  const std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   static const unsigned char signature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1A, '\n'};
   auto corrupt = [&](const std::string& what) { throw InputError(path, "a readable PNG image", what); };
   if (bytes.size() < 8 || !std::equal(signature, signature + 8, bytes.begin())) corrupt("no PNG signature");
@@ -188,7 +188,7 @@ void checkPngStructure(const std::string& path) {
     const uLong crc = crc32(crc32(0L, Z_NULL, 0), type, uInt(length + 4));
     if (crc != bigEndian32(type + 4 + length))
       corrupt("chunk " + std::string(type, type + 4) + " has a wrong CRC (the file is damaged)");
-    if (std::equal(type, type + 4, "IEND")) return;
+    if (std::equal(type, type + 4, "IEND")) return bytes;
     at += 12 + std::size_t(length);
   }
 }
@@ -207,8 +207,7 @@ Volume readPngStack(const std::string& folder, const Eigen::Vector2d& pixel_m, d
   if (files.empty()) throw InputError(folder, "a folder of PNG slices", "no .png file in it");
   std::vector<cv::Mat1b> slices;
   for (const auto& f : files) {
-    checkPngStructure(f.string());
-    const cv::Mat image = cv::imread(f.string(), cv::IMREAD_UNCHANGED);
+    const cv::Mat image = cv::imdecode(readPngFile(f.string()), cv::IMREAD_UNCHANGED);
     if (image.empty()) throw InputError(f.string(), "a readable PNG image", "cannot decode it");
     if (image.depth() != CV_8U) throw InputError(f.string(), "an 8-bit PNG", "another bit depth");
     cv::Mat1b grey;

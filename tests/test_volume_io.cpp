@@ -130,9 +130,13 @@ TEST(PngStructure, AcceptsAValidPngAndRefusesDamagedOnesBeforeDecoding) {
   const fs::path dir = scratch("damaged");
   const fs::path good = dir / "good.png";
   cv::imwrite(good.string(), cv::Mat1b(12, 10, uchar(7)));
-  EXPECT_NO_THROW(checkPngStructure(good.string()));
   std::ifstream in(good, std::ios::binary);
   const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::vector<unsigned char> read = readPngFile(good.string());
+  EXPECT_EQ(std::string(read.begin(), read.end()), bytes);  // the whole file, for cv::imdecode
+  const cv::Mat decoded = cv::imdecode(read, cv::IMREAD_UNCHANGED);
+  ASSERT_EQ(decoded.size(), cv::Size(10, 12));
+  EXPECT_EQ(decoded.at<uchar>(5, 5), 7);
   struct Damage {
     std::string name, bytes, message;
   };
@@ -144,7 +148,7 @@ TEST(PngStructure, AcceptsAValidPngAndRefusesDamagedOnesBeforeDecoding) {
                                     {"missing.png", "", "cannot open"}};
   for (const Damage& d : damages) {
     if (d.name != "missing.png") std::ofstream(dir / d.name, std::ios::binary) << d.bytes;
-    const std::string e = errorOf([&] { checkPngStructure((dir / d.name).string()); });
+    const std::string e = errorOf([&] { readPngFile((dir / d.name).string()); });
     EXPECT_NE(e.find(d.name), std::string::npos) << e;
     EXPECT_NE(e.find(d.message), std::string::npos) << d.name << ": " << e;
   }

@@ -4,6 +4,7 @@
  *  and stacks of parallel 2D B-scans as PNG files (as the paper's simulator used).
  *  MetaImage spacing and offset are in millimetres, as those tools assume. */
 #include <string>
+#include <vector>
 
 #include "usvs/Volume.h"
 
@@ -22,11 +23,12 @@ Volume readMetaImage(const std::string& mhd_path, double max_bytes);
  *  file renamed at the end, so a reader never sees half a volume). */
 void writeMetaImage(const std::string& mhd_path, const Volume& volume);
 
-/** Checks the PNG file structure of \p path (signature, then chunks with their CRC-32,
- *  ending with IEND), so that a damaged file is refused with one message naming it before
- *  a decoder (libpng, which prints its own complaints on stderr) sees it.
+/** The bytes of the PNG file \p path, for cv::imdecode, once its structure is checked
+ *  (signature, then chunks with their CRC-32, ending with IEND), so that a damaged file is
+ *  refused with one message naming it before a decoder (libpng, which prints its own
+ *  complaints on stderr) sees it. The file is read once.
  *  \throws InputError naming the file and what is wrong. */
-void checkPngStructure(const std::string& path);
+std::vector<unsigned char> readPngFile(const std::string& path);
 
 /** Reads the PNG files of \p folder, sorted by name, as the slices k = 0, 1, ... of a
  *  volume: column → world x, row → world y, slice → world z; colour images are
