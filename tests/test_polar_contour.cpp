@@ -161,7 +161,13 @@ constexpr Bounds kTargets{0.97, 1.0, 0.02, 0.5};
  *  curvature regularisation removes it (they trade one error for another). Of the heart's
  *  mean area error (−1.5 %), −0.6 % comes from the slicer interpolating log-compressed grey
  *  levels (a geometric mean, which darkens the blurred edge of bright tissue in water):
- *  −0.9 % when the same volume is interpolated in power. */
+ *  −0.9 % when the same volume is interpolated in power. But the worst cases barely move
+ *  with it (measured with a slicer interpolating in power, session 3: heart area 3.6 → 2.9 %,
+ *  Dice 0.965 → 0.963, tracking centroid 0.88 → 1.04 px, egg centroid 0.84 → 0.83 px), so the
+ *  slicer was left as it is. Over the 20 poses the errors are (mean ± sd): egg centroid x
+ *  +0.24 ± 0.27 px, y −0.14 ± 0.11 px (noise-free +0.04, −0.04: a lateral bias that only the
+ *  speckle brings, towards the blunt end, not understood yet); heart area −1.5 ± 1.2 %;
+ *  ellipsoid centroid x −0.03 ± 0.20 px. */
 constexpr Bounds kEllipsoidTrackingFloor{0.97, 1.0, 0.02, 0.75};
 constexpr Bounds kEggFloor{0.97, 1.0, 0.02, 0.95};
 constexpr Bounds kHeartColdFloor{0.955, 1.0, 0.04, 0.9};
