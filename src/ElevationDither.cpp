@@ -7,11 +7,12 @@ namespace usvs {
 ElevationDither::ElevationDither(const OnlineModelConfig& config, double dt)
     : amplitude_m_(config.excitation_m), frequency_hz_(config.excitation_hz), dt_(dt) {}
 
-double ElevationDither::next(double a) {
+double ElevationDither::next(double a, double border_px) {
   if (frames_ == kReferenceFrame && !decided_) a0_ = a;
   if (!decided_ && frames_ == kDecisionFrames) {
     decided_ = true;
-    if (a < a0_) {
+    const bool grows = a > a0_, grow = border_px >= kBorderMarginPx;
+    if (grows != grow) {
       side_ = -1.0;
       frames_ = 0;
     }

@@ -1,17 +1,19 @@
 #include "usvs/ServoLoop.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <deque>
+#include <limits>
 
 #include <visp3/robot/vpSimulatorCamera.h>
 #include <visp3/vs/vpServo.h>
 
+#include "usvs/ElevationDither.h"
 #include "usvs/Error.h"
 #include "usvs/FaultInjector.h"
 #include "usvs/FeatureMoments.h"
 #include "usvs/ObjectShape.h"
-#include "usvs/ElevationDither.h"
 #include "usvs/OnlineNormalModel.h"
 
 namespace usvs {
@@ -26,6 +28,18 @@ const char* toString(RunStatus status) {
   }
   return "unknown";
 }
+
+namespace {
+
+/** The smallest distance [px] of the contour samples to the border of an image of \p g. */
+double borderDistance(const std::vector<Eigen::Vector2d>& contour_px, const ImageGeometry& g) {
+  double d = std::numeric_limits<double>::infinity();
+  for (const Eigen::Vector2d& p : contour_px)
+    d = std::min({d, p.x(), p.y(), g.width - 1.0 - p.x(), g.height - 1.0 - p.y()});
+  return d;
+}
+
+}  // namespace
 
 std::unique_ptr<SurfaceNormalModel> makeNormalModel(const ModelConfig& config) {
   if (config.kind == "online") return std::make_unique<OnlineNormalModel>(config.online);
@@ -198,7 +212,7 @@ RunResult ServoLoop::run(ServoObserver* observer) {
         r.v = control(task, s, m, r, result);
         r.fallback_points = model_->fallbackCount();
         if (r.fallback_points > 0 && config_.model.kind == "online") {
-          r.v(2) += dither.next(m.s.a);
+          r.v(2) += dither.next(m.s.a, borderDistance(m.contour_px, image.geometry));
           r.v = saturate(r.v, r.saturated);
         }
         if (object) r.normal_error_rad = meanAngleError(*model_, TrueSurfaceNormals(*object), m.contour_xy, wMp);

@@ -1,6 +1,7 @@
 /** Tests of the elevation dither of the online estimate (ElevationDither.h): it starts at
  *  rest, follows (1) with the side s = +1 while the area grows, turns to s = −1 when the area
- *  shrank over the decision frames, stays continuous there, and sweeps 0 → 2A → 0. */
+ *  shrank over the decision frames (or grew, for a contour at the image border), starts the
+ *  new side from rest, and sweeps 0 → 2A → 0. */
 #include <cmath>
 
 #include <gtest/gtest.h>
@@ -11,6 +12,8 @@ namespace usvs {
 namespace {
 
 constexpr double kDt = 1.0 / 25;
+/** A contour well inside the image [px from the border]. */
+constexpr double kFar = 50.0;
 
 OnlineModelConfig dither(double amplitude_m, double hz) {
   OnlineModelConfig c;
@@ -30,7 +33,7 @@ TEST(ElevationDither, StartsAtRestAndKeepsItsSideWhileTheAreaGrows) {
   double z = 0.0, z_max = 0.0, v_max = 0.0;
   const int period = static_cast<int>(std::lround(1 / (0.5 * kDt)));
   for (int k = 0; k < period; ++k) {
-    const double v = d.next(1e-4 * (1 + 0.01 * k));  // the area grows with the motion
+    const double v = d.next(1e-4 * (1 + 0.01 * k), kFar);  // the area grows with the motion
     EXPECT_NEAR(v, expected(1.0, 1e-3, 0.5, k), 1e-15) << "frame " << k;
     z += v * kDt;
     z_max = std::max(z_max, z);
@@ -47,7 +50,7 @@ TEST(ElevationDither, TurnsToTheOtherSideWhenTheAreaShrinks) {
   ElevationDither d(dither(1e-3, 0.5), kDt);
   double previous = 0.0;
   for (int k = 0; k < ElevationDither::kDecisionFrames + 10; ++k) {
-    const double v = d.next(1e-4 * (1 - 0.01 * k));  // towards the tip: the area falls
+    const double v = d.next(1e-4 * (1 - 0.01 * k), kFar);  // towards the tip: the area falls
     if (k < ElevationDither::kDecisionFrames) {
       EXPECT_GE(v, 0.0) << "frame " << k;
     } else {
@@ -70,8 +73,19 @@ TEST(ElevationDither, DecidesFromTheFirstTrackedFrameNotTheColdStart) {
   // The cold start's area (frame 0) is far above the others: only frames 1 and later count.
   ElevationDither d(dither(1e-3, 0.5), kDt);
   const double areas[] = {5e-4, 1.00e-4, 1.01e-4, 1.02e-4, 1.03e-4, 1.04e-4};
-  for (const double a : areas) d.next(a);
+  for (const double a : areas) d.next(a, kFar);
   EXPECT_EQ(d.side(), 1.0);
+}
+
+TEST(ElevationDither, ShrinksASectionThatReachesTheImageBorder) {
+  const double near = ElevationDither::kBorderMarginPx - 1;
+  ElevationDither growing(dither(1e-3, 0.5), kDt), shrinking(dither(1e-3, 0.5), kDt);
+  for (int k = 0; k <= ElevationDither::kDecisionFrames; ++k) {
+    growing.next(1e-4 * (1 + 0.01 * k), near);
+    shrinking.next(1e-4 * (1 - 0.01 * k), near);
+  }
+  EXPECT_EQ(growing.side(), -1.0);   // it grew towards +z: turn
+  EXPECT_EQ(shrinking.side(), 1.0);  // it shrank towards +z: keep
 }
 
 }  // namespace
