@@ -165,9 +165,11 @@ constexpr Bounds kTargets{0.97, 1.0, 0.02, 0.5};
  *  with it (measured with a slicer interpolating in power, session 3: heart area 3.6 → 2.9 %,
  *  Dice 0.965 → 0.963, tracking centroid 0.88 → 1.04 px, egg centroid 0.84 → 0.83 px), so the
  *  slicer was left as it is. Over the 20 poses the errors are (mean ± sd): egg centroid x
- *  +0.24 ± 0.27 px, y −0.14 ± 0.11 px (noise-free +0.04, −0.04: a lateral bias that only the
- *  speckle brings, towards the blunt end, not understood yet); heart area −1.5 ± 1.2 %;
- *  ellipsoid centroid x −0.03 ± 0.20 px. */
+ *  +0.24 ± 0.27 px, y −0.14 ± 0.11 px (noise-free +0.04, −0.04); heart area −1.5 ± 1.2 %;
+ *  ellipsoid centroid x −0.03 ± 0.20 px. The egg's lateral offset is its speckle
+ *  realisation's, not the shape's: the 20 poses cut overlapping parts of one frozen volume,
+ *  and with the egg turned by 180° about y (blunt end at −x, same seed) it is −0.04 ± 0.22 px.
+ *  So the gap is the spread of single-frame errors, ~0.2–0.3 px (sd) in each axis. */
 constexpr Bounds kEllipsoidTrackingFloor{0.97, 1.0, 0.02, 0.75};
 constexpr Bounds kEggFloor{0.97, 1.0, 0.02, 0.95};
 constexpr Bounds kHeartColdFloor{0.955, 1.0, 0.04, 0.9};
