@@ -41,6 +41,21 @@ def test_table_counts_successes_with_each_scenes_rule(tmp_path):
     assert "commit abc123" in text
 
 
+def test_table_names_each_cells_commit(tmp_path):
+    runs = [row("converged", 0.99, 10.0)]
+    for scene, model in (("egg_simulation", "own"), ("egg_simulation", "online"), ("heart_exvivo", "online")):
+        write_rows(campaigns.cell_dir(tmp_path, scene, model) / "runs.csv", runs)
+    cells = [("egg_simulation", "own"), ("egg_simulation", "online"), ("heart_exvivo", "online")]
+    assert "Measured with usvs at commit abc123." in campaigns.table(tmp_path, cells, "abc123")
+    campaigns.record_commit(tmp_path, "egg_simulation", "online", "def456")
+    campaigns.record_commit(tmp_path, "heart_exvivo", "online", "def456")
+    campaigns.record_commit(tmp_path, "heart_exvivo", "online", "0a1b2c")  # resumed by another build
+    campaigns.record_commit(tmp_path, "heart_exvivo", "online", "0a1b2c")  # recorded once
+    text = campaigns.table(tmp_path, cells, "abc123")
+    assert ("Measured with usvs at commit abc123 (egg own); def456 (egg online); "
+            "def456 + 0a1b2c (lobed heart online).") in text
+
+
 def test_cells_share_the_seed_and_differ_only_in_the_model(tmp_path):
     own = campaigns.sweep_args("egg_simulation", "own", 5, 7, tmp_path, ["--workers", "1"], tmp_path)
     wrong = campaigns.sweep_args("egg_simulation", "wrong", 5, 7, tmp_path, ["--workers", "1"], tmp_path)

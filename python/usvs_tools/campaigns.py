@@ -5,7 +5,8 @@ for every shipped scene, each with the config's own model, a wrong model and no 
 --scheduler ADDRESS] [--only egg_simulation:wrong,...] [--config-dir DIR]`` runs, for each cell of
 :data:`SCENES` × :data:`MODELS`, the campaign ``DIR/<scene>/<model>`` (resumable, as every
 sweep), then writes ``DIR/table.md``: per cell the runs, the successes, the convergence time
-and the final Dice. Every cell of one scene draws the same initial poses (the draws of a
+and the final Dice, and the commit each cell's binary was built from (``--commit``, kept in
+the cell's ``commit.txt``). Every cell of one scene draws the same initial poses (the draws of a
 run depend on (seed, run index) only, in separate streams for the start and the model
 error), so the models are compared on the same starts.
 
@@ -88,15 +89,42 @@ def cell_row(scene: str, model: str, rows: list[dict[str, str]]) -> str:
             f"{stats['median_converged_time_s']:.1f} s / {p90:.1f} s | {stats['median_dice']:.3f} | {failed} |")
 
 
+#: The file of a cell's folder that names the commit its binary was built from.
+COMMIT_FILE = "commit.txt"
+
+
+def record_commit(out: Path, scene: str, model: str, commit: str) -> None:
+    """Writes the cell's commit once its runs are done; a resumed cell whose earlier runs came
+    from another build records both, oldest first, so that the table says so."""
+    path = cell_dir(out, scene, model) / COMMIT_FILE
+    commits = path.read_text().split() if path.is_file() else []
+    if commit not in commits:
+        path.write_text(" ".join([*commits, commit]) + "\n")
+
+
+def cell_commit(out: Path, scene: str, model: str, default: str) -> str:
+    """The commit (or commits, joined by " + ") of a cell; \p default when it recorded none."""
+    path = cell_dir(out, scene, model) / COMMIT_FILE
+    return " + ".join(path.read_text().split()) if path.is_file() else default
+
+
 def table(out: Path, cells: list[tuple[str, str]], commit: str) -> str:
-    """The markdown table of the finished cells (those with a runs.csv)."""
+    """The markdown table of the finished cells (those with a runs.csv), with the commit the
+    runs were measured at (the cells' own when they recorded one, else \p commit)."""
     lines = ["| scene | normals behind L | success | convergence time, median / p90 | final Dice, median "
              "| failures |", "| --- | --- | --- | --- | --- | --- |"]
+    commits: dict[str, list[str]] = {}
     for scene, model in cells:
         path = cell_dir(out, scene, model) / "runs.csv"
         if path.is_file():
             lines.append(cell_row(scene, model, sweep.read_rows(path)))
-    return "\n".join(lines) + f"\n\nMeasured with usvs at commit {commit}.\n"
+            commits.setdefault(cell_commit(out, scene, model, commit), []).append(f"{SCENES[scene].label} {model}")
+    if len(commits) <= 1:
+        footer = f"Measured with usvs at commit {next(iter(commits), commit)}."
+    else:
+        footer = "Measured with usvs at commit " + "; ".join(
+            f"{c} ({', '.join(names)})" for c, names in commits.items()) + "."
+    return "\n".join(lines) + f"\n\n{footer}\n"
 
 
 def _cells(text: str | None) -> list[tuple[str, str]]:
@@ -139,6 +167,7 @@ def main(argv: list[str] | None = None) -> int:
     args = parser().parse_args(argv)
     cells = args.only or _cells(None)
     executor_args = ["--scheduler", args.scheduler] if args.scheduler else ["--workers", str(args.workers)]
+    commit = args.commit or _commit()
     status = 0
     for scene, model in cells:
         print(f"usvs_tools.campaigns: {scene} with {model} model", flush=True)
@@ -146,8 +175,9 @@ def main(argv: list[str] | None = None) -> int:
                                      args.cache_dir.resolve(), args.config_dir.resolve()))
         if code == 2:
             return 2
+        record_commit(args.out, scene, model, commit)
         status = max(status, code)
-    text = table(args.out, cells, args.commit or _commit())
+    text = table(args.out, cells, commit)
     (args.out / "table.md").write_text(text)
     print(text)
     return status
