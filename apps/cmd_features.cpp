@@ -34,7 +34,7 @@ void addFeaturesCommand(CLI::App& app, Action& action) {
       Simulator simulator(config, &std::cerr);
       const BScan image = simulator.slicer().acquire(wMp);
       SectionTracker tracker(config.contour);
-      const auto model = makeNormalModel(config.model);
+      const auto model = makeNormalModel(config.model, simulator.object());
       const SectionMeasurement m = tracker.measure(image, wMp, *model);
       nlohmann::json j;
       j["feature_names"] = Features::names();

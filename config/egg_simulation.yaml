@@ -16,7 +16,8 @@ object:                       # the true object (ground truth; never seen by the
   lobe_amplitude: 0.25        # lobed only: relative radial modulation, 0..0.6
 
 model:                        # the estimated (pre-operative) ellipsoid behind L's normals
-  kind: ellipsoid             # ellipsoid | online
+  kind: ellipsoid             # ellipsoid | online | ground_truth (the simulated object's true normals:
+                              # the exact model, a reference; volume.source synthetic only)
   center_mm: [1, 39, 0.5]     # fitted roughly: off by about 1 mm
   semi_axes_mm: [21, 12.5, 10.5]
   rotation_deg: [0, 0, 3]

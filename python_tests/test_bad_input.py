@@ -134,6 +134,10 @@ CASES = {
     "png_stack_mismatched_sizes": Case("slice", png_stack([(30, 20), (31, 20)]), ("{dir}/stack/b001.png", "30 px")),
     "png_stack_corrupt_slice": Case("slice", png_stack([(30, 20)], corrupt=True),
                                     ("{dir}/stack/b001.png", "readable PNG")),
+    "ground_truth_without_simulated_object": Case(
+        "run", lambda d: [str(config_with(d, model__kind="ground_truth")), "--set", "volume.source=mhd",
+                          "--set", f"volume.path={d}/v.mhd"],
+        ("{dir}/bad.yaml", "model.kind", "volume.source synthetic", "ground_truth")),
     "png_stack_missing": Case("slice", lambda d: ["--set", "volume.source=png_stack", "--set", f"volume.path={d}/no"],
                               ("{dir}/no", "folder of PNG slices")),
     "desired_plane_misses_object": Case("run", config_args(probe__desired={"position_mm": [0, 12, 22],

@@ -257,7 +257,7 @@ void describeObject(Archive& ar, ObjectConfig& c) {
 
 template <class Archive>
 void describeModel(Archive& ar, ModelConfig& c) {
-  ar.choice("kind", c.kind, {"ellipsoid", "online"});
+  ar.choice("kind", c.kind, {"ellipsoid", "online", "ground_truth"});
   ar.template vector<3>("center_mm", c.center_m, kAny, kMm);
   ar.template vector<3>("semi_axes_mm", c.semi_axes_m, kPositive, kMm);
   ar.template vector<3>("rotation_deg", c.rotation_rad, kAny, kDeg);
@@ -436,6 +436,10 @@ void validate(const Config& c, const Reader& r) {
   for (int i = 0; i < 3; ++i)
     if (!(c.volume.max_m(i) > c.volume.min_m(i)))
       r.fail("volume.max_mm", "each component greater than volume.min_mm's");
+  if (c.model.kind == "ground_truth" && c.volume.source != "synthetic")
+    r.fail("model.kind", "ellipsoid or online with volume.source " + c.volume.source +
+                             " (ground_truth takes the normals of the simulated object: volume.source synthetic only)",
+           c.model.kind);
   if (c.servo.interaction != "current" && c.model.kind == "online")
     r.fail("servo.interaction", "current with model.kind online (L* at the desired pose is not known before the "
                                 "online estimate has seen the probe move)", c.servo.interaction);

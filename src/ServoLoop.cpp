@@ -5,6 +5,7 @@
 #include <cmath>
 #include <deque>
 #include <limits>
+#include <stdexcept>
 
 #include <visp3/robot/vpSimulatorCamera.h>
 #include <visp3/vs/vpServo.h>
@@ -41,15 +42,19 @@ double borderDistance(const std::vector<Eigen::Vector2d>& contour_px, const Imag
 
 }  // namespace
 
-std::unique_ptr<SurfaceNormalModel> makeNormalModel(const ModelConfig& config) {
+std::unique_ptr<SurfaceNormalModel> makeNormalModel(const ModelConfig& config, const ObjectShape* object) {
   if (config.kind == "online") return std::make_unique<OnlineNormalModel>(config.online);
+  if (config.kind == "ground_truth") {
+    if (!object) throw std::invalid_argument("model.kind ground_truth needs a simulated object (volume.source synthetic)");
+    return std::make_unique<TrueSurfaceNormals>(*object);
+  }
   return std::make_unique<EllipsoidNormalModel>(makeModelEllipsoid(config));
 }
 
 ServoLoop::ServoLoop(const Config& config, Simulator& simulator, bool record_truth)
     : config_(config),
       simulator_(simulator),
-      model_(makeNormalModel(config.model)),
+      model_(makeNormalModel(config.model, simulator.object())),
       tracker_(config.contour),
       record_truth_(record_truth) {}
 
@@ -65,7 +70,7 @@ const Teaching& ServoLoop::teach() {
     throw InputError(config_.source_file + ": probe.desired",
                      "a pose whose B-scan shows the object, to learn s* from (" +
                          std::string(toString(t.measurement.report.status)) + ": " + t.measurement.report.message + ")");
-  if (config_.model.kind == "ellipsoid") {  // an online estimate has seen no motion yet: known at the end
+  if (config_.model.kind != "online") {  // an online estimate has seen no motion yet: known at the end
     t.cond_L = conditionNumber(t.measurement.interaction.L);
     t.near_singular = nearSingular(t.cond_L);
   }

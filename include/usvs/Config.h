@@ -45,7 +45,10 @@ struct OnlineModelConfig {
 
 /** Where the interaction matrix takes its surface normals from. */
 struct ModelConfig {
-  std::string kind = "ellipsoid";                             ///< ellipsoid | online
+  /** ellipsoid (the estimated ellipsoid below) | online (estimated from the loop's own contours,
+   *  OnlineNormalModel.h) | ground_truth (the simulated object's true normals, TrueSurfaceNormals:
+   *  the exact model, a reference for the others; volume.source synthetic only). */
+  std::string kind = "ellipsoid";
   Eigen::Vector3d center_m{0.0, 0.040, 0.0};                  ///< key center_mm
   Eigen::Vector3d semi_axes_m{0.020, 0.012, 0.010};           ///< key semi_axes_mm
   Eigen::Vector3d rotation_rad = Eigen::Vector3d::Zero();     ///< key rotation_deg

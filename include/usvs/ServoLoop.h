@@ -129,7 +129,10 @@ bool frameDropped(const BScan& image, const BScan& previous, bool should_change)
  *  the paper), desired → DESIRED (L* from the teaching, constant), mean → MEAN ((L + L*)/2). */
 vpServo::vpServoIteractionMatrixType interactionType(const std::string& servo_interaction);
 
-/** The normal model that config.model describes. */
-std::unique_ptr<SurfaceNormalModel> makeNormalModel(const ModelConfig& config);
+/** The normal model that config.model describes; \p object is the simulated object, for
+ *  model.kind ground_truth (Simulator::object(), null without one).
+ *  \throws std::invalid_argument for ground_truth without an object (the config loader refuses
+ *  that combination first). */
+std::unique_ptr<SurfaceNormalModel> makeNormalModel(const ModelConfig& config, const ObjectShape* object);
 
 }  // namespace usvs

@@ -1,5 +1,6 @@
 """The model comparison (issues 7 and 8): the same seeded campaigns of ``usvs_tools.sweep``
-for every shipped scene, each with the config's own model, a wrong model and no model.
+for every shipped scene, each with the exact normals, the config's own model, a wrong model
+and no model.
 
 ``python -m usvs_tools.campaigns --out DIR [--runs 200] [--seed 7] [--workers N |
 --scheduler ADDRESS] [--only egg_simulation:wrong,...] [--config-dir DIR]`` runs, for each cell of
@@ -54,6 +55,7 @@ SCENES = {
     "heart_exvivo": Scene("heart_exvivo.yaml", "lobed heart", "fitted ellipsoid", 0.0),
 }
 MODELS = {
+    "true": Model("exact: the simulated object's true normals", ("--set", "model.kind=ground_truth")),
     "own": Model("the config's model", ()),
     "wrong": Model("wrong model (axes ±20 %, centre ±3 mm, turn ±10°)", WRONG_MODEL),
     "online": Model("no model: online normals", ("--set", "model.kind=online")),
