@@ -105,14 +105,14 @@ def record_commit(out: Path, scene: str, model: str, commit: str) -> None:
 
 
 def cell_commit(out: Path, scene: str, model: str, default: str) -> str:
-    """The commit (or commits, joined by " + ") of a cell; \p default when it recorded none."""
+    """The commit (or commits, joined by " + ") of a cell; ``default`` when it recorded none."""
     path = cell_dir(out, scene, model) / COMMIT_FILE
     return " + ".join(path.read_text().split()) if path.is_file() else default
 
 
 def table(out: Path, cells: list[tuple[str, str]], commit: str) -> str:
     """The markdown table of the finished cells (those with a runs.csv), with the commit the
-    runs were measured at (the cells' own when they recorded one, else \p commit)."""
+    runs were measured at (the cells' own when they recorded one, else ``commit``)."""
     lines = ["| scene | normals behind L | success | convergence time, median / p90 | final Dice, median "
              "| failures |", "| --- | --- | --- | --- | --- | --- |"]
     commits: dict[str, list[str]] = {}
