@@ -238,8 +238,7 @@ ContourReport PolarContour::check(const FloatImage& J, int iterations, bool movi
   const double mean_rho = q_(0), min_rho = rho_.minCoeff();
   // A sample within 1 px of the border: the object is cut by it (the force keeps the curve in).
   int outside = 0;
-  for (const Eigen::Vector2d& p : pointsPx())
-    outside += p.x() < 0.5 || p.y() < 0.5 || p.x() > J.pixels.cols - 1.5 || p.y() > J.pixels.rows - 1.5;
+  for (const Eigen::Vector2d& p : pointsPx()) outside += J.geometry.borderDistance(p) < 0.5;
   const bool wrong_polarity = (config_.contrast == "dark" && r.contrast_db > 0) ||
                               (config_.contrast == "bright" && r.contrast_db < 0);
   if (mean_rho < config_.min_radius_px) {

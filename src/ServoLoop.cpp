@@ -35,8 +35,7 @@ namespace {
 /** The smallest distance [px] of the contour samples to the border of an image of \p g. */
 double borderDistance(const std::vector<Eigen::Vector2d>& contour_px, const ImageGeometry& g) {
   double d = std::numeric_limits<double>::infinity();
-  for (const Eigen::Vector2d& p : contour_px)
-    d = std::min({d, p.x(), p.y(), g.width - 1.0 - p.x(), g.height - 1.0 - p.y()});
+  for (const Eigen::Vector2d& p : contour_px) d = std::min(d, g.borderDistance(p));
   return d;
 }
 

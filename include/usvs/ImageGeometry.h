@@ -1,6 +1,8 @@
 #pragma once
 /** \file ImageGeometry.h
  *  Pixel ↔ probe-plane geometry of a B-scan (../shared/method.md, "Frames and units"). */
+#include <algorithm>
+
 #include <Eigen/Core>
 
 namespace usvs {
@@ -27,6 +29,11 @@ struct ImageGeometry {
   Eigen::Vector2d toProbe(const Eigen::Vector2d& uv) const { return {x(uv.x()), y(uv.y())}; }
   /** Pixel (u, v) of probe-plane point (x, y) [m]. */
   Eigen::Vector2d toPixel(const Eigen::Vector2d& xy) const { return {u(xy.x()), v(xy.y())}; }
+  /** Distance [px] of pixel position (u, v) to the nearest image border (pixel centres 0 and
+   *  width − 1, 0 and height − 1); negative outside. */
+  double borderDistance(const Eigen::Vector2d& uv) const {
+    return std::min(std::min(uv.x(), width - 1.0 - uv.x()), std::min(uv.y(), height - 1.0 - uv.y()));
+  }
   bool operator==(const ImageGeometry& o) const {
     return width == o.width && height == o.height && pixel_m == o.pixel_m;
   }
