@@ -10,6 +10,7 @@
 #include <map>
 #include <random>
 #include <sstream>
+#include <tuple>
 
 #include "usvs/ContourInitialisation.h"
 #include "usvs/Error.h"
@@ -152,24 +153,28 @@ constexpr Bounds kTargets{0.97, 1.0, 0.02, 0.5};
  *  which targets are met. Measured (seed-fixed): ellipsoid tracking centroid 0.66 px;
  *  egg centroid 0.83–0.87 px; heart Dice 0.958–0.965, area 3.6–5.1 %, centroid
  *  0.69–0.88 px, tracking mean distance 1.08 px.
- *  What the gap is: on the mean power image without speckle (EggWithoutSpeckle etc.) the
- *  same contour meets the targets with margin (Dice ≥ 0.986, area ≤ 1.9 %, centroid
- *  ≤ 0.17 px), so the gap is speckle, not a bias of the method: on other speckle
- *  realisations (config seed 3, 4) the worst cases are as large (egg centroid 0.80, 0.85 px;
- *  heart area 3.0, 4.7 %, Dice 0.963, 0.949, centroid 1.1, 1.5 px), and neither more smoothing (σ 1.5–4 px), more
- *  or fewer harmonics (4–12) or samples (64–256), wider bands, a log or power-law force, nor
- *  curvature regularisation removes it (they trade one error for another). Of the heart's
- *  mean area error (−1.5 %), −0.6 % comes from the slicer interpolating log-compressed grey
- *  levels (a geometric mean, which darkens the blurred edge of bright tissue in water):
- *  −0.9 % when the same volume is interpolated in power. But the worst cases barely move
- *  with it (measured with a slicer interpolating in power, session 3: heart area 3.6 → 2.9 %,
- *  Dice 0.965 → 0.963, tracking centroid 0.88 → 1.04 px, egg centroid 0.84 → 0.83 px), so the
- *  slicer was left as it is. Over the 20 poses the errors are (mean ± sd): egg centroid x
- *  +0.24 ± 0.27 px, y −0.14 ± 0.11 px (noise-free +0.04, −0.04); heart area −1.5 ± 1.2 %;
- *  ellipsoid centroid x −0.03 ± 0.20 px. The egg's lateral offset is its speckle
- *  realisation's, not the shape's: the 20 poses cut overlapping parts of one frozen volume,
- *  and with the egg turned by 180° about y (blunt end at −x, same seed) it is −0.04 ± 0.22 px.
- *  So the gap is the spread of single-frame errors, ~0.2–0.3 px (sd) in each axis. */
+ *  What the gap is:
+ *  - not a bias of the method: on the mean power image without speckle (EggWithoutSpeckle
+ *    etc.) the same contour meets the targets with margin (Dice ≥ 0.986, area ≤ 1.9 %,
+ *    centroid ≤ 0.17 px);
+ *  - the speckle, and for the heart not only this estimator's: a least-squares fit that
+ *    knows the section's shape and the imaging exactly and finds only its position and size
+ *    (the known-shape bound, againstTheKnownShapeBound) is off by up to 0.68 px in the
+ *    heart's centroid and 5.1 % in its area on the same B-scans; 0.50 px (egg) and 0.42 px
+ *    (ellipsoid) in the centroid. The contour's RMS errors are 1.1–2.0 times the bound's;
+ *  - on other speckle realisations (config seed 3, 4) the worst cases are as large (egg
+ *    centroid 0.80, 0.85 px; heart area 3.0, 4.7 %, Dice 0.963, 0.949, centroid 1.1, 1.5 px);
+ *  - tried, without removing it (they trade one error for another): more smoothing
+ *    (σ 1–4 px, with 64–256 samples), 4–12 harmonics, wider bands or constant means
+ *    (mean_harmonics 0–2), an envelope, log or power-law force, curvature regularisation,
+ *    the force weighted by ρ or by the arc length, and a per-ray maximum-likelihood edge
+ *    fit on the unsmoothed power (exponential speckle, erf edge; session 4: spread up by
+ *    ~50 %, the edge model's tails do not match the data's). The slicer interpolating in
+ *    power instead of grey levels moves the worst cases little (heart area 3.6 → 2.9 %,
+ *    Dice 0.965 → 0.963, tracking centroid 0.88 → 1.04 px, egg centroid 0.84 → 0.83 px).
+ *  Over the 20 poses the contour's errors are (mean ± sd): egg centroid x +0.22 ± 0.27 px,
+ *  y −0.15 ± 0.11 px (bound +0.05 ± 0.21, −0.08 ± 0.12); heart area −1.5 ± 1.3 % (bound
+ *  −0.9 ± 1.6 %); ellipsoid centroid x −0.03 ± 0.21 px (bound −0.06 ± 0.16). */
 constexpr Bounds kEllipsoidTrackingFloor{0.97, 1.0, 0.02, 0.75};
 constexpr Bounds kEggFloor{0.97, 1.0, 0.02, 0.95};
 constexpr Bounds kHeartColdFloor{0.955, 1.0, 0.04, 0.9};
@@ -277,13 +282,14 @@ void coldStartAtRandomPoses(const std::string& name, bool far_init, const Bounds
   worst.report(required);
 }
 
-/** The mean power image without speckle at \p pose, smoothed as the Preprocessor smooths:
- *  what the speckled B-scans average to. The echogenicity map's section weighted over the
- *  slice thickness (the elevation |PSF|², by 5-point Gauss–Hermite quadrature of probe z),
- *  blurred in-plane by the lateral and axial |PSF|² (Gaussians of σ = FWHM/(2√(2 ln 2))/√2),
- *  attenuated along world depth by what the TGC leaves, in the units of the Preprocessor's
- *  power map (white = 1, the log compression's floor 10^(−D/10) below). */
-FloatImage meanPowerImage(const Scene& s, const Pose& pose) {
+/** The mean power image without speckle at \p pose, smoothed as the Preprocessor smooths
+ *  unless \p smoothed is false: what the speckled B-scans average to. The echogenicity
+ *  map's section weighted over the slice thickness (the elevation |PSF|², by 5-point
+ *  Gauss–Hermite quadrature of probe z), blurred in-plane by the lateral and axial |PSF|²
+ *  (Gaussians of σ = FWHM/(2√(2 ln 2))/√2), attenuated along world depth by what the TGC
+ *  leaves, in the units of the Preprocessor's power map (white = 1, the log compression's
+ *  floor 10^(−D/10) below). */
+FloatImage meanPowerImage(const Scene& s, const Pose& pose, bool smoothed = true) {
   const ImageGeometry& g = s.config.image;
   const UltrasoundConfig& us = s.config.ultrasound;
   const double to_sigma = 1.0 / (2 * std::sqrt(2 * std::log(2.0))) / std::sqrt(2.0);
@@ -310,7 +316,7 @@ FloatImage meanPowerImage(const Scene& s, const Pose& pose) {
       J.pixels(v, u) = float(std::max(p, floor));
     }
   const double sigma = s.config.contour.smoothing_px;
-  cv::GaussianBlur(J.pixels, J.pixels, cv::Size(), sigma, sigma, cv::BORDER_REPLICATE);
+  if (smoothed) cv::GaussianBlur(J.pixels, J.pixels, cv::Size(), sigma, sigma, cv::BORDER_REPLICATE);
   return J;
 }
 
@@ -336,6 +342,139 @@ void withoutSpeckleAtRandomPoses(const std::string& name, const Bounds& required
     worst.add(accuracy(contour, s, pose.matrix()), context.str() + ", " + std::to_string(report.iterations) + " steps");
   }
   worst.report(required);
+}
+
+/** The known-shape bound: the speckle-free mean image \p M (meanPowerImage, unsmoothed),
+ *  shifted by d [px] and scaled by s about the true centroid \p c, with a gain and an offset,
+ *  fitted by least squares to the B-scan's power \p P on the pixels of \p band (within 8 px
+ *  of the true boundary). An estimator that knew the section's shape and the imaging (PSF,
+ *  slice thickness, attenuation) exactly, and had only its position and size to find from
+ *  the same speckle, would be off by d in the centroid and by s² − 1 in the area. */
+struct KnownShapeFit {
+  Eigen::Vector2d d{0, 0};
+  double s = 1;
+};
+
+KnownShapeFit knownShapeFit(const FloatImage& P, const FloatImage& M, const cv::Mat1b& band, const Eigen::Vector2d& c) {
+  std::vector<cv::Point> pixels;
+  cv::findNonZero(band, pixels);
+  // Residual of p ≈ α + β m over the band: S_pp − [S_p S_mp] [[n S_m] [S_m S_mm]]⁻¹ [S_p S_mp]ᵀ,
+  // m = M(c + (x − c − d)/s) by bilinear interpolation.
+  auto residual = [&](const KnownShapeFit& f) {
+    double n = 0, sm = 0, smm = 0, sp = 0, smp = 0, spp = 0;
+    for (const cv::Point& x : pixels) {
+      const Eigen::Vector2d y = c + (Eigen::Vector2d(x.x, x.y) - c - f.d) / f.s;
+      const int u0 = int(std::floor(y.x())), v0 = int(std::floor(y.y()));
+      const double a = y.x() - u0, b = y.y() - v0;
+      const double m = (1 - b) * ((1 - a) * M.pixels(v0, u0) + a * M.pixels(v0, u0 + 1)) +
+                       b * ((1 - a) * M.pixels(v0 + 1, u0) + a * M.pixels(v0 + 1, u0 + 1));
+      const double p = P.pixels(x.y, x.x);
+      n += 1, sm += m, smm += m * m, sp += p, smp += m * p, spp += p * p;
+    }
+    return spp - (sp * (smm * sp - sm * smp) + smp * (n * smp - sm * sp)) / (n * smm - sm * sm);
+  };
+  // Coordinate search: the shift over ±1.2 px by 0.1 px, the scale over ±5 % by 0.5 %, then
+  // both again about the best, by 0.02 px and 0.1 %.
+  KnownShapeFit best;
+  for (const auto& [step_px, reach_px, step_s, reach_s] :
+       {std::tuple{0.1, 12, 0.005, 10}, std::tuple{0.02, 5, 0.001, 5}}) {
+    double lowest = INFINITY;
+    const Eigen::Vector2d d0 = best.d;
+    for (int i = -reach_px; i <= reach_px; ++i)
+      for (int j = -reach_px; j <= reach_px; ++j) {
+        const KnownShapeFit f{d0 + step_px * Eigen::Vector2d(i, j), best.s};
+        const double r = residual(f);
+        if (r < lowest) lowest = r, best = f;
+      }
+    const double s0 = best.s;
+    for (int k = -reach_s; k <= reach_s; ++k) {
+      const KnownShapeFit f{best.d, s0 + step_s * k};
+      const double r = residual(f);
+      if (r < lowest) lowest = r, best = f;
+    }
+  }
+  return best;
+}
+
+/** Pixels within 8 px of the true boundary at \p wMp, at least 4 px inside the image. */
+cv::Mat1b boundaryBand(const Scene& s, const vpHomogeneousMatrix& wMp) {
+  const TrueSection t = trueSection(*s.simulator->object(), wMp, s.config.image);
+  const cv::Mat1f& c = t.coverage.pixels;
+  const cv::Mat1b in = c >= 0.5f, out = c < 0.5f;
+  cv::Mat1f d_in, d_out;
+  cv::distanceTransform(in, d_in, cv::DIST_L2, cv::DIST_MASK_PRECISE);
+  cv::distanceTransform(out, d_out, cv::DIST_L2, cv::DIST_MASK_PRECISE);
+  const cv::Mat1b band = (d_in + d_out) < 8.0f;
+  const cv::Rect inner(4, 4, c.cols - 8, c.rows - 8);
+  cv::Mat1b kept = cv::Mat1b::zeros(c.size());
+  band(inner).copyTo(kept(inner));
+  return kept;
+}
+
+/** Mean, standard deviation and largest magnitude of a sample. */
+struct Spread {
+  double mean = 0, sd = 0, max_abs = 0;
+  static Spread of(const std::vector<double>& x) {
+    Spread s;
+    for (double v : x) s.mean += v / x.size(), s.max_abs = std::max(s.max_abs, std::abs(v));
+    for (double v : x) s.sd += (v - s.mean) * (v - s.mean) / x.size();
+    s.sd = std::sqrt(s.sd);
+    return s;
+  }
+};
+
+/** The contour's errors against the known-shape bound (knownShapeFit), at the poses and
+ *  from the far initial circles of coldStartAtRandomPoses(), the acquisition noise seeded
+ *  by the pose: the contour, which finds 2h + 1 coefficients, against an estimator that
+ *  knows the shape and finds only its position and size. Prints the spreads of both;
+ *  expects the contour's RMS centroid and area errors at most \p max_centroid_ratio and
+ *  \p max_area_ratio times the bound's. */
+void againstTheKnownShapeBound(const std::string& name, double max_centroid_ratio, double max_area_ratio) {
+  Scene& s = scene(name);
+  ContourConfig unsmoothed = s.config.contour;
+  unsmoothed.smoothing_px = 0;
+  Preprocessor pre(s.config.contour), power(unsmoothed);
+  PolarContour contour(s.config.contour);
+  std::vector<double> ours[3], bound[3];  // centroid x, y [px]; area (relative)
+  for (int seed = 1; seed <= kPoses; ++seed) {
+    std::mt19937 rng(seed);
+    const Pose pose = randomPoseInside(s, rng);
+    const Circle init = farCircle(s, pose, rng);
+    // Its own acquisition noise, seeded by the pose: the same B-scans whatever ran before.
+    Slicer slicer(s.simulator->volume(), s.config.image, s.config.ultrasound.frame_noise_gray, seed);
+    const BScan image = slicer.acquire(pose.matrix());
+    contour.initCircle(init.centre_px, init.radius_px);
+    const ContourReport report = contour.segment(pre.intensity(image));
+    ASSERT_TRUE(report.ok()) << name << " seed " << seed << ": " << report.message;
+    const Accuracy a = accuracy(contour, s, pose.matrix());
+    const KnownShapeFit f = knownShapeFit(power.intensity(image), meanPowerImage(s, pose, false),
+                                          boundaryBand(s, pose.matrix()), trueCircle(s, pose.matrix()).centre_px);
+    const double e[3] = {a.centroid_signed.x(), a.centroid_signed.y(), a.area_signed};
+    const double b[3] = {f.d.x(), f.d.y(), f.s * f.s - 1};
+    for (int i = 0; i < 3; ++i) ours[i].push_back(e[i]), bound[i].push_back(b[i]);
+  }
+  auto rms = [](const std::vector<double>& x) {
+    double ss = 0;
+    for (double v : x) ss += v * v;
+    return std::sqrt(ss / x.size());
+  };
+  auto largest = [](const std::vector<double>& x, const std::vector<double>& y) {
+    double m = 0;
+    for (std::size_t i = 0; i < x.size(); ++i) m = std::max(m, std::hypot(x[i], y[i]));
+    return m;
+  };
+  std::cout << name << ", over " << kPoses << " poses (mean ± sd; largest):\n";
+  for (const auto& [who, e] : {std::pair{"contour", ours}, std::pair{"known-shape bound", bound}}) {
+    const Spread x = Spread::of(e[0]), y = Spread::of(e[1]), a = Spread::of(e[2]);
+    std::cout << "  " << who << ": centroid x " << x.mean << " ± " << x.sd << " px, y " << y.mean << " ± " << y.sd
+              << " px; largest " << largest(e[0], e[1]) << " px; area " << 100 * a.mean << " ± " << 100 * a.sd
+              << " %, largest " << 100 * a.max_abs << " %\n";
+  }
+  const double centroid_ratio = std::hypot(rms(ours[0]), rms(ours[1])) / std::hypot(rms(bound[0]), rms(bound[1]));
+  const double area_ratio = rms(ours[2]) / rms(bound[2]);
+  std::cout << "  RMS error, contour over bound: centroid " << centroid_ratio << ", area " << area_ratio << std::endl;
+  EXPECT_LE(centroid_ratio, max_centroid_ratio) << name;
+  EXPECT_LE(area_ratio, max_area_ratio) << name;
 }
 
 /** The probe's path of frame k: from probe.desired along a random direction at 0.1 mm and
@@ -483,6 +622,11 @@ constexpr Bounds kWithoutSpeckle{0.985, 0.3, 0.02, 0.2};
 TEST(PolarContour, EllipsoidWithoutSpeckle) { withoutSpeckleAtRandomPoses("ellipsoid", kWithoutSpeckle); }
 TEST(PolarContour, EggWithoutSpeckle) { withoutSpeckleAtRandomPoses("egg", kWithoutSpeckle); }
 TEST(PolarContour, HeartInWaterWithoutSpeckle) { withoutSpeckleAtRandomPoses("heart", kWithoutSpeckle); }
+// The contour's RMS errors over the known-shape bound's, measured (centroid, area):
+// ellipsoid 1.35, 2.03; egg 1.53, 1.07; heart 1.06, 1.09. Bars at those + ~10 %.
+TEST(PolarContour, EllipsoidAgainstTheKnownShapeBound) { againstTheKnownShapeBound("ellipsoid", 1.5, 2.25); }
+TEST(PolarContour, EggAgainstTheKnownShapeBound) { againstTheKnownShapeBound("egg", 1.7, 1.2); }
+TEST(PolarContour, HeartInWaterAgainstTheKnownShapeBound) { againstTheKnownShapeBound("heart", 1.2, 1.2); }
 TEST(PolarContour, TracksTheEllipsoidOver100Frames) { trackAlongAPath("ellipsoid", kEllipsoidTrackingFloor); }
 TEST(PolarContour, TracksTheEggOver100Frames) { trackAlongAPath("egg", kEggFloor); }
 TEST(PolarContour, TracksTheHeartInWaterOver100Frames) { trackAlongAPath("heart", kHeartTrackingFloor); }
