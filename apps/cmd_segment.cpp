@@ -134,9 +134,9 @@ void addSegmentCommand(CLI::App& app, Action& action) {
       Preprocessor preprocessor(config.contour);
       PolarContour contour(config.contour);
       const auto start = std::chrono::steady_clock::now();
-      const FloatImage& J = preprocessor.intensity(image);
+      const IntensityMaps& maps = preprocessor.intensity(image);
       contour.initCircle(circle.centre_px, circle.radius_px);
-      const ContourReport report = contour.segment(J);
+      const ContourReport report = contour.segment(maps);
       const double time_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
 
       const std::filesystem::path dir(*out);

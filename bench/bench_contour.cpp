@@ -59,9 +59,9 @@ nlohmann::json bench(const std::string& path, const std::vector<std::string>& ov
   for (int i = 0; i < kColdStarts; ++i) {
     sim.slicer().acquire(config.probe.desired.matrix(), image);
     const auto t = Clock::now();
-    const FloatImage& J = pre.intensity(image);
+    const IntensityMaps& maps = pre.intensity(image);
     contour.initCircle(centre, 1.75 * r);
-    const ContourReport report = contour.segment(J);
+    const ContourReport report = contour.segment(maps);
     cold_ms.push_back(msSince(t));
     cold_steps.push_back(report.iterations);
   }
@@ -71,8 +71,8 @@ nlohmann::json bench(const std::string& path, const std::vector<std::string>& ov
   for (int k = 0; k < kFrames; ++k) {
     sim.slicer().acquire(pathPose(config, k), image);
     const auto t = Clock::now();
-    const FloatImage& J = pre.intensity(image);
-    const ContourReport report = k == 0 ? contour.segment(J) : contour.track(J);
+    const IntensityMaps& maps = pre.intensity(image);
+    const ContourReport report = k == 0 ? contour.segment(maps) : contour.track(maps);
     if (k > 0) {
       track_ms.push_back(msSince(t));
       track_steps.push_back(report.iterations);

@@ -114,6 +114,12 @@ contour:                      # polar Fourier active contour (paper eqs. 4-7) th
   min_edge_support: 0.7       # failure (weak_edge) when fewer contour samples see a local edge of the right sign
   min_radius_px: 4            # failure (collapsed) below this mean radius [px]
   init_smoothing_px: 4        # sigma of the smoothing before the automatic Otsu initialisation [px]
+  edge_fit:                   # after each convergence, a least-squares fit of an erf edge to the unsmoothed
+                              # intensity along 4N rays (PolarContour.h, eq. E): the precision the smoothing
+                              # costs, and the egg's lateral bias (the speckle's pull towards the bright side)
+    iterations: 3             # Gauss-Newton steps (0: no edge fit)
+    sigma_px: 0.7             # sigma_e of the erf edge profile [px]
+    noise_floor: 1.5          # weights 1/(|mu| + noise_floor * contrast)^2: the speckle's sd, floored
 
 faults:                       # faults injected into the acquisition, for robustness tests (all off here)
   drop_period: 0              # every Nth frame starts a drop (0: no drops)

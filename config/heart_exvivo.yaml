@@ -35,3 +35,9 @@ servo:
   gain: 0.07
   rate_hz: 25
   max_iterations: 4000
+
+contour:
+  edge_fit:
+    iterations: 0             # off: the slice thickness widens the edges of these oblique lobes unevenly (a dim
+                              # halo outside), which the fit's erf does not match (measured on the 20 test
+                              # poses: noise-free area error 1.9 -> 2.4 %, worst Dice 0.965 -> 0.958)

@@ -146,6 +146,8 @@ CASES = {
     "bad_pose_argument": Case("slice", lambda d: ["--pose", "1,2,3"], ("--pose", "expected")),
     "contour_samples_below_4h": Case("run", config_args(contour__harmonics=64, contour__samples=8),
                                      ("{dir}/bad.yaml", "contour.samples", "4 × contour.harmonics = 256")),
+    "edge_fit_without_width": Case("run", config_args(contour__edge_fit__sigma_px=0),
+                                   ("{dir}/bad.yaml", "contour.edge_fit.sigma_px", "[0.05, 20]")),
 }
 
 #: Bad output paths: the case's own --out replaces the test's.

@@ -370,6 +370,11 @@ void describeContour(Archive& ar, ContourConfig& c) {
   ar.number("min_edge_support", c.min_edge_support, closed(0.0, 1.0));
   ar.number("min_radius_px", c.min_radius_px, closed(1.0, 1000.0));
   ar.number("init_smoothing_px", c.init_smoothing_px, closed(0.0, 50.0));
+  ar.section("edge_fit", [&] {
+    ar.integer("iterations", c.edge_fit.iterations, 0, 100);
+    ar.number("sigma_px", c.edge_fit.sigma_px, closed(0.05, 20.0));
+    ar.number("noise_floor", c.edge_fit.noise_floor, closed(0.0, 100.0));
+  });
 }
 
 template <class Archive>

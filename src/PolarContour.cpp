@@ -20,6 +20,10 @@ constexpr int kBandRings = 2;      ///< equal-area radial samples per ray for c_
 /** The force is linear in J up to kOutlierClamp·w: clamping it near ±w would cut the bright
  *  speckle's long tail on one side of the boundary only and bias the edge towards it. */
 constexpr double kOutlierClamp = 8.0;
+constexpr double kEdgeStepPx = 0.5;  ///< spacing of the edge fit's samples along a ray [px]
+/** Ridge of the edge fit's normal equations, relative to their mean diagonal: keeps the
+ *  step defined when some rays see no data (off the image). */
+constexpr double kEdgeRidge = 1e-4;
 
 /** J at (u, v) by bilinear interpolation, coordinates clamped to the image (≥ 2 × 2). */
 double sampleBilinear(const cv::Mat1f& J, double u, double v) {
@@ -30,6 +34,15 @@ double sampleBilinear(const cv::Mat1f& J, double u, double v) {
   const float* r0 = J.ptr<float>(v0);
   const float* r1 = J.ptr<float>(v0 + 1);
   return (1 - b) * ((1 - a) * r0[u0] + a * r0[u0 + 1]) + b * ((1 - a) * r1[u0] + a * r1[u0 + 1]);
+}
+
+/** J at (u, v) by bilinear interpolation, for 0 ≤ u < cols − 1 and 0 ≤ v < rows − 1. */
+inline double interiorBilinear(const cv::Mat1f& J, double u, double v) {
+  const int u0 = int(u), v0 = int(v);
+  const double a = u - u0, b = v - v0;
+  const float* r0 = J.ptr<float>(v0) + u0;
+  const float* r1 = J.ptr<float>(v0 + 1) + u0;
+  return (1 - b) * (r0[0] + a * (r0[1] - r0[0])) + b * (r1[0] + a * (r1[1] - r1[0]));
 }
 
 double cross(const Eigen::Vector2d& a, const Eigen::Vector2d& b) { return a.x() * b.y() - a.y() * b.x(); }
@@ -97,6 +110,16 @@ PolarContour::PolarContour(const ContourConfig& config)
     c_over_tau_(k) = c_over_tau_(k + h_) = M_PI / config.step;
     lhs_(k) = lhs_(k + h_) = M_PI / config.step + K;
   }
+  // The edge fit's profile on t_k ∈ [−2.5σ_e, 2.5σ_e] by 0.5 px (eq. E).
+  const double sigma_e = config.edge_fit.sigma_px;
+  const int reach = int(std::ceil(2.5 * sigma_e / kEdgeStepPx));
+  edge_t_ = Eigen::VectorXd::LinSpaced(2 * reach + 1, -reach * kEdgeStepPx, reach * kEdgeStepPx);
+  edge_Phi_ = edge_t_.unaryExpr([&](double t) { return 0.5 * std::erfc(-t / (sigma_e * std::sqrt(2.0))); });
+  edge_dPhi_ = edge_t_.unaryExpr(
+      [&](double t) { return std::exp(-0.5 * t * t / (sigma_e * sigma_e)) / (sigma_e * std::sqrt(2 * M_PI)); });
+  rays_ = fourierBasis(4 * n_, h_, false);
+  rays_2h_ = fourierBasis(4 * n_, 2 * h_, false);
+  for (Eigen::VectorXd* v : {&edge_rho_, &edge_num_, &edge_den_}) v->resize(4 * n_);
   q_ = Eigen::VectorXd::Zero(dim);
   for (Eigen::VectorXd* v : {&rho_, &drho_, &ddrho_, &offset_, &force_, &cin_, &cout_}) v->resize(n_);
   Q_.resize(dim);
@@ -282,28 +305,95 @@ int PolarContour::evolve(const FloatImage& J, Means means, double tolerance_px, 
   return it;
 }
 
-ContourReport PolarContour::converge(const FloatImage& J) {
-  bool moving = true;
-  const int it = evolve(J, Means::local, config_.tolerance_px, moving);
-  return check(J, it, moving);
+void PolarContour::fitEdge(const IntensityMaps& maps) {
+  const cv::Mat1f& P = maps.linear.pixels;
+  const double W = P.cols - 1.0, H = P.rows - 1.0;
+  const int M = int(rays_.rows()), K = int(edge_t_.size());
+  for (int it = 0; it < config_.edge_fit.iterations; ++it) {
+    rho_.noalias() = basis_ * q_;
+    regionMeans(maps.smoothed, Means::local);
+    edge_rho_.noalias() = rays_ * q_;
+    for (int m = 0; m < M; ++m) {
+      const int n = ((m + 2) / 4) % n_;  // the contour sample nearest to the ray: its local means
+      const double c_in = cin_(n), d = cout_(n) - cin_(n), floor = config_.edge_fit.noise_floor * std::abs(d);
+      const double cu = rays_(m, 1), su = rays_(m, h_ + 1);
+      const double u0 = centre_.x() + edge_rho_(m) * cu, v0 = centre_.y() + edge_rho_(m) * su;
+      // Whether the whole ray segment lies on the image (then no test per sample).
+      auto inside = [&](double t) {
+        const double u = u0 + t * cu, v = v0 + t * su;
+        return edge_rho_(m) + t > 0 && u >= 0 && v >= 0 && u < W && v < H;
+      };
+      const bool all_inside = inside(edge_t_(0)) && inside(edge_t_(K - 1));
+      double num = 0, den = 0;
+      for (int k = 0; k < K; ++k) {
+        if (!all_inside && !inside(edge_t_(k))) continue;
+        const double mu = c_in + d * edge_Phi_(k), dmu = -d * edge_dPhi_(k);  // μ and ∂μ/∂δ at δ = 0
+        const double sd = 1.0 / (std::abs(mu) + floor), w = sd * sd;
+        num += w * (interiorBilinear(P, u0 + edge_t_(k) * cu, v0 + edge_t_(k) * su) - mu) * dmu;
+        den += w * dmu * dmu;
+      }
+      edge_num_(m) = num;
+      edge_den_(m) = den;
+    }
+    gramOfWeights(edge_den_, edge_normal_);
+    const double trace = edge_normal_.trace();
+    if (!(trace > 0)) return;  // no contrast, or no ray on the image: nothing to fit
+    edge_normal_.diagonal().array() += kEdgeRidge * trace / edge_normal_.rows();
+    edge_rhs_.noalias() = rays_.transpose() * edge_num_;
+    edge_llt_.compute(edge_normal_);
+    Eigen::VectorXd dq = edge_llt_.solve(edge_rhs_);
+    if (edge_llt_.info() != Eigen::Success || !dq.allFinite()) return;
+    // At most 1 px RMS of radial motion per step (Parseval, as in step()).
+    const double rms = std::sqrt(dq(0) * dq(0) + 0.5 * dq.tail(2 * h_).squaredNorm());
+    if (rms > 1.0) dq /= rms;
+    q_ += dq;
+  }
 }
 
-ContourReport PolarContour::segment(const FloatImage& J) {
+void PolarContour::gramOfWeights(const Eigen::VectorXd& w, Eigen::MatrixXd& A) const {
+  // Σ_m w_m φ_i φ_j from the trigonometric sums C_j = Σ w cos jψ, S_j = Σ w sin jψ (j ≤ 2h):
+  // cos kψ cos lψ = ½(cos (k−l)ψ + cos (k+l)ψ), sin kψ sin lψ = ½(cos (k−l)ψ − cos (k+l)ψ),
+  // cos kψ sin lψ = ½(sin (l+k)ψ + sin (l−k)ψ).
+  edge_sums_.noalias() = rays_2h_.transpose() * w;
+  const int h2 = 2 * h_;
+  auto C = [&](int j) { return edge_sums_(std::abs(j)); };
+  auto S = [&](int j) { return j == 0 ? 0.0 : j > 0 ? edge_sums_(h2 + j) : -edge_sums_(h2 - j); };
+  A.resize(2 * h_ + 1, 2 * h_ + 1);
+  A(0, 0) = C(0);
+  for (int k = 1; k <= h_; ++k) {
+    A(0, k) = A(k, 0) = C(k);
+    A(0, k + h_) = A(k + h_, 0) = S(k);
+    for (int l = 1; l <= h_; ++l) {
+      A(k, l) = 0.5 * (C(k - l) + C(k + l));
+      A(k + h_, l + h_) = 0.5 * (C(k - l) - C(k + l));
+      A(k, l + h_) = A(l + h_, k) = 0.5 * (S(l + k) + S(l - k));
+    }
+  }
+}
+
+ContourReport PolarContour::converge(const IntensityMaps& maps) {
   bool moving = true;
-  const int capture = evolve(J, Means::capture, config_.capture_tolerance_px, moving);
-  ContourReport r = track(J);
+  const int it = evolve(maps.smoothed, Means::local, config_.tolerance_px, moving);
+  if (!moving) fitEdge(maps);
+  return check(maps.smoothed, it, moving);
+}
+
+ContourReport PolarContour::segment(const IntensityMaps& maps) {
+  bool moving = true;
+  const int capture = evolve(maps.smoothed, Means::capture, config_.capture_tolerance_px, moving);
+  ContourReport r = track(maps);
   r.iterations += capture;
   return r;
 }
 
-ContourReport PolarContour::track(const FloatImage& J) {
+ContourReport PolarContour::track(const IntensityMaps& maps) {
   if (!recentre()) {
     ContourReport r;
     r.status = ContourStatus::not_star_shaped;
     r.message = "the contour crosses its own centre (ρ ≤ 0 somewhere): it cannot be re-centred";
     return r;
   }
-  return converge(J);
+  return converge(maps);
 }
 
 Eigen::Vector2d PolarContour::centroidPx() const {

@@ -15,12 +15,14 @@ Preprocessor::Preprocessor(const ContourConfig& config)
                   : float(std::pow(10.0, config.dynamic_range_db * (g / 255.0 - 1.0) / decibels_per_decade));
 }
 
-const FloatImage& Preprocessor::intensity(const BScan& image) {
-  cv::LUT(image.pixels, lut_, linear_);
-  smoothed_.geometry = image.geometry;
-  if (sigma_px_ > 0) cv::GaussianBlur(linear_, smoothed_.pixels, cv::Size(), sigma_px_, sigma_px_, cv::BORDER_REPLICATE);
-  else linear_.copyTo(smoothed_.pixels);
-  return smoothed_;
+const IntensityMaps& Preprocessor::intensity(const BScan& image) {
+  cv::LUT(image.pixels, lut_, maps_.linear.pixels);
+  maps_.linear.geometry = maps_.smoothed.geometry = image.geometry;
+  if (sigma_px_ > 0)
+    cv::GaussianBlur(maps_.linear.pixels, maps_.smoothed.pixels, cv::Size(), sigma_px_, sigma_px_, cv::BORDER_REPLICATE);
+  else
+    maps_.linear.pixels.copyTo(maps_.smoothed.pixels);
+  return maps_;
 }
 
 double contrastDb(const ContourConfig& config, double a, double b) {

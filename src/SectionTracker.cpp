@@ -11,10 +11,10 @@ SectionMeasurement SectionTracker::measure(const BScan& image, const vpHomogeneo
                                            SurfaceNormalModel& model, StageTimer* timer) {
   SectionMeasurement m;
   auto t = StageTimer::Clock::now();
-  const FloatImage& J = preprocessor_.intensity(image);
+  const IntensityMaps& maps = preprocessor_.intensity(image);
   if (timer) t = timer->lap("preprocess", t);
   if (tracking_) {
-    m.report = contour_.track(J);
+    m.report = contour_.track(maps);
   } else {
     std::string why;
     const auto circle = automaticInitialCircle(image, config_, &why);
@@ -26,7 +26,7 @@ SectionMeasurement SectionTracker::measure(const BScan& image, const vpHomogeneo
     }
     contour_.initCircle(circle->centre_px, circle->radius_px);
     model.reset();
-    m.report = contour_.segment(J);
+    m.report = contour_.segment(maps);
   }
   if (timer) t = timer->lap("contour", t);
   tracking_ = m.report.ok();

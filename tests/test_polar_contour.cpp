@@ -150,33 +150,39 @@ constexpr Bounds kTargets{0.97, 1.0, 0.02, 0.5};
 
 /** Where a scene does not meet kTargets yet, the floor measured now (worst case + ~10 %),
  *  so that a regression fails while issue 4 stays open for the gap; the report says
- *  which targets are met. Measured (seed-fixed): ellipsoid tracking centroid 0.66 px;
- *  egg centroid 0.83–0.87 px; heart Dice 0.958–0.965, area 3.6–5.1 %, centroid
- *  0.69–0.88 px, tracking mean distance 1.08 px.
+ *  which targets are met. Measured (seed-fixed): ellipsoid tracking centroid 0.56 px; egg
+ *  centroid 0.52 px from a far circle, 0.67 px tracking; heart Dice 0.958–0.965, area
+ *  3.6–5.1 %, centroid 0.69–0.88 px, tracking mean distance 1.08 px.
  *  What the gap is:
  *  - not a bias of the method: on the mean power image without speckle (EggWithoutSpeckle
  *    etc.) the same contour meets the targets with margin (Dice ≥ 0.986, area ≤ 1.9 %,
  *    centroid ≤ 0.17 px);
- *  - the speckle, and for the heart not only this estimator's: a least-squares fit that
- *    knows the section's shape and the imaging exactly and finds only its position and size
- *    (the known-shape bound, againstTheKnownShapeBound) is off by up to 0.68 px in the
- *    heart's centroid and 5.1 % in its area on the same B-scans; 0.50 px (egg) and 0.42 px
- *    (ellipsoid) in the centroid. The contour's RMS errors are 1.1–2.0 times the bound's;
- *  - on other speckle realisations (config seed 3, 4) the worst cases are as large (egg
- *    centroid 0.80, 0.85 px; heart area 3.0, 4.7 %, Dice 0.963, 0.949, centroid 1.1, 1.5 px);
- *  - tried, without removing it (they trade one error for another): more smoothing
- *    (σ 1–4 px, with 64–256 samples), 4–12 harmonics, wider bands or constant means
- *    (mean_harmonics 0–2), an envelope, log or power-law force, curvature regularisation,
- *    the force weighted by ρ or by the arc length, and a per-ray maximum-likelihood edge
- *    fit on the unsmoothed power (exponential speckle, erf edge; session 4: spread up by
- *    ~50 %, the edge model's tails do not match the data's). The slicer interpolating in
- *    power instead of grey levels moves the worst cases little (heart area 3.6 → 2.9 %,
- *    Dice 0.965 → 0.963, tracking centroid 0.88 → 1.04 px, egg centroid 0.84 → 0.83 px).
- *  Over the 20 poses the contour's errors are (mean ± sd): egg centroid x +0.22 ± 0.27 px,
- *  y −0.15 ± 0.11 px (bound +0.05 ± 0.21, −0.08 ± 0.12); heart area −1.5 ± 1.3 % (bound
- *  −0.9 ± 1.6 %); ellipsoid centroid x −0.03 ± 0.21 px (bound −0.06 ± 0.16). */
-constexpr Bounds kEllipsoidTrackingFloor{0.97, 1.0, 0.02, 0.75};
-constexpr Bounds kEggFloor{0.97, 1.0, 0.02, 0.95};
+ *  - the speckle, at what the B-scans hold: a least-squares fit that knows the section's
+ *    shape and the imaging exactly and finds only its position and size (the known-shape
+ *    bound, againstTheKnownShapeBound) is off by up to 0.68 px in the heart's centroid and
+ *    5.1 % in its area on the same B-scans, 0.50 px (egg) and 0.42 px (ellipsoid) in the
+ *    centroid. With the edge fit (eq. E) the contour's RMS errors are within 0.84–1.13
+ *    times the bound's; without it (the heart's config, see there) 1.05–2.0 times: the
+ *    edge fit took the egg's worst centroid from 0.84 to 0.48–0.52 px and its lateral bias
+ *    from +0.22 to +0.06 px;
+ *  - on other speckle realisations (config seed 3, 4, before the edge fit) the worst cases
+ *    were as large (egg centroid 0.80, 0.85 px; heart area 3.0, 4.7 %, Dice 0.963, 0.949,
+ *    centroid 1.1, 1.5 px);
+ *  - tried on the heart, without removing it (they trade one error for another): more
+ *    smoothing (σ 1–4 px, with 64–256 samples), 4–12 harmonics, wider bands or constant
+ *    means (mean_harmonics 0–2), an envelope, log or power-law force, curvature
+ *    regularisation, the force weighted by ρ or by the arc length, the edge fit with
+ *    σ_e 0.7–2 px (area 3.6 → 2.7 %, centroid 0.69 → 0.59 px, but Dice 0.965 → 0.958 and
+ *    the noise-free area 1.9 → 2.4–3.1 %: the slice thickness's halo is no erf), a
+ *    maximum-likelihood (exponential speckle) edge weighting (its dark tail weighs most, and
+ *    there the profile is least like the model), and a slicer interpolating in power instead
+ *    of grey levels (heart area 3.6 → 2.9 %, Dice 0.965 → 0.963).
+ *  Over the 20 poses the errors are (mean ± sd): egg centroid x +0.06 ± 0.21 px, y −0.11 ±
+ *  0.10 px (bound +0.05 ± 0.21, −0.08 ± 0.12); heart area −1.5 ± 1.3 % (bound
+ *  −0.9 ± 1.6 %); ellipsoid centroid x −0.08 ± 0.18 px (bound −0.06 ± 0.16). */
+constexpr Bounds kEllipsoidTrackingFloor{0.97, 1.0, 0.02, 0.62};
+constexpr Bounds kEggFarFloor{0.97, 1.0, 0.02, 0.57};
+constexpr Bounds kEggTrackingFloor{0.97, 1.0, 0.02, 0.75};
 constexpr Bounds kHeartColdFloor{0.955, 1.0, 0.04, 0.9};
 constexpr Bounds kHeartTrackingFloor{0.95, 1.2, 0.056, 0.95};
 
@@ -282,14 +288,14 @@ void coldStartAtRandomPoses(const std::string& name, bool far_init, const Bounds
   worst.report(required);
 }
 
-/** The mean power image without speckle at \p pose, smoothed as the Preprocessor smooths
- *  unless \p smoothed is false: what the speckled B-scans average to. The echogenicity
+/** The mean power image without speckle at \p pose, unsmoothed and smoothed as the
+ *  Preprocessor smooths: what the speckled B-scans average to. The echogenicity
  *  map's section weighted over the slice thickness (the elevation |PSF|², by 5-point
  *  Gauss–Hermite quadrature of probe z), blurred in-plane by the lateral and axial |PSF|²
  *  (Gaussians of σ = FWHM/(2√(2 ln 2))/√2), attenuated along world depth by what the TGC
  *  leaves, in the units of the Preprocessor's power map (white = 1, the log compression's
  *  floor 10^(−D/10) below). */
-FloatImage meanPowerImage(const Scene& s, const Pose& pose, bool smoothed = true) {
+IntensityMaps meanPowerImage(const Scene& s, const Pose& pose) {
   const ImageGeometry& g = s.config.image;
   const UltrasoundConfig& us = s.config.ultrasound;
   const double to_sigma = 1.0 / (2 * std::sqrt(2 * std::log(2.0))) / std::sqrt(2.0);
@@ -316,8 +322,9 @@ FloatImage meanPowerImage(const Scene& s, const Pose& pose, bool smoothed = true
       J.pixels(v, u) = float(std::max(p, floor));
     }
   const double sigma = s.config.contour.smoothing_px;
-  if (smoothed) cv::GaussianBlur(J.pixels, J.pixels, cv::Size(), sigma, sigma, cv::BORDER_REPLICATE);
-  return J;
+  IntensityMaps maps{J, FloatImage(g)};
+  cv::GaussianBlur(J.pixels, maps.smoothed.pixels, cv::Size(), sigma, sigma, cv::BORDER_REPLICATE);
+  return maps;
 }
 
 /** The method's own error, without speckle: the contour on meanPowerImage() from the far
@@ -431,9 +438,7 @@ struct Spread {
  *  \p max_area_ratio times the bound's. */
 void againstTheKnownShapeBound(const std::string& name, double max_centroid_ratio, double max_area_ratio) {
   Scene& s = scene(name);
-  ContourConfig unsmoothed = s.config.contour;
-  unsmoothed.smoothing_px = 0;
-  Preprocessor pre(s.config.contour), power(unsmoothed);
+  Preprocessor pre(s.config.contour);
   PolarContour contour(s.config.contour);
   std::vector<double> ours[3], bound[3];  // centroid x, y [px]; area (relative)
   for (int seed = 1; seed <= kPoses; ++seed) {
@@ -443,11 +448,12 @@ void againstTheKnownShapeBound(const std::string& name, double max_centroid_rati
     // Its own acquisition noise, seeded by the pose: the same B-scans whatever ran before.
     Slicer slicer(s.simulator->volume(), s.config.image, s.config.ultrasound.frame_noise_gray, seed);
     const BScan image = slicer.acquire(pose.matrix());
+    const IntensityMaps& maps = pre.intensity(image);
     contour.initCircle(init.centre_px, init.radius_px);
-    const ContourReport report = contour.segment(pre.intensity(image));
+    const ContourReport report = contour.segment(maps);
     ASSERT_TRUE(report.ok()) << name << " seed " << seed << ": " << report.message;
     const Accuracy a = accuracy(contour, s, pose.matrix());
-    const KnownShapeFit f = knownShapeFit(power.intensity(image), meanPowerImage(s, pose, false),
+    const KnownShapeFit f = knownShapeFit(maps.linear, meanPowerImage(s, pose).linear,
                                           boundaryBand(s, pose.matrix()), trueCircle(s, pose.matrix()).centre_px);
     const double e[3] = {a.centroid_signed.x(), a.centroid_signed.y(), a.area_signed};
     const double b[3] = {f.d.x(), f.d.y(), f.s * f.s - 1};
@@ -607,14 +613,14 @@ TEST(PolarContour, RejectsTooFewSamplesForTheHarmonics) {
 }
 
 TEST(PolarContour, EllipsoidFromAutomaticInitialisation) { coldStartAtRandomPoses("ellipsoid", false); }
-TEST(PolarContour, EggFromAutomaticInitialisation) { coldStartAtRandomPoses("egg", false, kEggFloor); }
+TEST(PolarContour, EggFromAutomaticInitialisation) { coldStartAtRandomPoses("egg", false); }
 TEST(PolarContour, HeartInWaterFromAutomaticInitialisation) { coldStartAtRandomPoses("heart", false, kHeartColdFloor); }
 TEST(PolarContour, EllipsoidFromAFarCircle) { coldStartAtRandomPoses("ellipsoid", true); }
-TEST(PolarContour, EggFromAFarCircle) { coldStartAtRandomPoses("egg", true, kEggFloor); }
+TEST(PolarContour, EggFromAFarCircle) { coldStartAtRandomPoses("egg", true, kEggFarFloor); }
 TEST(PolarContour, HeartInWaterFromAFarCircle) { coldStartAtRandomPoses("heart", true, kHeartColdFloor); }
 // Without speckle the method meets issue 4's targets, with margin but for the heart's area:
-// what separates the speckled results from them is the speckle (see kEggFloor), not a bias
-// of the method. Measured: worst Dice 0.998, 0.996, 0.987; area 0.21, 0.23, 1.89 %; centroid
+// what separates the speckled results from them is the speckle (see
+// kEllipsoidTrackingFloor), not a bias of the method. Measured: worst Dice 0.998, 0.996, 0.987; area 0.21, 0.23, 1.89 %; centroid
 // 0.06, 0.09, 0.17 px (ellipsoid, egg, heart). The heart's 1.9 % (seed 17, 0.24 px outside
 // all round) is the slice thickness: the image shows the section averaged over the 1 mm
 // elevation beam, larger there than the section of the plane itself.
@@ -623,12 +629,13 @@ TEST(PolarContour, EllipsoidWithoutSpeckle) { withoutSpeckleAtRandomPoses("ellip
 TEST(PolarContour, EggWithoutSpeckle) { withoutSpeckleAtRandomPoses("egg", kWithoutSpeckle); }
 TEST(PolarContour, HeartInWaterWithoutSpeckle) { withoutSpeckleAtRandomPoses("heart", kWithoutSpeckle); }
 // The contour's RMS errors over the known-shape bound's, measured (centroid, area):
-// ellipsoid 1.35, 2.03; egg 1.53, 1.07; heart 1.06, 1.09. Bars at those + ~10 %.
-TEST(PolarContour, EllipsoidAgainstTheKnownShapeBound) { againstTheKnownShapeBound("ellipsoid", 1.5, 2.25); }
-TEST(PolarContour, EggAgainstTheKnownShapeBound) { againstTheKnownShapeBound("egg", 1.7, 1.2); }
+// ellipsoid 1.13, 1.11; egg 1.03, 0.84; heart (no edge fit) 1.06, 1.09; without the edge
+// fit the ellipsoid's were 1.35, 2.03 and the egg's 1.53, 1.07. Bars at those + ~10 %.
+TEST(PolarContour, EllipsoidAgainstTheKnownShapeBound) { againstTheKnownShapeBound("ellipsoid", 1.25, 1.25); }
+TEST(PolarContour, EggAgainstTheKnownShapeBound) { againstTheKnownShapeBound("egg", 1.15, 0.95); }
 TEST(PolarContour, HeartInWaterAgainstTheKnownShapeBound) { againstTheKnownShapeBound("heart", 1.2, 1.2); }
 TEST(PolarContour, TracksTheEllipsoidOver100Frames) { trackAlongAPath("ellipsoid", kEllipsoidTrackingFloor); }
-TEST(PolarContour, TracksTheEggOver100Frames) { trackAlongAPath("egg", kEggFloor); }
+TEST(PolarContour, TracksTheEggOver100Frames) { trackAlongAPath("egg", kEggTrackingFloor); }
 TEST(PolarContour, TracksTheHeartInWaterOver100Frames) { trackAlongAPath("heart", kHeartTrackingFloor); }
 
 namespace {
@@ -750,6 +757,70 @@ TEST(PolarContour, RecentringACurveNotStarShapedAboutItsCentroidMovesPartWayAndK
   }
 }
 
+namespace {
+
+/** Mean signed area error [fraction] and RMS centroid error [px] of the contour over
+ *  \p trials speckled discs of radius 24 px at (128.3, 127.6): the power \p inside in a
+ *  background \p outside blurred by a Gaussian of σ 0.7 px (the PSF), times fully developed
+ *  speckle (|complex Gaussian|², correlated over ~2 px laterally as in the B-scans); J is
+ *  that smoothed by smoothing_px. */
+std::pair<double, double> speckledDiscErrors(double inside, double outside, int edge_fit_iterations, int trials) {
+  constexpr double R = 24;
+  const Eigen::Vector2d c(128.3, 127.6);
+  const ImageGeometry g;
+  ContourConfig config;
+  config.edge_fit.iterations = edge_fit_iterations;
+  cv::Mat1f mean(g.height, g.width);
+  for (int v = 0; v < g.height; ++v)
+    for (int u = 0; u < g.width; ++u) mean(v, u) = float((Eigen::Vector2d(u, v) - c).norm() < R ? inside : outside);
+  cv::GaussianBlur(mean, mean, cv::Size(), 0.7, 0.7, cv::BORDER_REPLICATE);
+  cv::RNG rng(3);
+  double area_sum = 0, centroid_ss = 0;
+  for (int i = 0; i < trials; ++i) {
+    cv::Mat1f re(mean.size()), im(mean.size());
+    rng.fill(re, cv::RNG::NORMAL, 0, 1);
+    rng.fill(im, cv::RNG::NORMAL, 0, 1);
+    cv::GaussianBlur(re, re, cv::Size(), 1.0, 0.01);
+    cv::GaussianBlur(im, im, cv::Size(), 1.0, 0.01);
+    cv::Mat1f speckle = re.mul(re) + im.mul(im);
+    speckle /= cv::mean(speckle)[0];
+    IntensityMaps maps{FloatImage(g), FloatImage(g)};
+    maps.linear.pixels = mean.mul(speckle);
+    cv::GaussianBlur(maps.linear.pixels, maps.smoothed.pixels, cv::Size(), config.smoothing_px, config.smoothing_px,
+                     cv::BORDER_REPLICATE);
+    PolarContour contour(config);
+    contour.initCircle(c + Eigen::Vector2d(3, -2), 1.5 * R);
+    const ContourReport r = contour.segment(maps);
+    EXPECT_TRUE(r.ok()) << r.message;
+    const Moments m = contour.momentsPx();
+    area_sum += m.m00 / (M_PI * R * R) - 1;
+    centroid_ss += (Eigen::Vector2d(m.m10 / m.m00, m.m01 / m.m00) - c).squaredNorm();
+  }
+  return {area_sum / trials, std::sqrt(centroid_ss / trials)};
+}
+
+}  // namespace
+
+// Measured (RMS centroid error without → with the edge fit, mean area error alike): bright
+// disc in water 0.49 → 0.32 px, −1.07 → −1.15 %; dark disc in tissue 0.38 → 0.26 px,
+// +1.25 → +1.34 %. The area's pull towards the bright side stays at the default noise floor
+// (1.5); with 0.05 (the weights of exponential speckle) it goes (+0.74 %, +0.04 %) and the
+// centroid error falls to 0.12, 0.17 px, but on the simulated scenes, whose edges are not
+// exactly erf-shaped, such weights bias the egg's centroid by −0.27 px (PolarContour.h).
+TEST(PolarContour, EdgeFitCutsTheCentroidErrorOnSpeckledDiscs) {
+  constexpr int kTrials = 30;
+  for (const auto& [inside, outside, name] : {std::tuple{1.0, 1e-5, "bright disc in water"},
+                                              std::tuple{1.0 / 16, 1.0, "dark disc in tissue"}}) {
+    const auto [area_without, centroid_without] = speckledDiscErrors(inside, outside, 0, kTrials);
+    const auto [area_with, centroid_with] = speckledDiscErrors(inside, outside, 3, kTrials);
+    std::cout << name << ", over " << kTrials << " speckle patterns, mean area error and RMS centroid error: without "
+              << "the edge fit " << 100 * area_without << " %, " << centroid_without << " px; with it "
+              << 100 * area_with << " %, " << centroid_with << " px\n";
+    EXPECT_LT(centroid_with, 0.75 * centroid_without) << name;
+    EXPECT_LT(std::abs(area_with), std::abs(area_without) + 0.005) << name;
+  }
+}
+
 TEST(PolarContour, HalfWayLevelOfABlurredDiscIsCorrectedForItsCurvature) {
   // A noise-free disc of radius R = 12 px in the power domain, blurred by a Gaussian of
   // σ_b = 2 px: its half-way level lies ½σ_b²/R = 0.17 px inside, 2.8 % of the area (eq. B).
@@ -766,14 +837,16 @@ TEST(PolarContour, HalfWayLevelOfABlurredDiscIsCorrectedForItsCurvature) {
                   .norm() < R;
       J.pixels(v, u) = float(0.01 + 0.99 * in / (kSuper * kSuper));
     }
-  cv::GaussianBlur(J.pixels, J.pixels, cv::Size(), kSigma, kSigma, cv::BORDER_REPLICATE);
+  IntensityMaps maps{J, FloatImage(g)};
+  cv::GaussianBlur(J.pixels, maps.smoothed.pixels, cv::Size(), kSigma, kSigma, cv::BORDER_REPLICATE);
   ContourConfig config;
   config.smoothing_px = kSigma;
   config.psf_sigma_px = 0;
   config.min_radius_px = 2;
+  config.edge_fit.iterations = 0;  // the region force's own half-way level, which b corrects
   PolarContour contour(config);
   contour.initCircle(c + Eigen::Vector2d(2, -1), 16);
-  const ContourReport r = contour.segment(J);
+  const ContourReport r = contour.segment(maps);
   ASSERT_TRUE(r.ok()) << r.message;
   const Moments m = contour.momentsPx();
   const double area_error = m.m00 / (M_PI * R * R) - 1;

@@ -130,6 +130,14 @@ struct FaultConfig {
 
 /** The polar Fourier active contour of the segmentation (paper eqs. 4–7, PolarContour.h)
  *  and its preprocessing (Preprocessing.h). Lengths in pixels of the B-scan. */
+/** The least-squares edge fit that refines the converged contour on the unsmoothed
+ *  intensity (PolarContour.h, eq. E). */
+struct EdgeFitConfig {
+  int iterations = 3;          ///< Gauss–Newton iterations after each convergence (0: no edge fit)
+  double sigma_px = 0.7;       ///< σ_e of the erf edge profile the fit matches [px]
+  double noise_floor = 1.5;    ///< ε: weights 1/(|μ| + ε|c_out − c_in|)², in units of the contrast
+};
+
 struct ContourConfig {
   int harmonics = 8;                ///< h: ρ(u) = q0 + Σ_{k=1..h} q_k cos ku + q_{k+h} sin ku
   int samples = 64;                 ///< N: contour samples of the Fourier projection of the force (≥ 4h)
@@ -153,6 +161,7 @@ struct ContourConfig {
   double min_edge_support = 0.7;    ///< failure when fewer contour samples see a local edge of the right sign
   double min_radius_px = 4.0;       ///< failure (collapsed) below this mean radius [px]
   double init_smoothing_px = 4.0;   ///< σ of the smoothing before the automatic (Otsu) initialisation [px]
+  EdgeFitConfig edge_fit;
 };
 
 /** The whole configuration of one run. */

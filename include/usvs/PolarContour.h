@@ -44,17 +44,38 @@
  *    level off the boundary where the trend is strong: a centroid bias in depth, and a
  *    capture of the darker deep tissue by a dark object's contour.
  *
+ *  The edge fit (eq. E), after each convergence (edge_fit.iterations Gauss–Newton steps):
+ *  the region force above reads J, smoothed over σ_b, at one point per sample, so the
+ *  speckle's variance, larger on the bright side of the edge, pulls the crossing towards it
+ *  (the heart's area −1.5 % on average, the egg's centroid +0.2 px laterally, measured), and
+ *  the smoothing spreads the edge, which costs precision. The fit matches an erf edge of
+ *  width σ_e to the unsmoothed intensity P along M = 4N rays ψ_m = πm/(2N) (about one per
+ *  pixel of the boundary; with 2N the errors grow by a third):
+ *    μ_m(t) = c_in + (c_out − c_in) Φ((t − δ_m)/σ_e),  t the distance along the ray from ρ(ψ_m),
+ *    Δq = argmin Σ_m Σ_k w_mk (P(x(ψ_m) + t_k e_m) − μ_m(t_k))²  linearised in δ_m = Σ_j φ_j(ψ_m) Δq_j,
+ *    w_mk = 1/(|μ_m(t_k)| + ε |c_out − c_in|)²                                            (eq. E)
+ *  on t_k ∈ [−2.5σ_e, 2.5σ_e] by 0.5 px, with c_in, c_out the local means (ε = noise_floor).
+ *  The weights follow the speckle's standard deviation (proportional to the mean power),
+ *  floored by ε: with ε → 0 (the weights of exponential speckle) the fit is unbiased when
+ *  the edge is exactly an erf, but the dark tail then weighs most, and on the simulated
+ *  scenes, whose tails are not, it biases the egg's centroid by −0.27 px; ε = 1.5 keeps most
+ *  of the gain in spread and little of the tail's weight. On the test scenes the egg's and
+ *  the ellipsoid's centroid and area errors come within 0.84–1.13 times the spread of a fit
+ *  that knows the section's shape (the known-shape bound, tests/test_polar_contour.cpp).
+ *
  *  Between frames the centre is moved to the curve's centroid and ρ resampled there
  *  (recentre). A curve star-shaped about its current centre (ρ > 0) is always usable: if it
  *  is not star-shaped about the centroid, the centre moves only part of the way. */
 #include <string>
 #include <vector>
 
+#include <Eigen/Cholesky>
 #include <Eigen/Core>
 
 #include "usvs/BScan.h"
 #include "usvs/Config.h"
 #include "usvs/Moments.h"
+#include "usvs/Preprocessing.h"
 
 namespace usvs {
 
@@ -94,19 +115,20 @@ class PolarContour {
   /** Sets the curve to centre \p centre_px and coefficients \p q (size 2h + 1) [px]. */
   void set(const Eigen::Vector2d& centre_px, const Eigen::VectorXd& q);
 
-  /** Steps (eq. 7, local means) until the RMS radial motion √(mean_θ Δρ²) is below
-   *  tolerance_px, then checks the result (collapse, image border, contrast, edge
-   *  support). The curve is left as reached. */
-  ContourReport converge(const FloatImage& J);
+  /** Steps (eq. 7, local means, on the smoothed J of \p maps) until the RMS radial motion
+   *  √(mean_θ Δρ²) is below tolerance_px, fits the edge (eq. E, on the unsmoothed P), then
+   *  checks the result (collapse, image border, contrast, edge support). The curve is left
+   *  as reached. */
+  ContourReport converge(const IntensityMaps& maps);
 
   /** Cold start: the capture phase with global means (until the RMS motion is below
    *  capture_tolerance_px), re-centring on the centroid, then the refinement with local
    *  means (converge). */
-  ContourReport segment(const FloatImage& J);
+  ContourReport segment(const IntensityMaps& maps);
 
   /** Tracking: re-centre the previous frame's curve on its centroid, then converge on
    *  the new frame (local means). */
-  ContourReport track(const FloatImage& J);
+  ContourReport track(const IntensityMaps& maps);
 
   /** Moves c towards the centroid g of the curve and resamples ρ about the new centre
    *  (exact ray crossings by Newton, projected on the h harmonics). The new centre is
@@ -148,6 +170,11 @@ class PolarContour {
   int evolve(const FloatImage& J, Means means, double tolerance_px, bool& moving);
   /** One semi-implicit step with the given means; returns the RMS radial motion [px]. */
   double step(const FloatImage& J, Means means);
+  /** edge_fit.iterations Gauss–Newton steps of the edge fit (eq. E) on \p maps. */
+  void fitEdge(const IntensityMaps& maps);
+  /** A = Σ_m w_m φ(ψ_m) φ(ψ_m)ᵀ over the edge fit's rays ((2h+1)², from the 4h+1
+   *  trigonometric sums of \p w rather than the 4N × (2h+1)² products). */
+  void gramOfWeights(const Eigen::VectorXd& w, Eigen::MatrixXd& A) const;
   /** The radial offsets b(θ_n) of the half-way level inside the curve (eq. B) into offset_,
    *  for rho_ [px]: b = ½σ_b²κ/cos γ, κ the curvature of the curve, γ the angle between
    *  its normal and the ray; clamped to [−σ_b, σ_b]. */
@@ -185,12 +212,22 @@ class PolarContour {
   Eigen::MatrixXd mean_basis_; ///< N × (2L+1): the Fourier basis of order L of the local means
   Eigen::MatrixXd mean_projection_;  ///< (2L+1) × N: least-squares coefficients of N values in mean_basis_
   double blur_variance_;       ///< σ_b² = psf_sigma_px² + smoothing_px² [px²] (eq. B)
+  Eigen::VectorXd edge_t_;     ///< t_k: the edge fit's offsets along a ray [px]
+  Eigen::VectorXd edge_Phi_;   ///< Φ(t_k/σ_e)
+  Eigen::VectorXd edge_dPhi_;  ///< dΦ(t/σ_e)/dt at t_k [1/px]
   Eigen::VectorXd c_over_tau_; ///< C_j/τ
   Eigen::VectorXd lhs_;        ///< C_j/τ + K_j
   Eigen::Vector2d centre_{0, 0};
   Eigen::VectorXd q_;
   // Work buffers (no allocation per step).
   mutable Eigen::VectorXd rho_, drho_, ddrho_, offset_, force_, Q_, cin_, cout_, rho_dense_, drho_dense_;
+  Eigen::MatrixXd rays_;       ///< 4N × (2h+1): φ_j(ψ_m) on the edge fit's rays ψ_m = πm/(2N)
+  Eigen::VectorXd edge_rho_, edge_num_, edge_den_;  ///< per ray: ρ(ψ_m), Σ_k w r ∂μ/∂δ, Σ_k w (∂μ/∂δ)²
+  Eigen::MatrixXd rays_2h_;    ///< 4N × (4h+1): the Fourier basis of order 2h on the same rays
+  mutable Eigen::VectorXd edge_sums_;               ///< 4h+1 trigonometric sums of gramOfWeights()
+  Eigen::MatrixXd edge_normal_;                     ///< rays_ᵀ diag(den) rays_ + ridge
+  Eigen::VectorXd edge_rhs_;                        ///< rays_ᵀ num
+  Eigen::LLT<Eigen::MatrixXd> edge_llt_;
 };
 
 }  // namespace usvs

@@ -10,24 +10,29 @@
 
 namespace usvs {
 
-/** Turns B-scans into intensity maps J, reusing its buffers (no allocation per frame of
+/** The intensity maps of one B-scan: what the contour reads. */
+struct IntensityMaps {
+  FloatImage linear;    ///< P: the grey levels mapped to intensity, unsmoothed (the edge fit's data)
+  FloatImage smoothed;  ///< J: P smoothed by a Gaussian of σ = smoothing_px (the region force's)
+};
+
+/** Turns B-scans into intensity maps, reusing its buffers (no allocation per frame of
  *  equal size). Grey level g ∈ 0..255 maps to
- *    power:    J = 10^(D·(g/255 − 1)/10)  (D = dynamic_range_db; J = 1 at white)
- *    envelope: J = 10^(D·(g/255 − 1)/20)
- *    log:      J = g
- *  then J is smoothed by a Gaussian of σ = smoothing_px. */
+ *    power:    P = 10^(D·(g/255 − 1)/10)  (D = dynamic_range_db; P = 1 at white)
+ *    envelope: P = 10^(D·(g/255 − 1)/20)
+ *    log:      P = g
+ *  then J is P smoothed by a Gaussian of σ = smoothing_px. */
 class Preprocessor {
  public:
   explicit Preprocessor(const ContourConfig& config);
 
-  /** The smoothed intensity map of \p image (a reference to the internal buffer, valid
-   *  until the next call). */
-  const FloatImage& intensity(const BScan& image);
+  /** The intensity maps of \p image (a reference to the internal buffers, valid until the
+   *  next call). */
+  const IntensityMaps& intensity(const BScan& image);
 
  private:
   cv::Mat1f lut_;       ///< 1 × 256: grey level → linear intensity
-  cv::Mat1f linear_;
-  FloatImage smoothed_;
+  IntensityMaps maps_;
   double sigma_px_;
 };
 
