@@ -81,8 +81,9 @@ void addSegmentCommand(CLI::App& app, Action& action) {
       "segment",
       "segment the object in a B-mode image with the polar Fourier active contour (paper eqs. 4-7).\n"
       "Writes DIR/contour.csv (u,v per sample, pixels), DIR/features.json (features_px, moments_px,\n"
-      "iterations, time_ms = preprocessing + convergence from the initial circle, status, message) and\n"
-      "DIR/overlay.png (initial circle yellow, contour green). Exit status: 0 segmented; 1 the\n"
+      "iterations, time_ms = preprocessing + convergence from the initial circle, the preprocessor's\n"
+      "buffers set up beforehand; status, message) and DIR/overlay.png (initial circle yellow,\n"
+      "contour green). Exit status: 0 segmented; 1 the\n"
       "segmentation failed (collapsed, left the image, low contrast, weak edge, not converged, not\n"
       "star-shaped: the message says which; only features.json and a red overlay.png are written);\n"
       "2 bad input (unreadable image, bad --init, bad config).");
@@ -133,6 +134,10 @@ void addSegmentCommand(CLI::App& app, Action& action) {
 
       Preprocessor preprocessor(config.contour);
       PolarContour contour(config.contour);
+      // Primes the preprocessor on this image size (its buffers' allocation and first touch,
+      // OpenCV's first-call set-up of the filter: about 0.3 ms, once per process), as the
+      // loop's first frame does, so that time_ms is the work of one frame.
+      preprocessor.intensity(image);
       const auto start = std::chrono::steady_clock::now();
       const IntensityMaps& maps = preprocessor.intensity(image);
       contour.initCircle(circle.centre_px, circle.radius_px);

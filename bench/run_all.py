@@ -480,7 +480,7 @@ def segmentation_section(rep, args):
     rep.add("## Segmentation: ours against scikit-image", "",
             "`bench/bench_segmentation.py`: %d simulated 256 × 256 B-scan(s) per scene, every method from the same "
             "far initial circle (1.75 × the section's equivalent radius, offset by 20 %% of it), Dice against the "
-            "true section. Ours is `usvs segment`'s own `time_ms` (preprocessing and cold start, median of 5 runs); "
+            "true section. Ours is `usvs segment`'s own `time_ms` (preprocessing and cold start, its buffers set up beforehand as in the loop, median of 5 runs); "
             "scikit-image's is the best of 3 calls (1 for active_contour) in this process, same core." %
             args.images, "")
     ours = bench_segmentation.METHODS[0][0]

@@ -110,9 +110,9 @@ PolarContour::PolarContour(const ContourConfig& config)
     c_over_tau_(k) = c_over_tau_(k + h_) = M_PI / config.step;
     lhs_(k) = lhs_(k + h_) = M_PI / config.step + K;
   }
-  // The edge fit's profile on t_k ∈ [−2.5σ_e, 2.5σ_e] by 0.5 px (eq. E).
+  // The edge fit's profile on t_k ∈ [−2σ_e, 2σ_e] by 0.5 px (eq. E).
   const double sigma_e = config.edge_fit.sigma_px;
-  const int reach = int(std::ceil(2.5 * sigma_e / kEdgeStepPx));
+  const int reach = int(std::ceil(2 * sigma_e / kEdgeStepPx));
   edge_t_ = Eigen::VectorXd::LinSpaced(2 * reach + 1, -reach * kEdgeStepPx, reach * kEdgeStepPx);
   edge_Phi_ = edge_t_.unaryExpr([&](double t) { return 0.5 * std::erfc(-t / (sigma_e * std::sqrt(2.0))); });
   edge_dPhi_ = edge_t_.unaryExpr(
@@ -309,9 +309,11 @@ void PolarContour::fitEdge(const IntensityMaps& maps) {
   const cv::Mat1f& P = maps.linear.pixels;
   const double W = P.cols - 1.0, H = P.rows - 1.0;
   const int M = int(rays_.rows()), K = int(edge_t_.size());
+  // The local means of the converged curve: the fit moves it by a fraction of a pixel, far
+  // less than the gap of the bands from the curve.
+  rho_.noalias() = basis_ * q_;
+  regionMeans(maps.smoothed, Means::local);
   for (int it = 0; it < config_.edge_fit.iterations; ++it) {
-    rho_.noalias() = basis_ * q_;
-    regionMeans(maps.smoothed, Means::local);
     edge_rho_.noalias() = rays_ * q_;
     for (int m = 0; m < M; ++m) {
       const int n = ((m + 2) / 4) % n_;  // the contour sample nearest to the ray: its local means

@@ -150,8 +150,8 @@ constexpr Bounds kTargets{0.97, 1.0, 0.02, 0.5};
 
 /** Where a scene does not meet kTargets yet, the floor measured now (worst case + ~10 %),
  *  so that a regression fails while issue 4 stays open for the gap; the report says
- *  which targets are met. Measured (seed-fixed): ellipsoid tracking centroid 0.56 px; egg
- *  centroid 0.52 px from a far circle, 0.67 px tracking; heart Dice 0.958–0.965, area
+ *  which targets are met. Measured (seed-fixed): ellipsoid tracking centroid 0.55 px; egg
+ *  centroid 0.52 px from a far circle, 0.66 px tracking; heart Dice 0.958–0.965, area
  *  3.6–5.1 %, centroid 0.69–0.88 px, tracking mean distance 1.08 px.
  *  What the gap is:
  *  - not a bias of the method: on the mean power image without speckle (EggWithoutSpeckle
@@ -161,9 +161,9 @@ constexpr Bounds kTargets{0.97, 1.0, 0.02, 0.5};
  *    shape and the imaging exactly and finds only its position and size (the known-shape
  *    bound, againstTheKnownShapeBound) is off by up to 0.68 px in the heart's centroid and
  *    5.1 % in its area on the same B-scans, 0.50 px (egg) and 0.42 px (ellipsoid) in the
- *    centroid. With the edge fit (eq. E) the contour's RMS errors are within 0.84–1.13
+ *    centroid. With the edge fit (eq. E) the contour's RMS errors are within 0.83–1.13
  *    times the bound's; without it (the heart's config, see there) 1.05–2.0 times: the
- *    edge fit took the egg's worst centroid from 0.84 to 0.48–0.52 px and its lateral bias
+ *    edge fit took the egg's worst centroid from 0.84 to 0.49–0.52 px and its lateral bias
  *    from +0.22 to +0.06 px;
  *  - on other speckle realisations (config seed 3, 4, before the edge fit) the worst cases
  *    were as large (egg centroid 0.80, 0.85 px; heart area 3.0, 4.7 %, Dice 0.963, 0.949,
@@ -629,7 +629,7 @@ TEST(PolarContour, EllipsoidWithoutSpeckle) { withoutSpeckleAtRandomPoses("ellip
 TEST(PolarContour, EggWithoutSpeckle) { withoutSpeckleAtRandomPoses("egg", kWithoutSpeckle); }
 TEST(PolarContour, HeartInWaterWithoutSpeckle) { withoutSpeckleAtRandomPoses("heart", kWithoutSpeckle); }
 // The contour's RMS errors over the known-shape bound's, measured (centroid, area):
-// ellipsoid 1.13, 1.11; egg 1.03, 0.84; heart (no edge fit) 1.06, 1.09; without the edge
+// ellipsoid 1.13, 1.11; egg 1.03, 0.83; heart (no edge fit) 1.06, 1.09; without the edge
 // fit the ellipsoid's were 1.35, 2.03 and the egg's 1.53, 1.07. Bars at those + ~10 %.
 TEST(PolarContour, EllipsoidAgainstTheKnownShapeBound) { againstTheKnownShapeBound("ellipsoid", 1.25, 1.25); }
 TEST(PolarContour, EggAgainstTheKnownShapeBound) { againstTheKnownShapeBound("egg", 1.15, 0.95); }
@@ -802,8 +802,8 @@ std::pair<double, double> speckledDiscErrors(double inside, double outside, int 
 }  // namespace
 
 // Measured (RMS centroid error without → with the edge fit, mean area error alike): bright
-// disc in water 0.49 → 0.32 px, −1.07 → −1.15 %; dark disc in tissue 0.38 → 0.26 px,
-// +1.25 → +1.34 %. The area's pull towards the bright side stays at the default noise floor
+// disc in water 0.49 → 0.32 px, −1.07 → −1.21 %; dark disc in tissue 0.38 → 0.26 px,
+// +1.25 → +1.37 %. The area's pull towards the bright side stays at the default noise floor
 // (1.5); with 0.05 (the weights of exponential speckle) it goes (+0.74 %, +0.04 %) and the
 // centroid error falls to 0.12, 0.17 px, but on the simulated scenes, whose edges are not
 // exactly erf-shaped, such weights bias the egg's centroid by −0.27 px (PolarContour.h).

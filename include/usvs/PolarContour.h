@@ -54,13 +54,14 @@
  *    μ_m(t) = c_in + (c_out − c_in) Φ((t − δ_m)/σ_e),  t the distance along the ray from ρ(ψ_m),
  *    Δq = argmin Σ_m Σ_k w_mk (P(x(ψ_m) + t_k e_m) − μ_m(t_k))²  linearised in δ_m = Σ_j φ_j(ψ_m) Δq_j,
  *    w_mk = 1/(|μ_m(t_k)| + ε |c_out − c_in|)²                                            (eq. E)
- *  on t_k ∈ [−2.5σ_e, 2.5σ_e] by 0.5 px, with c_in, c_out the local means (ε = noise_floor).
+ *  on t_k ∈ [−2σ_e, 2σ_e] by 0.5 px, with c_in, c_out the local means of the converged curve
+ *  (ε = noise_floor).
  *  The weights follow the speckle's standard deviation (proportional to the mean power),
  *  floored by ε: with ε → 0 (the weights of exponential speckle) the fit is unbiased when
  *  the edge is exactly an erf, but the dark tail then weighs most, and on the simulated
  *  scenes, whose tails are not, it biases the egg's centroid by −0.27 px; ε = 1.5 keeps most
  *  of the gain in spread and little of the tail's weight. On the test scenes the egg's and
- *  the ellipsoid's centroid and area errors come within 0.84–1.13 times the spread of a fit
+ *  the ellipsoid's centroid and area errors come within 0.83–1.13 times the spread of a fit
  *  that knows the section's shape (the known-shape bound, tests/test_polar_contour.cpp).
  *
  *  Between frames the centre is moved to the curve's centroid and ρ resampled there
