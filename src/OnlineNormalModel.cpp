@@ -239,8 +239,7 @@ void OnlineNormalModel::smoothSlopes() {
   for (std::size_t n = 0; n < estimates_.size(); ++n) {
     Estimate& e = estimates_[n];
     if (!e.converged) continue;
-    e.sigma = smoothed[n];
-    e.wN = (e.in_plane - e.sigma * e.e_z).normalized();
+    e.setSlope(smoothed[n]);
   }
 }
 
@@ -267,8 +266,7 @@ OnlineNormalModel::Estimate OnlineNormalModel::estimate(const Frame& current, st
   if (fit.excitation_m < config_.min_excitation_m) return e;
   e.in_plane = f.e_m - fit.theta(kA1) * f.e_t;
   e.e_z = f.e_z;
-  e.sigma = fit.theta(kSigma);
-  e.wN = (e.in_plane - e.sigma * e.e_z).normalized();
+  e.setSlope(fit.theta(kSigma));
   e.converged = true;
   return e;
 }

@@ -120,6 +120,11 @@ class OnlineNormalModel : public SurfaceNormalModel {
     double sigma = 0.0;                                  ///< σ of (3): the slope along e_z
     double excitation_m = 0.0;
     bool converged = false;
+    /** Sets σ and the normal (5) it gives, wN = (in_plane − σ e_z)/‖·‖. */
+    void setSlope(double slope) {
+      sigma = slope;
+      wN = (in_plane - sigma * e_z).normalized();
+    }
   };
 
   /** Whether \p frame moved out of the last key frame's plane by δ_kf or more (8). */
