@@ -50,7 +50,7 @@
  *  (the heart's area −1.5 % on average, the egg's centroid +0.2 px laterally, measured), and
  *  the smoothing spreads the edge, which costs precision. The fit matches an erf edge of
  *  width σ_e to the unsmoothed intensity P along M = 4N rays ψ_m = πm/(2N) (about one per
- *  pixel of the boundary; with 2N the errors grow by a third):
+ *  pixel of the boundary; with 2N the worst errors grow by a quarter to a half):
  *    μ_m(t) = c_in + (c_out − c_in) Φ((t − δ_m)/σ_e),  t the distance along the ray from ρ(ψ_m),
  *    Δq = argmin Σ_m Σ_k w_mk (P(x(ψ_m) + t_k e_m) − μ_m(t_k))²  linearised in δ_m = Σ_j φ_j(ψ_m) Δq_j,
  *    w_mk = 1/(|μ_m(t_k)| + ε |c_out − c_in|)²                                            (eq. E)
