@@ -25,24 +25,25 @@ constexpr double kEdgeStepPx = 0.5;  ///< spacing of the edge fit's samples alon
  *  step defined when some rays see no data (off the image). */
 constexpr double kEdgeRidge = 1e-4;
 
-/** J at (u, v) by bilinear interpolation, coordinates clamped to the image (≥ 2 × 2). */
-double sampleBilinear(const cv::Mat1f& J, double u, double v) {
-  u = std::clamp(u, 0.0, double(J.cols - 1));
-  v = std::clamp(v, 0.0, double(J.rows - 1));
-  const int u0 = std::min(int(u), J.cols - 2), v0 = std::min(int(v), J.rows - 2);
-  const double a = u - u0, b = v - v0;
+/** J at (u0 + a, v0 + b) by bilinear interpolation of its 2 × 2 pixels from (u0, v0). */
+inline double bilinear(const cv::Mat1f& J, int u0, int v0, double a, double b) {
   const float* r0 = J.ptr<float>(v0);
   const float* r1 = J.ptr<float>(v0 + 1);
   return (1 - b) * ((1 - a) * r0[u0] + a * r0[u0 + 1]) + b * ((1 - a) * r1[u0] + a * r1[u0 + 1]);
 }
 
-/** J at (u, v) by bilinear interpolation, for 0 ≤ u < cols − 1 and 0 ≤ v < rows − 1. */
+/** J at (u, v) by bilinear interpolation, coordinates clamped to the image (≥ 2 × 2). */
+double sampleBilinear(const cv::Mat1f& J, double u, double v) {
+  u = std::clamp(u, 0.0, double(J.cols - 1));
+  v = std::clamp(v, 0.0, double(J.rows - 1));
+  const int u0 = std::min(int(u), J.cols - 2), v0 = std::min(int(v), J.rows - 2);
+  return bilinear(J, u0, v0, u - u0, v - v0);
+}
+
+/** J at (u, v) by bilinear interpolation, for 0 ≤ u < cols − 1 and 0 ≤ v < rows − 1 (no clamp). */
 inline double interiorBilinear(const cv::Mat1f& J, double u, double v) {
   const int u0 = int(u), v0 = int(v);
-  const double a = u - u0, b = v - v0;
-  const float* r0 = J.ptr<float>(v0) + u0;
-  const float* r1 = J.ptr<float>(v0 + 1) + u0;
-  return (1 - b) * (r0[0] + a * (r0[1] - r0[0])) + b * (r1[0] + a * (r1[1] - r1[0]));
+  return bilinear(J, u0, v0, u - u0, v - v0);
 }
 
 double cross(const Eigen::Vector2d& a, const Eigen::Vector2d& b) { return a.x() * b.y() - a.y() * b.x(); }
@@ -117,9 +118,8 @@ PolarContour::PolarContour(const ContourConfig& config)
   edge_Phi_ = edge_t_.unaryExpr([&](double t) { return 0.5 * std::erfc(-t / (sigma_e * std::sqrt(2.0))); });
   edge_dPhi_ = edge_t_.unaryExpr(
       [&](double t) { return std::exp(-0.5 * t * t / (sigma_e * sigma_e)) / (sigma_e * std::sqrt(2 * M_PI)); });
-  rays_ = fourierBasis(4 * n_, h_, false);
-  rays_2h_ = fourierBasis(4 * n_, 2 * h_, false);
-  for (Eigen::VectorXd* v : {&edge_rho_, &edge_num_, &edge_den_}) v->resize(4 * n_);
+  dense_2h_ = fourierBasis(4 * n_, 2 * h_, false);
+  for (Eigen::VectorXd* v : {&edge_num_, &edge_den_}) v->resize(4 * n_);
   q_ = Eigen::VectorXd::Zero(dim);
   for (Eigen::VectorXd* v : {&rho_, &drho_, &ddrho_, &offset_, &force_, &cin_, &cout_}) v->resize(n_);
   Q_.resize(dim);
@@ -308,22 +308,22 @@ int PolarContour::evolve(const FloatImage& J, Means means, double tolerance_px, 
 void PolarContour::fitEdge(const IntensityMaps& maps) {
   const cv::Mat1f& P = maps.linear.pixels;
   const double W = P.cols - 1.0, H = P.rows - 1.0;
-  const int M = int(rays_.rows()), K = int(edge_t_.size());
+  const int M = int(dense_.rows()), K = int(edge_t_.size());
   // The local means of the converged curve: the fit moves it by a fraction of a pixel, far
   // less than the gap of the bands from the curve.
   rho_.noalias() = basis_ * q_;
   regionMeans(maps.smoothed, Means::local);
   for (int it = 0; it < config_.edge_fit.iterations; ++it) {
-    edge_rho_.noalias() = rays_ * q_;
+    rho_dense_.noalias() = dense_ * q_;
     for (int m = 0; m < M; ++m) {
       const int n = ((m + 2) / 4) % n_;  // the contour sample nearest to the ray: its local means
       const double c_in = cin_(n), d = cout_(n) - cin_(n), floor = config_.edge_fit.noise_floor * std::abs(d);
-      const double cu = rays_(m, 1), su = rays_(m, h_ + 1);
-      const double u0 = centre_.x() + edge_rho_(m) * cu, v0 = centre_.y() + edge_rho_(m) * su;
+      const double cu = dense_(m, 1), su = dense_(m, h_ + 1);
+      const double u0 = centre_.x() + rho_dense_(m) * cu, v0 = centre_.y() + rho_dense_(m) * su;
       // Whether the whole ray segment lies on the image (then no test per sample).
       auto inside = [&](double t) {
         const double u = u0 + t * cu, v = v0 + t * su;
-        return edge_rho_(m) + t > 0 && u >= 0 && v >= 0 && u < W && v < H;
+        return rho_dense_(m) + t > 0 && u >= 0 && v >= 0 && u < W && v < H;
       };
       const bool all_inside = inside(edge_t_(0)) && inside(edge_t_(K - 1));
       double num = 0, den = 0;
@@ -341,7 +341,7 @@ void PolarContour::fitEdge(const IntensityMaps& maps) {
     const double trace = edge_normal_.trace();
     if (!(trace > 0)) return;  // no contrast, or no ray on the image: nothing to fit
     edge_normal_.diagonal().array() += kEdgeRidge * trace / edge_normal_.rows();
-    edge_rhs_.noalias() = rays_.transpose() * edge_num_;
+    edge_rhs_.noalias() = dense_.transpose() * edge_num_;
     edge_llt_.compute(edge_normal_);
     Eigen::VectorXd dq = edge_llt_.solve(edge_rhs_);
     if (edge_llt_.info() != Eigen::Success || !dq.allFinite()) return;
@@ -356,7 +356,7 @@ void PolarContour::gramOfWeights(const Eigen::VectorXd& w, Eigen::MatrixXd& A) c
   // Σ_m w_m φ_i φ_j from the trigonometric sums C_j = Σ w cos jψ, S_j = Σ w sin jψ (j ≤ 2h):
   // cos kψ cos lψ = ½(cos (k−l)ψ + cos (k+l)ψ), sin kψ sin lψ = ½(cos (k−l)ψ − cos (k+l)ψ),
   // cos kψ sin lψ = ½(sin (l+k)ψ + sin (l−k)ψ).
-  edge_sums_.noalias() = rays_2h_.transpose() * w;
+  edge_sums_.noalias() = dense_2h_.transpose() * w;
   const int h2 = 2 * h_;
   auto C = [&](int j) { return edge_sums_(std::abs(j)); };
   auto S = [&](int j) { return j == 0 ? 0.0 : j > 0 ? edge_sums_(h2 + j) : -edge_sums_(h2 - j); };

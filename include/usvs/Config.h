@@ -128,8 +128,6 @@ struct FaultConfig {
   double shadow_speed_m_s = 2e-3;   ///< key shadow_speed_mm_s: lateral speed of the band, from the left edge
 };
 
-/** The polar Fourier active contour of the segmentation (paper eqs. 4–7, PolarContour.h)
- *  and its preprocessing (Preprocessing.h). Lengths in pixels of the B-scan. */
 /** The least-squares edge fit that refines the converged contour on the unsmoothed
  *  intensity (PolarContour.h, eq. E). */
 struct EdgeFitConfig {
@@ -138,6 +136,8 @@ struct EdgeFitConfig {
   double noise_floor = 1.5;    ///< ε: weights 1/(|μ| + ε|c_out − c_in|)², in units of the contrast
 };
 
+/** The polar Fourier active contour of the segmentation (paper eqs. 4–7, PolarContour.h)
+ *  and its preprocessing (Preprocessing.h). Lengths in pixels of the B-scan. */
 struct ContourConfig {
   int harmonics = 8;                ///< h: ρ(u) = q0 + Σ_{k=1..h} q_k cos ku + q_{k+h} sin ku
   int samples = 64;                 ///< N: contour samples of the Fourier projection of the force (≥ 4h)

@@ -173,7 +173,7 @@ class PolarContour {
   double step(const FloatImage& J, Means means);
   /** edge_fit.iterations Gauss–Newton steps of the edge fit (eq. E) on \p maps. */
   void fitEdge(const IntensityMaps& maps);
-  /** A = Σ_m w_m φ(ψ_m) φ(ψ_m)ᵀ over the edge fit's rays ((2h+1)², from the 4h+1
+  /** A = Σ_m w_m φ(ψ_m) φ(ψ_m)ᵀ over the 4N dense angles ((2h+1)², from the 4h+1
    *  trigonometric sums of \p w rather than the 4N × (2h+1)² products). */
   void gramOfWeights(const Eigen::VectorXd& w, Eigen::MatrixXd& A) const;
   /** The radial offsets b(θ_n) of the half-way level inside the curve (eq. B) into offset_,
@@ -222,12 +222,12 @@ class PolarContour {
   Eigen::VectorXd q_;
   // Work buffers (no allocation per step).
   mutable Eigen::VectorXd rho_, drho_, ddrho_, offset_, force_, Q_, cin_, cout_, rho_dense_, drho_dense_;
-  Eigen::MatrixXd rays_;       ///< 4N × (2h+1): φ_j(ψ_m) on the edge fit's rays ψ_m = πm/(2N)
-  Eigen::VectorXd edge_rho_, edge_num_, edge_den_;  ///< per ray: ρ(ψ_m), Σ_k w r ∂μ/∂δ, Σ_k w (∂μ/∂δ)²
-  Eigen::MatrixXd rays_2h_;    ///< 4N × (4h+1): the Fourier basis of order 2h on the same rays
+  // The edge fit's rays are the dense angles ψ_m of dense_ (4N).
+  Eigen::VectorXd edge_num_, edge_den_;  ///< per ray: Σ_k w r ∂μ/∂δ, Σ_k w (∂μ/∂δ)²
+  Eigen::MatrixXd dense_2h_;   ///< 4N × (4h+1): the Fourier basis of order 2h on the same angles
   mutable Eigen::VectorXd edge_sums_;               ///< 4h+1 trigonometric sums of gramOfWeights()
-  Eigen::MatrixXd edge_normal_;                     ///< rays_ᵀ diag(den) rays_ + ridge
-  Eigen::VectorXd edge_rhs_;                        ///< rays_ᵀ num
+  Eigen::MatrixXd edge_normal_;                     ///< dense_ᵀ diag(den) dense_ + ridge
+  Eigen::VectorXd edge_rhs_;                        ///< dense_ᵀ num
   Eigen::LLT<Eigen::MatrixXd> edge_llt_;
 };
 
