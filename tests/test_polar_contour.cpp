@@ -164,7 +164,13 @@ constexpr Bounds kTargets{0.97, 1.0, 0.02, 0.5};
  *    centroid. With the edge fit (eq. E) the contour's RMS errors are within 0.83–1.13
  *    times the bound's; without it (the heart's config, see there) 1.05–2.0 times: the
  *    edge fit took the egg's worst centroid from 0.84 to 0.49–0.52 px and its lateral bias
- *    from +0.22 to +0.06 px;
+ *    from +0.22 to +0.06 px. Weighting the same known-shape fit for the speckle (1/M²,
+ *    one-step maximum likelihood) narrows it (heart area −0.16 ± 0.24 %, largest 1.0 %) but
+ *    biases it laterally by −0.21, −0.15, +0.34 px (ellipsoid, egg, heart) even against the
+ *    test's own mean image: its precision comes from the edges' dark tails, down to the log
+ *    compression's floor (32 dB under the heart's tissue), where the mean image is not exact and
+ *    where, on the heart, the slice thickness's halo depends on the surface off the plane;
+ *    a segmentation of one B-scan knows neither;
  *  - on other speckle realisations (config seed 3, 4, before the edge fit) the worst cases
  *    were as large (egg centroid 0.80, 0.85 px; heart area 3.0, 4.7 %, Dice 0.963, 0.949,
  *    centroid 1.1, 1.5 px);
@@ -356,17 +362,24 @@ void withoutSpeckleAtRandomPoses(const std::string& name, const Bounds& required
  *  fitted by least squares to the B-scan's power \p P on the pixels of \p band (within 8 px
  *  of the true boundary). An estimator that knew the section's shape and the imaging (PSF,
  *  slice thickness, attenuation) exactly, and had only its position and size to find from
- *  the same speckle, would be off by d in the centroid and by s² − 1 in the area. */
+ *  the same speckle, would be off by d in the centroid and by s² − 1 in the area.
+ *  Weighting::speckle weights each pixel by 1/M² (fully developed speckle: the power's sd
+ *  is its mean), a one-step maximum-likelihood fit: on the heart in water it draws most of
+ *  its precision from the water pixels at the log compression's floor, i.e. from the
+ *  outermost tail of the slice thickness's halo. */
+enum class Weighting { uniform, speckle };
+
 struct KnownShapeFit {
   Eigen::Vector2d d{0, 0};
   double s = 1;
 };
 
-KnownShapeFit knownShapeFit(const FloatImage& P, const FloatImage& M, const cv::Mat1b& band, const Eigen::Vector2d& c) {
+KnownShapeFit knownShapeFit(const FloatImage& P, const FloatImage& M, const cv::Mat1b& band, const Eigen::Vector2d& c,
+                            Weighting weighting) {
   std::vector<cv::Point> pixels;
   cv::findNonZero(band, pixels);
-  // Residual of p ≈ α + β m over the band: S_pp − [S_p S_mp] [[n S_m] [S_m S_mm]]⁻¹ [S_p S_mp]ᵀ,
-  // m = M(c + (x − c − d)/s) by bilinear interpolation.
+  // Weighted residual of p ≈ α + β m over the band: S_pp − [S_p S_mp] [[n S_m] [S_m S_mm]]⁻¹ [S_p S_mp]ᵀ
+  // (n = Σ w, S_pm = Σ w p m, ...), m = M(c + (x − c − d)/s) by bilinear interpolation.
   auto residual = [&](const KnownShapeFit& f) {
     double n = 0, sm = 0, smm = 0, sp = 0, smp = 0, spp = 0;
     for (const cv::Point& x : pixels) {
@@ -375,8 +388,9 @@ KnownShapeFit knownShapeFit(const FloatImage& P, const FloatImage& M, const cv::
       const double a = y.x() - u0, b = y.y() - v0;
       const double m = (1 - b) * ((1 - a) * M.pixels(v0, u0) + a * M.pixels(v0, u0 + 1)) +
                        b * ((1 - a) * M.pixels(v0 + 1, u0) + a * M.pixels(v0 + 1, u0 + 1));
-      const double p = P.pixels(x.y, x.x);
-      n += 1, sm += m, smm += m * m, sp += p, smp += m * p, spp += p * p;
+      const double p = P.pixels(x.y, x.x), M0 = M.pixels(x.y, x.x);
+      const double w = weighting == Weighting::uniform ? 1.0 : 1.0 / (M0 * M0);
+      n += w, sm += w * m, smm += w * m * m, sp += w * p, smp += w * m * p, spp += w * p * p;
     }
     return spp - (sp * (smm * sp - sm * smp) + smp * (n * smp - sm * sp)) / (n * smm - sm * sm);
   };
@@ -433,14 +447,14 @@ struct Spread {
 /** The contour's errors against the known-shape bound (knownShapeFit), at the poses and
  *  from the far initial circles of coldStartAtRandomPoses(), the acquisition noise seeded
  *  by the pose: the contour, which finds 2h + 1 coefficients, against an estimator that
- *  knows the shape and finds only its position and size. Prints the spreads of both;
- *  expects the contour's RMS centroid and area errors at most \p max_centroid_ratio and
- *  \p max_area_ratio times the bound's. */
+ *  knows the shape and finds only its position and size. Prints the spreads of both, and
+ *  of the speckle-weighted fit; expects the contour's RMS centroid and area errors at most
+ *  \p max_centroid_ratio and \p max_area_ratio times the (uniformly weighted) bound's. */
 void againstTheKnownShapeBound(const std::string& name, double max_centroid_ratio, double max_area_ratio) {
   Scene& s = scene(name);
   Preprocessor pre(s.config.contour);
   PolarContour contour(s.config.contour);
-  std::vector<double> ours[3], bound[3];  // centroid x, y [px]; area (relative)
+  std::vector<double> ours[3], bound[3], weighted[3];  // centroid x, y [px]; area (relative)
   for (int seed = 1; seed <= kPoses; ++seed) {
     std::mt19937 rng(seed);
     const Pose pose = randomPoseInside(s, rng);
@@ -453,11 +467,14 @@ void againstTheKnownShapeBound(const std::string& name, double max_centroid_rati
     const ContourReport report = contour.segment(maps);
     ASSERT_TRUE(report.ok()) << name << " seed " << seed << ": " << report.message;
     const Accuracy a = accuracy(contour, s, pose.matrix());
-    const KnownShapeFit f = knownShapeFit(maps.linear, meanPowerImage(s, pose).linear,
-                                          boundaryBand(s, pose.matrix()), trueCircle(s, pose.matrix()).centre_px);
+    const FloatImage M = meanPowerImage(s, pose).linear;
+    const cv::Mat1b band = boundaryBand(s, pose.matrix());
+    const Eigen::Vector2d c = trueCircle(s, pose.matrix()).centre_px;
+    const KnownShapeFit f = knownShapeFit(maps.linear, M, band, c, Weighting::uniform);
+    const KnownShapeFit fw = knownShapeFit(maps.linear, M, band, c, Weighting::speckle);
     const double e[3] = {a.centroid_signed.x(), a.centroid_signed.y(), a.area_signed};
-    const double b[3] = {f.d.x(), f.d.y(), f.s * f.s - 1};
-    for (int i = 0; i < 3; ++i) ours[i].push_back(e[i]), bound[i].push_back(b[i]);
+    const double b[3] = {f.d.x(), f.d.y(), f.s * f.s - 1}, bw[3] = {fw.d.x(), fw.d.y(), fw.s * fw.s - 1};
+    for (int i = 0; i < 3; ++i) ours[i].push_back(e[i]), bound[i].push_back(b[i]), weighted[i].push_back(bw[i]);
   }
   auto rms = [](const std::vector<double>& x) {
     double ss = 0;
@@ -470,7 +487,8 @@ void againstTheKnownShapeBound(const std::string& name, double max_centroid_rati
     return m;
   };
   std::cout << name << ", over " << kPoses << " poses (mean ± sd; largest):\n";
-  for (const auto& [who, e] : {std::pair{"contour", ours}, std::pair{"known-shape bound", bound}}) {
+  for (const auto& [who, e] : {std::pair{"contour", ours}, std::pair{"known-shape bound", bound},
+                               std::pair{"known shape, speckle-weighted", weighted}}) {
     const Spread x = Spread::of(e[0]), y = Spread::of(e[1]), a = Spread::of(e[2]);
     std::cout << "  " << who << ": centroid x " << x.mean << " ± " << x.sd << " px, y " << y.mean << " ± " << y.sd
               << " px; largest " << largest(e[0], e[1]) << " px; area " << 100 * a.mean << " ± " << 100 * a.sd
