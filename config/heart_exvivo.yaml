@@ -37,7 +37,11 @@ servo:
   max_iterations: 4000
 
 contour:
+  harmonics: 6                # 2x the lobes: the section needs k = 1..6 (noise-free worst Dice 0.986, mean distance
+                              # 0.26 px, as with 8); each harmonic fewer is less speckle in the shape (on the 20 test
+                              # poses, h = 8 -> 6: worst Dice 0.965 -> 0.971, mean distance 0.91 -> 0.89 px; h = 5
+                              # loses the shape: noise-free mean distance 0.64 px)
   edge_fit:
     iterations: 0             # off: the slice thickness widens the edges of these oblique lobes unevenly (a dim
                               # halo outside), which the fit's erf does not match (measured on the 20 test
-                              # poses: noise-free area error 1.9 -> 2.4 %, worst Dice 0.965 -> 0.958)
+                              # poses: noise-free area error 1.9 -> 2.4 %, worst Dice 0.971 -> 0.960)

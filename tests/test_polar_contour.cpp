@@ -151,12 +151,13 @@ constexpr Bounds kTargets{0.97, 1.0, 0.02, 0.5};
 /** Where a scene does not meet kTargets yet, the floor measured now (worst case + ~10 %),
  *  so that a regression fails while issue 4 stays open for the gap; the report says
  *  which targets are met. Measured (seed-fixed): ellipsoid tracking centroid 0.55 px; egg
- *  centroid 0.52 px from a far circle, 0.66 px tracking; heart Dice 0.958–0.965, area
- *  3.6–5.1 %, centroid 0.69–0.88 px, tracking mean distance 1.08 px.
+ *  centroid 0.52 px from a far circle, 0.66 px tracking; heart (h = 6) area 3.5–3.6 %,
+ *  centroid 0.68–0.79 px, tracking Dice 0.960, mean distance 1.04 px, area 4.9 %, centroid
+ *  0.87 px.
  *  What the gap is:
  *  - not a bias of the method: on the mean power image without speckle (EggWithoutSpeckle
  *    etc.) the same contour meets the targets with margin (Dice ≥ 0.986, area ≤ 1.9 %,
- *    centroid ≤ 0.17 px);
+ *    centroid ≤ 0.18 px);
  *  - the speckle, at what the B-scans hold: a least-squares fit that knows the section's
  *    shape and the imaging exactly and finds only its position and size (the known-shape
  *    bound, againstTheKnownShapeBound) is off by up to 0.68 px in the heart's centroid and
@@ -175,9 +176,10 @@ constexpr Bounds kTargets{0.97, 1.0, 0.02, 0.5};
  *    were as large (egg centroid 0.80, 0.85 px; heart area 3.0, 4.7 %, Dice 0.963, 0.949,
  *    centroid 1.1, 1.5 px);
  *  - tried on the heart, without removing it (they trade one error for another): more
- *    smoothing (σ 1–4 px, with 64–256 samples), 4–12 harmonics, wider bands or constant
+ *    smoothing (σ 1–4 px, with 64–256 samples), 4–12 harmonics (6, the config's now, met
+ *    the Dice but left the area and the centroid as they were), wider bands or constant
  *    means (mean_harmonics 0–2), an envelope, log or power-law force, curvature
- *    regularisation, the force weighted by ρ or by the arc length, the edge fit with
+ *    regularisation, the force weighted by ρ or by the arc length, and, at h = 8, the edge fit with
  *    σ_e 0.7–2 px (area 3.6 → 2.7 %, centroid 0.69 → 0.59 px, but Dice 0.965 → 0.958 and
  *    the noise-free area 1.9 → 2.4–3.1 %: the slice thickness's halo is no erf), a
  *    maximum-likelihood (exponential speckle) edge weighting (its dark tail weighs most, and
@@ -189,7 +191,7 @@ constexpr Bounds kTargets{0.97, 1.0, 0.02, 0.5};
 constexpr Bounds kEllipsoidTrackingFloor{0.97, 1.0, 0.02, 0.62};
 constexpr Bounds kEggFarFloor{0.97, 1.0, 0.02, 0.57};
 constexpr Bounds kEggTrackingFloor{0.97, 1.0, 0.02, 0.75};
-constexpr Bounds kHeartColdFloor{0.955, 1.0, 0.04, 0.9};
+constexpr Bounds kHeartColdFloor{0.97, 1.0, 0.04, 0.9};
 constexpr Bounds kHeartTrackingFloor{0.95, 1.2, 0.056, 0.95};
 
 /** The worst value of each error over a run, with where it happened; printed with the
@@ -639,7 +641,7 @@ TEST(PolarContour, HeartInWaterFromAFarCircle) { coldStartAtRandomPoses("heart",
 // Without speckle the method meets issue 4's targets, with margin but for the heart's area:
 // what separates the speckled results from them is the speckle (see
 // kEllipsoidTrackingFloor), not a bias of the method. Measured: worst Dice 0.998, 0.996, 0.987; area 0.21, 0.23, 1.89 %; centroid
-// 0.06, 0.09, 0.17 px (ellipsoid, egg, heart). The heart's 1.9 % (seed 17, 0.24 px outside
+// 0.06, 0.09, 0.18 px (ellipsoid, egg, heart). The heart's 1.9 % (seed 17, 0.24 px outside
 // all round) is the slice thickness: the image shows the section averaged over the 1 mm
 // elevation beam, larger there than the section of the plane itself.
 constexpr Bounds kWithoutSpeckle{0.985, 0.3, 0.02, 0.2};
@@ -647,7 +649,7 @@ TEST(PolarContour, EllipsoidWithoutSpeckle) { withoutSpeckleAtRandomPoses("ellip
 TEST(PolarContour, EggWithoutSpeckle) { withoutSpeckleAtRandomPoses("egg", kWithoutSpeckle); }
 TEST(PolarContour, HeartInWaterWithoutSpeckle) { withoutSpeckleAtRandomPoses("heart", kWithoutSpeckle); }
 // The contour's RMS errors over the known-shape bound's, measured (centroid, area):
-// ellipsoid 1.13, 1.11; egg 1.03, 0.83; heart (no edge fit) 1.06, 1.09; without the edge
+// ellipsoid 1.13, 1.11; egg 1.03, 0.83; heart (no edge fit) 1.06, 1.06; without the edge
 // fit the ellipsoid's were 1.35, 2.03 and the egg's 1.53, 1.07. Bars at those + ~10 %.
 TEST(PolarContour, EllipsoidAgainstTheKnownShapeBound) { againstTheKnownShapeBound("ellipsoid", 1.25, 1.25); }
 TEST(PolarContour, EggAgainstTheKnownShapeBound) { againstTheKnownShapeBound("egg", 1.15, 0.95); }
