@@ -380,18 +380,21 @@ KnownShapeFit knownShapeFit(const FloatImage& P, const FloatImage& M, const cv::
                             Weighting weighting) {
   std::vector<cv::Point> pixels;
   cv::findNonZero(band, pixels);
+  std::vector<double> weight(pixels.size(), 1.0);
+  if (weighting == Weighting::speckle)
+    for (std::size_t i = 0; i < pixels.size(); ++i) weight[i] = 1.0 / std::pow(M.pixels(pixels[i].y, pixels[i].x), 2);
   // Weighted residual of p ≈ α + β m over the band: S_pp − [S_p S_mp] [[n S_m] [S_m S_mm]]⁻¹ [S_p S_mp]ᵀ
   // (n = Σ w, S_pm = Σ w p m, ...), m = M(c + (x − c − d)/s) by bilinear interpolation.
   auto residual = [&](const KnownShapeFit& f) {
     double n = 0, sm = 0, smm = 0, sp = 0, smp = 0, spp = 0;
-    for (const cv::Point& x : pixels) {
+    for (std::size_t i = 0; i < pixels.size(); ++i) {
+      const cv::Point& x = pixels[i];
       const Eigen::Vector2d y = c + (Eigen::Vector2d(x.x, x.y) - c - f.d) / f.s;
       const int u0 = int(std::floor(y.x())), v0 = int(std::floor(y.y()));
       const double a = y.x() - u0, b = y.y() - v0;
       const double m = (1 - b) * ((1 - a) * M.pixels(v0, u0) + a * M.pixels(v0, u0 + 1)) +
                        b * ((1 - a) * M.pixels(v0 + 1, u0) + a * M.pixels(v0 + 1, u0 + 1));
-      const double p = P.pixels(x.y, x.x), M0 = M.pixels(x.y, x.x);
-      const double w = weighting == Weighting::uniform ? 1.0 : 1.0 / (M0 * M0);
+      const double p = P.pixels(x.y, x.x), w = weight[i];
       n += w, sm += w * m, smm += w * m * m, sp += w * p, smp += w * m * p, spp += w * p * p;
     }
     return spp - (sp * (smm * sp - sm * smp) + smp * (n * smp - sm * sp)) / (n * smm - sm * sm);
@@ -640,7 +643,7 @@ TEST(PolarContour, EggFromAFarCircle) { coldStartAtRandomPoses("egg", true, kEgg
 TEST(PolarContour, HeartInWaterFromAFarCircle) { coldStartAtRandomPoses("heart", true, kHeartColdFloor); }
 // Without speckle the method meets issue 4's targets, with margin but for the heart's area:
 // what separates the speckled results from them is the speckle (see
-// kEllipsoidTrackingFloor), not a bias of the method. Measured: worst Dice 0.998, 0.996, 0.987; area 0.21, 0.23, 1.89 %; centroid
+// kEllipsoidTrackingFloor), not a bias of the method. Measured: worst Dice 0.998, 0.996, 0.986; area 0.21, 0.23, 1.90 %; centroid
 // 0.06, 0.09, 0.18 px (ellipsoid, egg, heart). The heart's 1.9 % (seed 17, 0.24 px outside
 // all round) is the slice thickness: the image shows the section averaged over the 1 mm
 // elevation beam, larger there than the section of the plane itself.
