@@ -20,8 +20,8 @@ namespace usvs::app {
 namespace {
 
 /** Stages in the order a person reads them. */
-const std::vector<std::string> kStages{"slice", "preprocess", "contour", "moments", "interaction", "control",
-                                       "logging", "iteration"};
+const std::vector<std::string> kStages{"slice",       "preprocess", "contour", "moments",
+                                       "interaction", "control",    "logging", "iteration"};
 
 /** Logs like `usvs run` (so that the logging stage costs what it costs there) and keeps the
  *  contour's steps of every measured frame, for the contour's cost per step. */
@@ -49,13 +49,15 @@ class ContourStepLog : public ServoObserver {
 }  // namespace
 
 void addBenchCommand(CLI::App& app, Action& action) {
-  auto* cmd = app.add_subcommand("bench", "time every stage of the loop over many iterations on the config; JSON on "
-                                          "stdout, a table on stderr. Run it pinned to one core: taskset -c 0 usvs bench");
+  auto* cmd = app.add_subcommand("bench",
+                                 "time every stage of the loop over many iterations on the config; JSON on "
+                                 "stdout, a table on stderr. Run it pinned to one core: taskset -c 0 usvs bench");
   auto options = std::make_shared<ConfigOptions>();
   auto iterations = std::make_shared<int>(1000);
   auto skip_build = std::make_shared<bool>(false);
   options->add(*cmd);
-  cmd->add_option("--iterations", *iterations, "loop iterations to time (default 1000)")->check(CLI::Range(1, 10000000));
+  cmd->add_option("--iterations", *iterations, "loop iterations to time (default 1000)")
+      ->check(CLI::Range(1, 10000000));
   cmd->add_flag("--skip-build", *skip_build, "do not time a fresh build of the volume (volume_build_s: null)");
   cmd->callback([=, &action] {
     action = [=] {
@@ -97,8 +99,10 @@ void addBenchCommand(CLI::App& app, Action& action) {
       j["iterations"] = result.iterations;
       j["status"] = toString(result.status);
       j["image_px"] = {config.image.width, config.image.height};
-      j["contour"] = {{"harmonics", config.contour.harmonics}, {"samples", config.contour.samples},
-                      {"steps_median", steps_median}, {"steps_p95", steps_p95}};
+      j["contour"] = {{"harmonics", config.contour.harmonics},
+                      {"samples", config.contour.samples},
+                      {"steps_median", steps_median},
+                      {"steps_p95", steps_p95}};
       j["peak_rss_mb"] = peakRssMb();
       std::cout << j.dump(2) << std::endl;
       std::cerr << std::fixed << std::setprecision(3) << "stage          median ms    p95 ms\n";

@@ -18,14 +18,16 @@ nlohmann::json toJson(const Features& f) { return {f.xg, f.yg, f.alpha, f.a, f.l
 }  // namespace
 
 void addFeaturesCommand(CLI::App& app, Action& action) {
-  auto* cmd = app.add_subcommand("features", "print as JSON the features s measured by segmenting the B-scan at a "
-                                             "pose, the true ones s_true, L (5x6) and cond(L); exit 1 when the "
-                                             "segmentation fails");
+  auto* cmd = app.add_subcommand("features",
+                                 "print as JSON the features s measured by segmenting the B-scan at a "
+                                 "pose, the true ones s_true, L (5x6) and cond(L); exit 1 when the "
+                                 "segmentation fails");
   auto options = std::make_shared<ConfigOptions>();
   auto pose = std::make_shared<std::string>();
   options->add(*cmd);
-  cmd->add_option("--pose", *pose, "probe pose x_mm,y_mm,z_mm,rx_deg,ry_deg,rz_deg (theta-u in degrees), or "
-                                   "'desired' / 'initial'; default: desired")
+  cmd->add_option("--pose", *pose,
+                  "probe pose x_mm,y_mm,z_mm,rx_deg,ry_deg,rz_deg (theta-u in degrees), or "
+                  "'desired' / 'initial'; default: desired")
       ->type_name("POSE");
   cmd->callback([=, &action] {
     action = [=] {
@@ -63,8 +65,9 @@ void addFeaturesCommand(CLI::App& app, Action& action) {
         j["s_true"] = nullptr;
       }
       std::cout << j.dump(2) << std::endl;
-      if (!m.ok()) std::cerr << "usvs: segmentation failed (" << toString(m.report.status) << "): "
-                             << m.report.message << std::endl;
+      if (!m.ok())
+        std::cerr << "usvs: segmentation failed (" << toString(m.report.status) << "): " << m.report.message
+                  << std::endl;
       return m.ok() ? 0 : 1;
     };
   });

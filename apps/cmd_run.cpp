@@ -28,24 +28,26 @@ std::string figurePython() {
 /** Runs `python -m usvs_tools.figures DIR`; returns whether it succeeded. */
 bool drawTimePlots(const fs::path& dir) {
   const std::string python_path = (fs::path(USVS_SOURCE_DIR) / "python").string();
-  const std::string command = "PYTHONPATH='" + python_path + "' '" + figurePython() + "' -m usvs_tools.figures '" +
-                              dir.string() + "' >&2";
+  const std::string command =
+      "PYTHONPATH='" + python_path + "' '" + figurePython() + "' -m usvs_tools.figures '" + dir.string() + "' >&2";
   return std::system(command.c_str()) == 0;
 }
 
 }  // namespace
 
 void addRunCommand(CLI::App& app, Action& action) {
-  auto* cmd = app.add_subcommand("run", "learn s* at probe.desired, then servo the probe from probe.initial; exit 0 "
-                                        "when converged, 1 when not (summary.json says why), 2 on bad input");
+  auto* cmd = app.add_subcommand("run",
+                                 "learn s* at probe.desired, then servo the probe from probe.initial; exit 0 "
+                                 "when converged, 1 when not (summary.json says why), 2 on bad input");
   auto options = std::make_shared<ConfigOptions>();
   auto out = std::make_shared<std::string>();
   auto no_plots = std::make_shared<bool>(false);
   auto video = std::make_shared<std::string>();
   options->add(*cmd);
   cmd->add_option("--out", *out, "output folder (default: out/<config name>)")->type_name("DIR");
-  cmd->add_flag("--no-plots", *no_plots, "skip the time plots drawn by Python (for campaigns of many runs); the "
-                                         "B-scans with their contours are still written to figures/");
+  cmd->add_flag("--no-plots", *no_plots,
+                "skip the time plots drawn by Python (for campaigns of many runs); the "
+                "B-scans with their contours are still written to figures/");
   cmd->add_option("--video", *video, "also write a video of the run, contours drawn (Motion-JPEG AVI)")
       ->type_name("FILE.avi");
   cmd->callback([=, &action] {

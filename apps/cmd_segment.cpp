@@ -24,9 +24,8 @@ namespace {
 /** Parses --init "U,V,R" (pixels) and checks it against the image size. */
 Circle parseInitCircle(const std::string& text, const cv::Size& size) {
   const std::string where = "--init " + text;
-  const std::string expected = "U,V,R in pixels: three numbers, the centre inside the " +
-                               std::to_string(size.width) + "x" + std::to_string(size.height) +
-                               " image and a radius R > 0";
+  const std::string expected = "U,V,R in pixels: three numbers, the centre inside the " + std::to_string(size.width) +
+                               "x" + std::to_string(size.height) + " image and a radius R > 0";
   std::stringstream ss(text);
   double x[3];
   char comma = 0;
@@ -53,25 +52,27 @@ cv::Mat overlay(const BScan& image, const Circle& init, const PolarContour& cont
   constexpr int kShift = 4;
   cv::Mat colour;
   cv::cvtColor(image.pixels, colour, cv::COLOR_GRAY2BGR);
-  cv::circle(colour, cv::Point(int(std::lround(init.centre_px.x() * (1 << kShift))),
-                               int(std::lround(init.centre_px.y() * (1 << kShift)))),
+  cv::circle(colour,
+             cv::Point(int(std::lround(init.centre_px.x() * (1 << kShift))),
+                       int(std::lround(init.centre_px.y() * (1 << kShift)))),
              int(std::lround(init.radius_px * (1 << kShift))), cv::Scalar(0, 220, 255), 1, cv::LINE_AA, kShift);
   const cv::Scalar colour_contour = ok ? cv::Scalar(0, 255, 0) : cv::Scalar(0, 0, 255);
-  cv::polylines(colour, std::vector<std::vector<cv::Point>>{polyline(contour.pointsPx(), kShift)}, true,
-                colour_contour, 1, cv::LINE_AA, kShift);
+  cv::polylines(colour, std::vector<std::vector<cv::Point>>{polyline(contour.pointsPx(), kShift)}, true, colour_contour,
+                1, cv::LINE_AA, kShift);
   const Moments m = contour.momentsPx();
   if (m.m00 > 0)
-    cv::drawMarker(colour, cv::Point(int(std::lround(m.m10 / m.m00)), int(std::lround(m.m01 / m.m00))),
-                   colour_contour, cv::MARKER_CROSS, 7, 1);
+    cv::drawMarker(colour, cv::Point(int(std::lround(m.m10 / m.m00)), int(std::lround(m.m01 / m.m00))), colour_contour,
+                   cv::MARKER_CROSS, 7, 1);
   return colour;
 }
 
 nlohmann::json featuresJson(const PolarContour& contour) {
   const Moments m = contour.momentsPx();
   const Features f = Features::of(m);
-  return {{"features_px", {{"xg", f.xg}, {"yg", f.yg}, {"alpha", f.alpha}, {"area", f.a}, {"l1", f.l1}}},
-          {"moments_px",
-           {{"m00", m.m00}, {"m10", m.m10}, {"m01", m.m01}, {"mu20", m.mu20()}, {"mu11", m.mu11()}, {"mu02", m.mu02()}}}};
+  return {
+      {"features_px", {{"xg", f.xg}, {"yg", f.yg}, {"alpha", f.alpha}, {"area", f.a}, {"l1", f.l1}}},
+      {"moments_px",
+       {{"m00", m.m00}, {"m10", m.m10}, {"m01", m.m01}, {"mu20", m.mu20()}, {"mu11", m.mu11()}, {"mu02", m.mu02()}}}};
 }
 
 }  // namespace
@@ -95,9 +96,10 @@ void addSegmentCommand(CLI::App& app, Action& action) {
       ->required()
       ->type_name("IMAGE.png");
   options->add(*cmd, true);
-  cmd->add_option("--init", *init, "initial circle U,V,R in pixels (default: automatic, Otsu on the smoothed "
-                                   "image flattened by depth, the largest region off the border nearest the centre; "
-                                   "ContourInitialisation.h)")
+  cmd->add_option("--init", *init,
+                  "initial circle U,V,R in pixels (default: automatic, Otsu on the smoothed "
+                  "image flattened by depth, the largest region off the border nearest the centre; "
+                  "ContourInitialisation.h)")
       ->type_name("U,V,R");
   cmd->add_option("--out", *out, "output folder (created)")->required()->type_name("DIR");
   cmd->callback([=, &action] {
@@ -107,7 +109,8 @@ void addSegmentCommand(CLI::App& app, Action& action) {
                                  ? cv::imdecode(readPngFile(*image_path), cv::IMREAD_GRAYSCALE)
                                  : cv::imread(*image_path, cv::IMREAD_GRAYSCALE);
       if (grey.empty()) throw InputError("IMAGE " + *image_path, "a readable 8-bit image file (PNG)");
-      if (grey.cols < 16 || grey.rows < 16) throw InputError("IMAGE " + *image_path, "an image of at least 16x16 pixels");
+      if (grey.cols < 16 || grey.rows < 16)
+        throw InputError("IMAGE " + *image_path, "an image of at least 16x16 pixels");
       ImageGeometry geometry = config.image;
       geometry.width = grey.cols;
       geometry.height = grey.rows;
@@ -142,7 +145,8 @@ void addSegmentCommand(CLI::App& app, Action& action) {
       const IntensityMaps& maps = preprocessor.intensity(image);
       contour.initCircle(circle.centre_px, circle.radius_px);
       const ContourReport report = contour.segment(maps);
-      const double time_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+      const double time_ms =
+          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
 
       const std::filesystem::path dir(*out);
       nlohmann::json j = report.ok() ? featuresJson(contour) : nlohmann::json::object();

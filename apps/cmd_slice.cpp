@@ -32,13 +32,15 @@ void addSliceCommand(CLI::App& app, Action& action) {
   auto clean = std::make_shared<bool>(false);
   auto truth = std::make_shared<std::string>();
   options->add(*cmd);
-  cmd->add_option("--pose", *pose, "probe pose in the world frame, x_mm,y_mm,z_mm,rx_deg,ry_deg,rz_deg "
-                                   "(theta-u in degrees), or 'desired' / 'initial' for the config's probe poses; default: desired")
+  cmd->add_option("--pose", *pose,
+                  "probe pose in the world frame, x_mm,y_mm,z_mm,rx_deg,ry_deg,rz_deg "
+                  "(theta-u in degrees), or 'desired' / 'initial' for the config's probe poses; default: desired")
       ->type_name("POSE");
   cmd->add_option("--out", *out, "output PNG file")->required()->type_name("IMAGE.png");
   cmd->add_flag("--no-noise", *clean, "leave out the per-frame acquisition noise");
-  cmd->add_option("--truth", *truth, "also write the true section's coverage (0..255 = fraction of each pixel "
-                                     "inside the object; synthetic volumes only) as a PNG, for benchmarks")
+  cmd->add_option("--truth", *truth,
+                  "also write the true section's coverage (0..255 = fraction of each pixel "
+                  "inside the object; synthetic volumes only) as a PNG, for benchmarks")
       ->type_name("MASK.png");
   cmd->callback([=, &action] {
     action = [=] {
@@ -48,8 +50,10 @@ void addSliceCommand(CLI::App& app, Action& action) {
       if (!truth->empty()) requirePngPath(*truth, "--truth");
       Simulator simulator(config, &std::cerr);
       BScan image(config.image);
-      if (*clean) simulator.slicer().slice(wPp.matrix(), image);
-      else simulator.slicer().acquire(wPp.matrix(), image);
+      if (*clean)
+        simulator.slicer().slice(wPp.matrix(), image);
+      else
+        simulator.slicer().acquire(wPp.matrix(), image);
       if (!cv::imwrite(*out, image.pixels)) throw InputError("--out " + *out, "a writable .png path");
       if (!truth->empty()) {
         if (!simulator.object()) throw InputError("--truth " + *truth, "a synthetic volume (volume.source synthetic)");

@@ -8,8 +8,10 @@ namespace usvs::app {
 
 void ConfigOptions::add(CLI::App& cmd, bool as_option) {
   const std::string help = "YAML config (default: " + path + ")";
-  if (as_option) cmd.add_option("--config", path, help);
-  else cmd.add_option("config", path, help);
+  if (as_option)
+    cmd.add_option("--config", path, help);
+  else
+    cmd.add_option("config", path, help);
   cmd.add_option("--set", overrides, "override a config key by its dotted path, value in YAML: --set servo.gain=0.1")
       ->type_name("KEY=VALUE")
       ->allow_extra_args(false);
@@ -25,8 +27,9 @@ Pose poseArgument(const std::string& text, const Config& config) {
 
 int main(int argc, char** argv) {
   using namespace usvs::app;
-  CLI::App app{"usvs: guides a 2D ultrasound probe by visual servoing on B-mode image moments "
-               "(Mebarki, Krupa, Collewet, MICCAI 2008)"};
+  CLI::App app{
+      "usvs: guides a 2D ultrasound probe by visual servoing on B-mode image moments "
+      "(Mebarki, Krupa, Collewet, MICCAI 2008)"};
   app.set_version_flag("--version", std::string("usvs ") + USVS_VERSION);
   app.require_subcommand(1);
   Action action;

@@ -12,9 +12,9 @@
 #include <string>
 #include <vector>
 
-#include <nlohmann/json.hpp>
 #include <visp3/core/vpThetaUVector.h>
 #include <visp3/core/vpTranslationVector.h>
+#include <nlohmann/json.hpp>
 
 #include "usvs/GroundTruth.h"
 #include "usvs/PolarContour.h"
@@ -98,8 +98,10 @@ int main(int argc, char** argv) {
   std::vector<std::string> configs, overrides;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
-    if (a == "--set" && i + 1 < argc) overrides.push_back(argv[++i]);
-    else configs.push_back(a);
+    if (a == "--set" && i + 1 < argc)
+      overrides.push_back(argv[++i]);
+    else
+      configs.push_back(a);
   }
   if (configs.empty()) configs.push_back(defaultConfigPath());
   try {

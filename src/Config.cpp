@@ -92,8 +92,7 @@ class Reader {
     if (!n) return;
     const std::string expected = "an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
     long long v = 0;
-    if (!n.IsScalar() || !YAML::convert<long long>::decode(n, v) || v < lo || v > hi)
-      fail(key, expected, describe(n));
+    if (!n.IsScalar() || !YAML::convert<long long>::decode(n, v) || v < lo || v > hi) fail(key, expected, describe(n));
     x = static_cast<int>(v);
   }
   void seed(const char* key, std::uint64_t& x) {
@@ -217,9 +216,7 @@ class Writer {
   void integer(const char* key, int& x, int, int) { out_ << YAML::Key << key << YAML::Value << x; }
   void seed(const char* key, std::uint64_t& x) { out_ << YAML::Key << key << YAML::Value << x; }
   void choice(const char* key, std::string& x, const std::vector<std::string>&) { text(key, x); }
-  void text(const char* key, std::string& x) {
-    out_ << YAML::Key << key << YAML::Value << YAML::DoubleQuoted << x;
-  }
+  void text(const char* key, std::string& x) { out_ << YAML::Key << key << YAML::Value << YAML::DoubleQuoted << x; }
   template <int N>
   void vector(const char* key, Eigen::Matrix<double, N, 1>& x, const Range&, double scale = 1.0) {
     out_ << YAML::Key << key << YAML::Value << YAML::Flow << YAML::BeginSeq;
@@ -402,7 +399,8 @@ void setPath(YAML::Node node, const std::vector<std::string>& keys, std::size_t 
     return;
   }
   YAML::Node child = node[keys[i]];
-  if (!child.IsDefined() || child.IsNull()) node[keys[i]] = YAML::Node(YAML::NodeType::Map);
+  if (!child.IsDefined() || child.IsNull())
+    node[keys[i]] = YAML::Node(YAML::NodeType::Map);
   else if (!child.IsMap())
     throw InputError(argument, "a key path through mappings ('" + keys[i] + "' holds a value, not keys)");
   setPath(node[keys[i]], keys, i + 1, value, argument);
@@ -442,12 +440,15 @@ void validate(const Config& c, const Reader& r) {
     if (!(c.volume.max_m(i) > c.volume.min_m(i)))
       r.fail("volume.max_mm", "each component greater than volume.min_mm's");
   if (c.model.kind == "ground_truth" && c.volume.source != "synthetic")
-    r.fail("model.kind", "ellipsoid or online with volume.source " + c.volume.source +
-                             " (ground_truth takes the normals of the simulated object: volume.source synthetic only)",
+    r.fail("model.kind",
+           "ellipsoid or online with volume.source " + c.volume.source +
+               " (ground_truth takes the normals of the simulated object: volume.source synthetic only)",
            c.model.kind);
   if (c.servo.interaction != "current" && c.model.kind == "online")
-    r.fail("servo.interaction", "current with model.kind online (L* at the desired pose is not known before the "
-                                "online estimate has seen the probe move)", c.servo.interaction);
+    r.fail("servo.interaction",
+           "current with model.kind online (L* at the desired pose is not known before the "
+           "online estimate has seen the probe move)",
+           c.servo.interaction);
   if (c.contour.samples < 4 * c.contour.harmonics)  // PolarContour's Fourier projection needs N ≥ 4h
     r.fail("contour.samples", "at least 4 × contour.harmonics = " + std::to_string(4 * c.contour.harmonics),
            std::to_string(c.contour.samples));

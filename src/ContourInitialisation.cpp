@@ -54,7 +54,8 @@ cv::Mat1b flattenedByDepth(const cv::Mat1b& smooth, const cv::Mat1b& valid, doub
       if (valid(v, u)) ++histogram[smooth(v, u)], ++n;
     if (n == 0) continue;
     int g = 0;
-    for (int seen = histogram[0]; seen < quantile * n; seen += histogram[++g]) {}
+    for (int seen = histogram[0]; seen < quantile * n; seen += histogram[++g]) {
+    }
     profile(v) = float(g) * float(n);
     weight(v) = float(n);
   }
@@ -115,7 +116,8 @@ std::optional<Circle> automaticInitialCircle(const BScan& image, const ContourCo
   cv::Mat1b smooth;
   if (config.init_smoothing_px > 0)
     cv::GaussianBlur(raw, smooth, cv::Size(), config.init_smoothing_px, config.init_smoothing_px, cv::BORDER_REPLICATE);
-  else smooth = raw.clone();
+  else
+    smooth = raw.clone();
 
   // Step 1: the void and the frame (the image border and the rim of the void, as wide as the
   // smoothing blurs the void's edge).
@@ -171,7 +173,10 @@ std::optional<Circle> automaticInitialCircle(const BScan& image, const ContourCo
     if (best) break;
   }
   if (!best) {
-    if (why) *why = "no region of either class away from the image border is larger than a disc of radius 2·contour.min_radius_px";
+    if (why)
+      *why =
+          "no region of either class away from the image border is larger than a disc of radius "
+          "2·contour.min_radius_px";
     return std::nullopt;
   }
   return Circle{best->centroid, std::sqrt(best->area / M_PI)};

@@ -30,8 +30,7 @@ Eigen::Vector2d Ellipse::point(double t) const {
   return center + Eigen::Vector2d(c * ex - s * ey, s * ex + c * ey);
 }
 
-Ellipsoid::Ellipsoid(const Eigen::Vector3d& center_m, const Eigen::Vector3d& semi_axes_m,
-                     const Eigen::Matrix3d& wRo)
+Ellipsoid::Ellipsoid(const Eigen::Vector3d& center_m, const Eigen::Vector3d& semi_axes_m, const Eigen::Matrix3d& wRo)
     : c_(center_m) {
   const Eigen::Vector3d inv2 = semi_axes_m.cwiseProduct(semi_axes_m).cwiseInverse();
   Q_ = wRo * inv2.asDiagonal() * wRo.transpose();

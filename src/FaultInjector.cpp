@@ -16,8 +16,10 @@ bool FaultInjector::dropped(int k) const {
 
 void FaultInjector::apply(int k, BScan& image) {
   if (dropped(k)) {
-    if (config_.drop_kind == "frozen" && !delivered_.pixels.empty()) delivered_.pixels.copyTo(image.pixels);
-    else image.pixels.setTo(0);
+    if (config_.drop_kind == "frozen" && !delivered_.pixels.empty())
+      delivered_.pixels.copyTo(image.pixels);
+    else
+      image.pixels.setTo(0);
   } else if (config_.shadow_width_m > 0) {
     // A vertical band, centred at x_c = x(0) + speed·t, darkened by shadow_db.
     const ImageGeometry& g = image.geometry;

@@ -51,8 +51,7 @@ vpMatrix FeatureMoments::interaction(unsigned int select) {
 
 vpColVector FeatureMoments::error(const vpBasicFeature& s_star, unsigned int select) {
   if (s_star.getDimension() != dim_s)
-    throw vpFeatureException(vpFeatureException::sizeMismatchError,
-                             "FeatureMoments::error: s* must have dimension 5");
+    throw vpFeatureException(vpFeatureException::sizeMismatchError, "FeatureMoments::error: s* must have dimension 5");
   vpColVector e;
   for (unsigned int i = 0; i < dim_s; ++i) {
     if (!(FEATURE_LINE[i] & select)) continue;

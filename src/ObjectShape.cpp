@@ -57,8 +57,8 @@ double EggShape::Fo(const Eigen::Vector3d& oP) const {
   return q.y() * q.y() + q.z() * q.z() - profile;
 }
 
-LobedShape::LobedShape(const Eigen::Vector3d& center_m, const Eigen::Vector3d& semi_axes_m,
-                       const Eigen::Matrix3d& wRo, int lobes, double amplitude)
+LobedShape::LobedShape(const Eigen::Vector3d& center_m, const Eigen::Vector3d& semi_axes_m, const Eigen::Matrix3d& wRo,
+                       int lobes, double amplitude)
     : ObjectShape(center_m, semi_axes_m, wRo, 1.0 + amplitude), lobes_(lobes), amplitude_(amplitude) {}
 
 double LobedShape::Fo(const Eigen::Vector3d& oP) const {

@@ -165,8 +165,7 @@ void validate(const OnlineModelConfig& c) {
   require(c.neighbours >= 1, "neighbours", "at least 1");
   require(c.neighbourhood_radius_m > 0.0 && std::isfinite(c.neighbourhood_radius_m), "neighbourhood_radius_m",
           "a finite length > 0");
-  require(c.keyframe_motion_m > 0.0 && std::isfinite(c.keyframe_motion_m), "keyframe_motion_m",
-          "a finite length > 0");
+  require(c.keyframe_motion_m > 0.0 && std::isfinite(c.keyframe_motion_m), "keyframe_motion_m", "a finite length > 0");
   require(c.min_excitation_m > 0.0 && std::isfinite(c.min_excitation_m), "min_excitation_m", "a finite length > 0");
   require(c.robust_threshold_m > 0.0, "robust_threshold_m", "a length > 0 (infinity: plain least squares)");
   require(c.robust_iterations >= 0, "robust_iterations", "at least 0");
@@ -195,9 +194,9 @@ bool OnlineNormalModel::isKeyframe(const Frame& frame) const {
 void OnlineNormalModel::update(const std::vector<Eigen::Vector2d>& contour_xy, const vpHomogeneousMatrix& wMp) {
   const std::size_t N = contour_xy.size();
   if (N < static_cast<std::size_t>(2 * config_.neighbours + 1))
-    throw std::invalid_argument("OnlineNormalModel::update: expected at least 2k + 1 = " +
-                                std::to_string(2 * config_.neighbours + 1) + " contour points, got " +
-                                std::to_string(N));
+    throw std::invalid_argument(
+        "OnlineNormalModel::update: expected at least 2k + 1 = " + std::to_string(2 * config_.neighbours + 1) +
+        " contour points, got " + std::to_string(N));
   for (const Eigen::Vector2d& p : contour_xy)
     if (!p.allFinite()) throw std::invalid_argument("OnlineNormalModel::update: a contour point is not finite");
   if (!keyframes_.empty() && keyframes_.front().wP.size() != N) reset();

@@ -78,8 +78,7 @@ const char* toString(ContourStatus status) {
   return "unknown";
 }
 
-PolarContour::PolarContour(const ContourConfig& config)
-    : config_(config), h_(config.harmonics), n_(config.samples) {
+PolarContour::PolarContour(const ContourConfig& config) : config_(config), h_(config.harmonics), n_(config.samples) {
   if (n_ < 4 * h_)
     throw InputError("contour.samples", "at least 4 × contour.harmonics = " + std::to_string(4 * h_),
                      std::to_string(n_));
@@ -180,8 +179,10 @@ void PolarContour::regionMeans(const FloatImage& J, Means means) const {
     sum_in += a_in * cin_(n);
     w_in += a_in;
   }
-  if (means == Means::capture) cin_.setConstant(w_in > 0 ? sum_in / w_in : 0.0);
-  else cin_ = mean_basis_ * (mean_projection_ * cin_);
+  if (means == Means::capture)
+    cin_.setConstant(w_in > 0 ? sum_in / w_in : 0.0);
+  else
+    cin_ = mean_basis_ * (mean_projection_ * cin_);
   cout_ = mean_basis_ * (mean_projection_ * cout_);
 }
 
@@ -262,15 +263,15 @@ ContourReport PolarContour::check(const FloatImage& J, int iterations, bool movi
   // A sample within 1 px of the border: the object is cut by it (the force keeps the curve in).
   int outside = 0;
   for (const Eigen::Vector2d& p : pointsPx()) outside += J.geometry.borderDistance(p) < 0.5;
-  const bool wrong_polarity = (config_.contrast == "dark" && r.contrast_db > 0) ||
-                              (config_.contrast == "bright" && r.contrast_db < 0);
+  const bool wrong_polarity =
+      (config_.contrast == "dark" && r.contrast_db > 0) || (config_.contrast == "bright" && r.contrast_db < 0);
   if (mean_rho < config_.min_radius_px) {
     r.status = ContourStatus::collapsed;
     msg << "contour collapsed: mean radius " << mean_rho << " px (minimum " << config_.min_radius_px << " px)";
   } else if (outside > 0) {
     r.status = ContourStatus::left_image;
-    msg << outside << " of " << n_ << " contour samples lie on or outside the border of the " << J.pixels.cols
-        << "x" << J.pixels.rows << " image";
+    msg << outside << " of " << n_ << " contour samples lie on or outside the border of the " << J.pixels.cols << "x"
+        << J.pixels.rows << " image";
   } else if (min_rho <= 0) {
     r.status = ContourStatus::collapsed;
     msg << "contour collapsed: it crosses its centre (smallest radius " << min_rho << " px)";

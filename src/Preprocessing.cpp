@@ -6,20 +6,20 @@
 
 namespace usvs {
 
-Preprocessor::Preprocessor(const ContourConfig& config)
-    : lut_(1, 256), sigma_px_(config.smoothing_px) {
+Preprocessor::Preprocessor(const ContourConfig& config) : lut_(1, 256), sigma_px_(config.smoothing_px) {
   const double decibels_per_decade = config.intensity == "power" ? 10.0 : 20.0;
   for (int g = 0; g < 256; ++g)
     lut_(0, g) = config.intensity == "log"
-                  ? float(g)
-                  : float(std::pow(10.0, config.dynamic_range_db * (g / 255.0 - 1.0) / decibels_per_decade));
+                     ? float(g)
+                     : float(std::pow(10.0, config.dynamic_range_db * (g / 255.0 - 1.0) / decibels_per_decade));
 }
 
 const IntensityMaps& Preprocessor::intensity(const BScan& image) {
   cv::LUT(image.pixels, lut_, maps_.linear.pixels);
   maps_.linear.geometry = maps_.smoothed.geometry = image.geometry;
   if (sigma_px_ > 0)
-    cv::GaussianBlur(maps_.linear.pixels, maps_.smoothed.pixels, cv::Size(), sigma_px_, sigma_px_, cv::BORDER_REPLICATE);
+    cv::GaussianBlur(maps_.linear.pixels, maps_.smoothed.pixels, cv::Size(), sigma_px_, sigma_px_,
+                     cv::BORDER_REPLICATE);
   else
     maps_.linear.pixels.copyTo(maps_.smoothed.pixels);
   return maps_;

@@ -44,7 +44,8 @@ double borderDistance(const std::vector<Eigen::Vector2d>& contour_px, const Imag
 std::unique_ptr<SurfaceNormalModel> makeNormalModel(const ModelConfig& config, const ObjectShape* object) {
   if (config.kind == "online") return std::make_unique<OnlineNormalModel>(config.online);
   if (config.kind == "ground_truth") {
-    if (!object) throw std::invalid_argument("model.kind ground_truth needs a simulated object (volume.source synthetic)");
+    if (!object)
+      throw std::invalid_argument("model.kind ground_truth needs a simulated object (volume.source synthetic)");
     return std::make_unique<TrueSurfaceNormals>(*object);
   }
   return std::make_unique<EllipsoidNormalModel>(makeModelEllipsoid(config));
@@ -68,7 +69,8 @@ const Teaching& ServoLoop::teach() {
   if (!t.measurement.ok())
     throw InputError(config_.source_file + ": probe.desired",
                      "a pose whose B-scan shows the object, to learn s* from (" +
-                         std::string(toString(t.measurement.report.status)) + ": " + t.measurement.report.message + ")");
+                         std::string(toString(t.measurement.report.status)) + ": " + t.measurement.report.message +
+                         ")");
   if (config_.model.kind != "online") {  // an online estimate has seen no motion yet: known at the end
     t.cond_L = conditionNumber(t.measurement.interaction.L);
     t.near_singular = nearSingular(t.cond_L);
@@ -198,8 +200,9 @@ RunResult ServoLoop::run(ServoObserver* observer) {
     r.image = &image;
     r.pose_measured = Pose::fromMatrix(wMp);
     // A new frame must differ from the last one when the probe moved or the scanner is noisy.
-    const bool should_change = noisy_scanner || (k > 0 && (r.pose_measured.t_m != previous_pose.t_m ||
-                                                           r.pose_measured.thetau_rad != previous_pose.thetau_rad));
+    const bool should_change =
+        noisy_scanner ||
+        (k > 0 && (r.pose_measured.t_m != previous_pose.t_m || r.pose_measured.thetau_rad != previous_pose.thetau_rad));
     SectionMeasurement m;
     r.frame_dropped = frameDropped(image, previous, should_change);
     if (r.frame_dropped) {
@@ -226,8 +229,10 @@ RunResult ServoLoop::run(ServoObserver* observer) {
       }
     }
     // A dropped frame is held with zero velocity; a stop is immediate, in-flight commands dropped.
-    if (result.status != RunStatus::max_iterations) probe.stop();
-    else probe.command(r.v);
+    if (result.status != RunStatus::max_iterations)
+      probe.stop();
+    else
+      probe.command(r.v);
     t = timer_.lap("control", t);
     r.pose_after = Pose::fromMatrix(probe.wMp());
 

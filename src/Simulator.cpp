@@ -59,8 +59,9 @@ Volume obtainVolume(const Config& config, const ObjectShape* object, std::ostrea
       return cached;
     }
   }
-  if (log) *log << "usvs: building the B-mode volume (" << geometry.size.x() << "×" << geometry.size.y() << "×"
-                << geometry.size.z() << " voxels), cached as " << path << std::endl;
+  if (log)
+    *log << "usvs: building the B-mode volume (" << geometry.size.x() << "×" << geometry.size.y() << "×"
+         << geometry.size.z() << " voxels), cached as " << path << std::endl;
   int last_decile = -1;
   Volume volume = simulateBMode(object, config.ultrasound, geometry, config.seed, [&](double f) {
     const int decile = int(f * 10);
@@ -72,8 +73,10 @@ Volume obtainVolume(const Config& config, const ObjectShape* object, std::ostrea
   if (build_s) *build_s = secondsSince(start);
   std::error_code ec;
   fs::create_directories(vc.cache_dir, ec);
-  if (!ec) writeMetaImage(path, volume);
-  else if (log) *log << "usvs: cannot create the cache folder " << vc.cache_dir << ": " << ec.message() << std::endl;
+  if (!ec)
+    writeMetaImage(path, volume);
+  else if (log)
+    *log << "usvs: cannot create the cache folder " << vc.cache_dir << ": " << ec.message() << std::endl;
   return volume;
 }
 

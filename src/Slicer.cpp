@@ -49,7 +49,8 @@ Slicer::Slicer(const Volume& volume, const ImageGeometry& image, double frame_no
 }
 
 void Slicer::slice(const vpHomogeneousMatrix& wMp, BScan& out) const {
-  if (out.pixels.rows != image_.height || out.pixels.cols != image_.width) out.pixels.create(image_.height, image_.width);
+  if (out.pixels.rows != image_.height || out.pixels.cols != image_.width)
+    out.pixels.create(image_.height, image_.width);
   out.geometry = image_;
   const VolumeGeometry& g = volume_.geometry();
   const Eigen::Matrix3d wRp = toEigen(wMp.getRotationMatrix());
@@ -69,7 +70,8 @@ void Slicer::slice(const vpHomogeneousMatrix& wMp, BScan& out) const {
     std::vector<std::int32_t> offset, wx, wy, wz;
   };
   RowPlan plans[2];
-  for (RowPlan& p : plans) p.offset.resize(image_.width), p.wx.resize(image_.width), p.wy.resize(image_.width), p.wz.resize(image_.width);
+  for (RowPlan& p : plans)
+    p.offset.resize(image_.width), p.wx.resize(image_.width), p.wy.resize(image_.width), p.wz.resize(image_.width);
   const std::int32_t DX = std::int32_t(std::lround(du.x() * kOne)), DY = std::int32_t(std::lround(du.y() * kOne)),
                      DZ = std::int32_t(std::lround(du.z() * kOne));
   auto plan = [&](int v, RowPlan& p) {

@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 
-
 namespace usvs {
 namespace {
 
@@ -76,14 +75,13 @@ std::vector<float> gaussianKernel(double fwhm_m, double voxel_m) {
  *  volume is insonified from the plane y = 0 along +y: depth is the world y. */
 class EchoMap {
  public:
-  EchoMap(const ObjectShape* object, const UltrasoundConfig& us, const VolumeGeometry& g)
-      : object_(object), g_(g) {
+  EchoMap(const ObjectShape* object, const UltrasoundConfig& us, const VolumeGeometry& g) : object_(object), g_(g) {
     background_ = float(std::pow(10.0, us.background_echogenicity_db / 20.0));
     inside_ = float(std::pow(10.0, us.object_echogenicity_db / 20.0));
     shadow_ = float(std::pow(10.0, -us.shadow_db / 20.0));
     // Round-trip loss in dB per metre of depth, less what the TGC gives back.
-    residual_db_per_m_ = (1.0 - us.tgc_compensation) * 2.0 * us.attenuation_db_cm_mhz *
-                         (us.center_frequency_hz * 1e-6) * 100.0;
+    residual_db_per_m_ =
+        (1.0 - us.tgc_compensation) * 2.0 * us.attenuation_db_cm_mhz * (us.center_frequency_hz * 1e-6) * 100.0;
     if (object_) box_ = object_->bounds();
   }
   /** Fills gain[(j + py)·wx + (i + px)] for slice k, with wx = nx + 2 px. */
@@ -146,8 +144,8 @@ PointSpreadFunction PointSpreadFunction::sampled(const UltrasoundConfig& us, con
 }
 
 double PointSpreadFunction::axialFwhm(const UltrasoundConfig& us) {
-  const double fwhm_t = 2.3548200450309493 * 2.3548200450309493 / (2.0 * M_PI) /
-                        (us.fractional_bandwidth * us.center_frequency_hz);
+  const double fwhm_t =
+      2.3548200450309493 * 2.3548200450309493 / (2.0 * M_PI) / (us.fractional_bandwidth * us.center_frequency_hz);
   return us.speed_of_sound_m_s * fwhm_t / 2.0;
 }
 

@@ -12,9 +12,9 @@
 #include <sstream>
 #include <vector>
 
+#include <zlib.h>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
-#include <zlib.h>
 
 #include "usvs/Error.h"
 
@@ -55,8 +55,9 @@ void checkVolumeSize(const VolumeGeometry& g, double max_bytes, const std::strin
   if (bytes > max_bytes) {
     std::ostringstream os;
     os << g.size.x() << "×" << g.size.y() << "×" << g.size.z() << " voxels (" << bytes / 1048576.0 << " MiB)";
-    throw InputError(where, "a volume of at most volume.max_memory_mb = " + std::to_string(max_bytes / 1048576.0) +
-                                " MiB", os.str());
+    throw InputError(where,
+                     "a volume of at most volume.max_memory_mb = " + std::to_string(max_bytes / 1048576.0) + " MiB",
+                     os.str());
   }
 }
 
@@ -85,19 +86,18 @@ Volume readMetaImage(const std::string& mhd_path, double max_bytes) {
   };
   auto vector3 = [&](const std::string& key, bool positive) {
     const auto v = numbers(require(key));
-    const bool ok = v.size() == 3 && std::all_of(v.begin(), v.end(), [&](double x) {
-                      return std::isfinite(x) && (!positive || x > 0);
-                    });
-    if (!ok) throw InputError(mhd_path + ": " + key, positive ? "three positive numbers" : "three numbers",
-                              "'" + header[key] + "'");
+    const bool ok = v.size() == 3 &&
+                    std::all_of(v.begin(), v.end(), [&](double x) { return std::isfinite(x) && (!positive || x > 0); });
+    if (!ok)
+      throw InputError(mhd_path + ": " + key, positive ? "three positive numbers" : "three numbers",
+                       "'" + header[key] + "'");
     return Eigen::Vector3d(v[0], v[1], v[2]);
   };
   if (require("NDims") != "3") throw InputError(mhd_path + ": NDims", "3", header["NDims"]);
   if (require("ElementType") != "MET_UCHAR")
     throw InputError(mhd_path + ": ElementType", "MET_UCHAR (8-bit B-mode)", header["ElementType"]);
   for (const char* key : {"CompressedData", "BinaryDataByteOrderMSB"})
-    if (header.count(key) && header[key] != "False")
-      throw InputError(mhd_path + ": " + key, "False", header[key]);
+    if (header.count(key) && header[key] != "False") throw InputError(mhd_path + ": " + key, "False", header[key]);
   if (header.count("ElementNumberOfChannels") && header["ElementNumberOfChannels"] != "1")
     throw InputError(mhd_path + ": ElementNumberOfChannels", "1", header["ElementNumberOfChannels"]);
   if (header.count("TransformMatrix")) {
@@ -163,8 +163,8 @@ void writeMetaImage(const std::string& mhd_path, const Volume& volume) {
         << "CompressedData = False\nTransformMatrix = 1 0 0 0 1 0 0 0 1\n"
         << "Offset = " << g.origin_m.x() * 1e3 << " " << g.origin_m.y() * 1e3 << " " << g.origin_m.z() * 1e3 << "\n"
         << "CenterOfRotation = 0 0 0\nAnatomicalOrientation = RAI\n"
-        << "ElementSpacing = " << g.spacing_m.x() * 1e3 << " " << g.spacing_m.y() * 1e3 << " "
-        << g.spacing_m.z() * 1e3 << "\n"
+        << "ElementSpacing = " << g.spacing_m.x() * 1e3 << " " << g.spacing_m.y() * 1e3 << " " << g.spacing_m.z() * 1e3
+        << "\n"
         << "DimSize = " << g.size.x() << " " << g.size.y() << " " << g.size.z() << "\n"
         << "ElementType = MET_UCHAR\nElementDataFile = " << raw.filename().string() << "\n";
     if (!out) throw std::runtime_error("cannot write " + mhd.string());
@@ -211,14 +211,17 @@ Volume readPngStack(const std::string& folder, const Eigen::Vector2d& pixel_m, d
     if (image.empty()) throw InputError(f.string(), "a readable PNG image", "cannot decode it");
     if (image.depth() != CV_8U) throw InputError(f.string(), "an 8-bit PNG", "another bit depth");
     cv::Mat1b grey;
-    if (image.channels() == 1) grey = image;
-    else cv::cvtColor(image, grey, image.channels() == 4 ? cv::COLOR_BGRA2GRAY : cv::COLOR_BGR2GRAY);
+    if (image.channels() == 1)
+      grey = image;
+    else
+      cv::cvtColor(image, grey, image.channels() == 4 ? cv::COLOR_BGRA2GRAY : cv::COLOR_BGR2GRAY);
     if (!slices.empty() && grey.size() != slices.front().size()) {
       std::ostringstream os;
       os << grey.cols << "×" << grey.rows << " px";
-      throw InputError(f.string(), "the size of " + files.front().filename().string() + " (" +
-                                       std::to_string(slices.front().cols) + "×" +
-                                       std::to_string(slices.front().rows) + " px)", os.str());
+      throw InputError(f.string(),
+                       "the size of " + files.front().filename().string() + " (" + std::to_string(slices.front().cols) +
+                           "×" + std::to_string(slices.front().rows) + " px)",
+                       os.str());
     }
     slices.push_back(grey);
     if (slices.size() == 1) {

@@ -20,9 +20,11 @@ std::string defaultText() {
 
 /** One random edit: flip, delete or insert a character, or splice in a YAML token. */
 void mutate(std::string& text, std::mt19937& rng) {
-  static const char* tokens[] = {"-", ":", "[", "]", "{", "}", ",", "#", "'", "\"", "&a", "*a", "!!str", "\n",
-                                 "  ", "\t", "nan", ".inf", "-.inf", "1e308", "-1", "0", "~", "null", "true",
-                                 "[1, 2]", "{a: 1}", "999999999999999999999", "0x10", "?", "|", ">", "%YAML"};
+  static const char* tokens[] = {"-",    ":",  "[",    "]",    "{",      "}",      ",",
+                                 "#",    "'",  "\"",   "&a",   "*a",     "!!str",  "\n",
+                                 "  ",   "\t", "nan",  ".inf", "-.inf",  "1e308",  "-1",
+                                 "0",    "~",  "null", "true", "[1, 2]", "{a: 1}", "999999999999999999999",
+                                 "0x10", "?",  "|",    ">",    "%YAML"};
   std::uniform_int_distribution<std::size_t> where(0, text.empty() ? 0 : text.size() - 1);
   std::uniform_int_distribution<int> kind(0, 3), byte(1, 255);
   const std::size_t at = where(rng);

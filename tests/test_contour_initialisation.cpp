@@ -11,10 +11,10 @@
 #include <random>
 #include <sstream>
 
+#include "scenes.h"
 #include "usvs/ContourInitialisation.h"
 #include "usvs/GroundTruth.h"
 #include "usvs/Simulator.h"
-#include "scenes.h"
 
 #include <visp3/core/vpThetaUVector.h>
 
@@ -30,7 +30,8 @@ using test::Scene;
 /** probe.desired moved by \p dt in the world [m] and turned by the θu vector \p dr [rad]
  *  about the probe's own axes (poses.perturbed). */
 vpHomogeneousMatrix perturbed(const Pose& desired, const Eigen::Vector3d& dt, const Eigen::Vector3d& dr) {
-  vpHomogeneousMatrix wMp = desired.matrix() * vpHomogeneousMatrix(vpTranslationVector(), vpThetaUVector(dr.x(), dr.y(), dr.z()));
+  vpHomogeneousMatrix wMp =
+      desired.matrix() * vpHomogeneousMatrix(vpTranslationVector(), vpThetaUVector(dr.x(), dr.y(), dr.z()));
   for (int i = 0; i < 3; ++i) wMp[i][3] += dt(i);
   return wMp;
 }
@@ -66,8 +67,8 @@ int goodInitialCircles(const std::string& file) {
       miss << "no circle: " << why;
     } else {
       const cv::Point c(int(std::lround(circle->centre_px.x())), int(std::lround(circle->centre_px.y())));
-      const bool inside = c.inside(cv::Rect(0, 0, image.pixels.cols, image.pixels.rows)) &&
-                          truth.coverage.pixels(c) > 0.5f;
+      const bool inside =
+          c.inside(cv::Rect(0, 0, image.pixels.cols, image.pixels.rows)) && truth.coverage.pixels(c) > 0.5f;
       const double ratio = circle->radius_px / radius;
       if (inside && ratio >= 0.5 && ratio <= 2.0) {
         ++good;
@@ -77,8 +78,8 @@ int goodInitialCircles(const std::string& file) {
            << truth.features.xg / image.geometry.pixel_m + (image.pixels.cols - 1) / 2.0 << ", "
            << truth.features.yg / image.geometry.pixel_m << ") r " << radius << " px";
     }
-    std::cout << "  " << file << " start " << starts << " wMp translation ["
-              << wMp.getTranslationVector().t() << "] θu [" << vpThetaUVector(wMp).t() << "]: " << miss.str() << "\n";
+    std::cout << "  " << file << " start " << starts << " wMp translation [" << wMp.getTranslationVector().t()
+              << "] θu [" << vpThetaUVector(wMp).t() << "]: " << miss.str() << "\n";
   }
   std::cout << file << ": " << good << "/" << kStarts << " good initial circles\n";
   return good;

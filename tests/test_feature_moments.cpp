@@ -5,12 +5,12 @@
 #include <memory>
 #include <vector>
 
-#include <Eigen/QR>
 #include <gtest/gtest.h>
 #include <visp3/core/vpExponentialMap.h>
 #include <visp3/visual_features/vpFeatureException.h>
 #include <visp3/visual_features/vpFeaturePoint.h>
 #include <visp3/vs/vpServo.h>
+#include <Eigen/QR>
 
 #include "usvs/Ellipsoid.h"
 #include "usvs/FeatureMoments.h"
@@ -73,12 +73,11 @@ TEST(FeatureMoments, ServoControlLawIsMinusLambdaLPlusWrappedError) {
 
   const Eigen::Matrix<double, 5, 1> e = featureError(s.features(), desired);
   EXPECT_NEAR(e(2), wrapped, 1e-12);
-  const FeaturesInteraction L =
-      interactionMatrix(polygonOf(*object.section(wMp)), wMp, EllipsoidNormalModel(object)).L;
+  const FeaturesInteraction L = interactionMatrix(polygonOf(*object.section(wMp)), wMp, EllipsoidNormalModel(object)).L;
   const Eigen::Matrix<double, 6, 1> expected = -lambda * L.completeOrthogonalDecomposition().pseudoInverse() * e;
   ASSERT_EQ(v.size(), 6);
-  EXPECT_LE((v - expected).norm(), 1e-9 * expected.norm()) << "v " << v.transpose() << "\nexpected "
-                                                           << expected.transpose();
+  EXPECT_LE((v - expected).norm(), 1e-9 * expected.norm())
+      << "v " << v.transpose() << "\nexpected " << expected.transpose();
   EXPECT_LE((toEigen(task.getError()) - e).norm(), 1e-15);
 }
 
@@ -150,8 +149,7 @@ TEST(FeatureMoments, CommensurateWeightsLeaveAWellConditionedLawUnchanged) {
   const vpHomogeneousMatrix wMp(0.001, 0.004, 0.003, 5 * kDeg, -4 * kDeg, 8 * kDeg);
   FeatureMoments s;
   measure(object, wMp, s);
-  const FeaturesInteraction L =
-      interactionMatrix(polygonOf(*object.section(wMp)), wMp, EllipsoidNormalModel(object)).L;
+  const FeaturesInteraction L = interactionMatrix(polygonOf(*object.section(wMp)), wMp, EllipsoidNormalModel(object)).L;
   Features desired = s.features();
   desired.a *= 1.05;
   desired.alpha += 0.1;
@@ -161,8 +159,8 @@ TEST(FeatureMoments, CommensurateWeightsLeaveAWellConditionedLawUnchanged) {
   EXPECT_NEAR(w(3) * 2 * std::sqrt(desired.a), 1.0, 1e-12);
   const Eigen::Matrix<double, 6, 1> plain = weightedLaw(s.features(), L, desired, RowWeights::Ones(), 0.3);
   const Eigen::Matrix<double, 6, 1> weighted = weightedLaw(s.features(), L, desired, w, 0.3);
-  EXPECT_LE((weighted - plain).norm(), 1e-9 * plain.norm()) << "weighted " << weighted.transpose() << "\nplain "
-                                                           << plain.transpose();
+  EXPECT_LE((weighted - plain).norm(), 1e-9 * plain.norm())
+      << "weighted " << weighted.transpose() << "\nplain " << plain.transpose();
 }
 
 /** The stall of issue 5: L of the heart config's random start 15 (seed 2026) where it

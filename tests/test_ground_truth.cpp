@@ -36,8 +36,8 @@ TEST(GroundTruth, SampledSectionMatchesEllipseClosedForm) {
     const Moments sampled = Moments::ofCoverage(t.coverage);
     const Features fs = Features::of(sampled), fe = Features::of(t.moments);
     const double px = image.pixel_m;
-    EXPECT_NEAR(sampled.m00 / t.moments.m00, 1.0, 5e-3) << "pose " << pose.t_m.transpose() << " | "
-                                                        << pose.thetau_rad.transpose();
+    EXPECT_NEAR(sampled.m00 / t.moments.m00, 1.0, 5e-3)
+        << "pose " << pose.t_m.transpose() << " | " << pose.thetau_rad.transpose();
     EXPECT_NEAR(fs.xg, fe.xg, 0.05 * px);
     EXPECT_NEAR(fs.yg, fe.yg, 0.05 * px);
     EXPECT_NEAR(fs.l1, fe.l1, 0.1 * px);

@@ -2,18 +2,18 @@
  *  against central finite differences of the closed-form section of an ellipsoid, the
  *  exact in-plane block of eq. (3), the sphere's area rate, a wrong model, grazing
  *  planes and the condition number. */
-#include <cmath>
 #include <algorithm>
+#include <cmath>
 #include <iostream>
 #include <random>
 #include <sstream>
 #include <vector>
 
+#include <gtest/gtest.h>
+#include <visp3/core/vpExponentialMap.h>
 #include <Eigen/Cholesky>
 #include <Eigen/Geometry>
 #include <Eigen/LU>
-#include <gtest/gtest.h>
-#include <visp3/core/vpExponentialMap.h>
 
 #include "usvs/Ellipsoid.h"
 #include "usvs/InteractionMatrix.h"
@@ -43,8 +43,8 @@ Ellipsoid paperEllipsoid() {
 std::string poseText(const vpHomogeneousMatrix& wMp) {
   const auto p = Pose::fromMatrix(wMp).vector();
   std::ostringstream os;
-  os << "wMp (t [m], θu [rad]) = (" << p[0] << ", " << p[1] << ", " << p[2] << ", " << p[3] << ", " << p[4]
-     << ", " << p[5] << ")";
+  os << "wMp (t [m], θu [rad]) = (" << p[0] << ", " << p[1] << ", " << p[2] << ", " << p[3] << ", " << p[4] << ", "
+     << p[5] << ")";
   return os.str();
 }
 
@@ -142,7 +142,8 @@ TEST(InteractionMatrix, EqualsFiniteDifferenceOfExactSections) {
     worst_entry = std::max(worst_entry, significantEntryRelativeError(analytic.L, L_fd));
     EXPECT_EQ(analytic.diagnostics.grazing_points, 0u) << poseText(wMp);
     EXPECT_LE(err.maxCoeff(), 1e-4) << poseText(wMp) << "\nrow errors " << err.transpose() << "\nL\n"
-                                    << analytic.L << "\nL_fd\n" << L_fd;
+                                    << analytic.L << "\nL_fd\n"
+                                    << L_fd;
   }
   std::cout << "worst row relative error |L - L_fd| / |L_fd| over the poses: " << worst
             << "; worst entry relative error (entries >= 1e-3 of their row): " << worst_entry << '\n';
@@ -215,7 +216,7 @@ TEST(InteractionMatrix, WrongModelKeepsTheSignPattern) {
   const Eigen::Matrix3d wRo = toEigen(vpRotationMatrix(vpThetaUVector(0.02, -0.03, 0.05)));
   const Ellipsoid object({0.0, 0.040, 0.0}, {0.020, 0.012, 0.010}, wRo);
   const Ellipsoid wrong(object.center() + Eigen::Vector3d(2.0, -2.0, 1.0) * 1e-3,  // 3 mm off
-                        Eigen::Vector3d(0.020, 0.012, 0.010) * 1.2, wRo);           // axes 20 % off
+                        Eigen::Vector3d(0.020, 0.012, 0.010) * 1.2, wRo);          // axes 20 % off
   int compared = 0;
   for (const vpHomogeneousMatrix& wMp : paperLikePoses(object.center(), 8, 11u)) {
     const auto section = object.section(wMp);
@@ -236,7 +237,9 @@ TEST(InteractionMatrix, WrongModelKeepsTheSignPattern) {
         if (std::abs(scaled(c)) < 0.3 * big || (r == 2 && c >= 2 && c <= 4)) continue;
         ++compared;
         EXPECT_EQ(std::signbit(L_true(r, c)), std::signbit(L_wrong(r, c)))
-            << poseText(wMp) << " entry (" << r << ", " << c << ")\nL_true\n" << L_true << "\nL_wrong\n" << L_wrong;
+            << poseText(wMp) << " entry (" << r << ", " << c << ")\nL_true\n"
+            << L_true << "\nL_wrong\n"
+            << L_wrong;
       }
     }
   }
@@ -335,8 +338,8 @@ TEST(ConditionNumber, FlagsPlanesParallelToASymmetryPlaneButNotATiltedSection) {
   const double cond_desired = cond(vpHomogeneousMatrix(0.0, 0.005, 0.004, 4 * deg, -6 * deg, 0.0));
   const double cond_symmetry = cond(vpHomogeneousMatrix(0.0, 0.005, 0.0, 0.0, 0.0, 0.0));
   const double cond_parallel = cond(vpHomogeneousMatrix(0.0, 0.005, 0.004, 0.0, 0.0, 0.0));
-  std::cout << "cond(L): desired pose " << cond_desired << ", symmetry plane " << cond_symmetry
-            << ", parallel plane " << cond_parallel << '\n';
+  std::cout << "cond(L): desired pose " << cond_desired << ", symmetry plane " << cond_symmetry << ", parallel plane "
+            << cond_parallel << '\n';
   EXPECT_FALSE(nearSingular(cond_desired));
   EXPECT_TRUE(nearSingular(cond_symmetry));
   EXPECT_TRUE(nearSingular(cond_parallel));

@@ -100,7 +100,7 @@ TEST(Moments, PolygonMatchesCoverageOfTheTrueSection) {
 
 TEST(Moments, NonConvexPolygonMatchesItsRasterisedCoverage) {
   // An L-shaped hexagon, rotated by 0.3 rad about (0, 0.035).
-  std::vector<Eigen::Vector2d> xy{{-0.010, 0.025}, {0.008, 0.025}, {0.008, 0.031},
+  std::vector<Eigen::Vector2d> xy{{-0.010, 0.025}, {0.008, 0.025},  {0.008, 0.031},
                                   {-0.003, 0.031}, {-0.003, 0.046}, {-0.010, 0.046}};
   const Eigen::Rotation2Dd R(0.3);
   for (Eigen::Vector2d& p : xy) p = Eigen::Vector2d(0.0, 0.035) + R * (p - Eigen::Vector2d(0.0, 0.035));

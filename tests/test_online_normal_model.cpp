@@ -21,8 +21,8 @@
 namespace usvs {
 namespace {
 
-constexpr int kDirections = 64;       ///< N, the contour samples of the tracker
-constexpr double kRate = 25.0;        ///< frames per second
+constexpr int kDirections = 64;  ///< N, the contour samples of the tracker
+constexpr double kRate = 25.0;   ///< frames per second
 constexpr double kDeg = M_PI / 180;
 /** Object size [m] that makes L's rotation columns comparable with its translation columns. */
 constexpr double kLength = 0.02;
@@ -110,13 +110,13 @@ OnlineModelConfig smoothing(double s) {
  *  that every direction is estimated, the mean angle error to the true normals is below 5°
  *  (15° for any one direction) and L's rows are within \p max_row_error of the exact model's
  *  (rowError()); prints the convergence every 5 frames. */
-void expectConvergence(double sigma_m, int frames, int burn_in, const OnlineModelConfig& config,
-                       double max_row_error) {
+void expectConvergence(double sigma_m, int frames, int burn_in, const OnlineModelConfig& config, double max_row_error) {
   const Ellipsoid e = object();
   const EllipsoidNormalModel truth(e);
   OnlineNormalModel model(config);
   std::mt19937 rng(20100601u);
-  std::cout << "noise " << sigma_m * 1e3 << " mm, slope smoothing " << config.slope_smoothing << "\n frame  mean_err_deg  fallback  keyframes  "
+  std::cout << "noise " << sigma_m * 1e3 << " mm, slope smoothing " << config.slope_smoothing
+            << "\n frame  mean_err_deg  fallback  keyframes  "
             << "L_row_err (xg yg alpha a l1)\n";
   double worst = 0.0;
   Eigen::Matrix<double, 5, 1> worst_L = Eigen::Matrix<double, 5, 1>::Zero();
@@ -132,8 +132,8 @@ void expectConvergence(double sigma_m, int frames, int burn_in, const OnlineMode
     const Eigen::Matrix<double, 5, 1> row_error = rowError(L, L_ref);
     if (k % 5 == 0 || k == frames - 1)
       std::cout << std::setw(6) << k << std::setw(14) << std::setprecision(3) << error_deg << std::setw(10)
-                << model.fallbackCount() << std::setw(11) << model.keyframes() << "   "
-                << row_error.transpose() << '\n';
+                << model.fallbackCount() << std::setw(11) << model.keyframes() << "   " << row_error.transpose()
+                << '\n';
     if (k == 0) {
       // The fallback's error: what a cylinder model costs here, so that 5° is a real bar.
       EXPECT_EQ(model.fallbackCount(), static_cast<std::size_t>(kDirections));
@@ -154,15 +154,19 @@ void expectConvergence(double sigma_m, int frames, int burn_in, const OnlineMode
     // printed, not judged.
     Eigen::Matrix<double, 5, 1> checked = row_error;
     if (sigma_m > 0) checked(2) = 0.0;
-    EXPECT_LT(checked.maxCoeff(), max_row_error) << "frame " << k << ", rows (xg yg alpha a l1) " << row_error.transpose()
-                                       << "\nL\n" << L << "\nL_exact\n" << L_ref;
+    EXPECT_LT(checked.maxCoeff(), max_row_error)
+        << "frame " << k << ", rows (xg yg alpha a l1) " << row_error.transpose() << "\nL\n"
+        << L << "\nL_exact\n"
+        << L_ref;
   }
   std::cout << "worst mean angle error from frame " << burn_in << ": " << worst
             << " deg; worst L row errors: " << worst_L.transpose() << '\n';
 }
 
 /** The local fits alone (no slope smoothing): L within 10 % of the exact model's. */
-TEST(OnlineNormalModel, ConvergesToTheTrueNormalsOfAnExactEllipsoid) { expectConvergence(0.0, 100, 25, smoothing(0), 0.10); }
+TEST(OnlineNormalModel, ConvergesToTheTrueNormalsOfAnExactEllipsoid) {
+  expectConvergence(0.0, 100, 25, smoothing(0), 0.10);
+}
 
 TEST(OnlineNormalModel, ConvergesWithSegmentationNoise) { expectConvergence(0.05e-3, 100, 25, smoothing(0), 0.10); }
 
@@ -180,7 +184,8 @@ TEST(OnlineNormalModel, ConvergesWithTheDefaultSlopeSmoothing) {
 
 /** Slope of direction n of \p model in the probe frame: tan of its normal's angle out of the
  *  image plane, n_z / ‖(n_x, n_y)‖, and the in-plane unit direction of the normal. */
-std::pair<double, Eigen::Vector2d> slope(const OnlineNormalModel& model, std::size_t n, const vpHomogeneousMatrix& wMp) {
+std::pair<double, Eigen::Vector2d> slope(const OnlineNormalModel& model, std::size_t n,
+                                         const vpHomogeneousMatrix& wMp) {
   const Eigen::Vector3d p = toEigen(wMp.getRotationMatrix()).transpose() * model.normal(Eigen::Vector3d::Zero(), n);
   return {p.z() / p.head<2>().norm(), p.head<2>().normalized()};
 }

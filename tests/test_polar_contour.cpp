@@ -12,13 +12,13 @@
 #include <sstream>
 #include <tuple>
 
+#include "scenes.h"
 #include "usvs/ContourInitialisation.h"
 #include "usvs/Error.h"
 #include "usvs/GroundTruth.h"
 #include "usvs/PolarContour.h"
 #include "usvs/Preprocessing.h"
 #include "usvs/Simulator.h"
-#include "scenes.h"
 #include "usvs/SpeckleSimulator.h"
 
 #include <visp3/core/vpThetaUVector.h>
@@ -43,8 +43,7 @@ Scene& scene(const std::string& name) {
 
 /** probe.desired moved in the probe frame by \p dt [m] and rotated by the θu vector \p dr [rad]. */
 Pose moved(const Config& config, const Eigen::Vector3d& dt, const Eigen::Vector3d& dr) {
-  const vpHomogeneousMatrix delta(vpTranslationVector(dt.x(), dt.y(), dt.z()),
-                                  vpThetaUVector(dr.x(), dr.y(), dr.z()));
+  const vpHomogeneousMatrix delta(vpTranslationVector(dt.x(), dt.y(), dt.z()), vpThetaUVector(dr.x(), dr.y(), dr.z()));
   return Pose::fromMatrix(config.probe.desired.matrix() * delta);
 }
 
@@ -84,13 +83,13 @@ std::string describe(const Pose& p) {
 /** Errors of a contour against the true section. */
 struct Accuracy {
   double dice = 0, area_rel = 0, centroid_px = 0, mean_distance_px = 0;
-  double area_signed = 0;           ///< (a − a_true)/a_true
+  double area_signed = 0;                 ///< (a − a_true)/a_true
   Eigen::Vector2d centroid_signed{0, 0};  ///< centroid − true centroid [px]
   std::string text() const {
     std::ostringstream os;
     os << "Dice " << dice << ", area error " << 100 * area_rel << " % (signed " << 100 * area_signed
-       << " %), centroid error " << centroid_px << " px (" << centroid_signed.transpose()
-       << "), mean radial distance " << mean_distance_px << " px";
+       << " %), centroid error " << centroid_px << " px (" << centroid_signed.transpose() << "), mean radial distance "
+       << mean_distance_px << " px";
     return os.str();
   }
 };
@@ -312,8 +311,10 @@ IntensityMaps meanPowerImage(const Scene& s, const Pose& pose) {
   constexpr double kWeights[5] = {0.0199532421, 0.3936193232, 0.9453087205, 0.3936193232, 0.0199532421};
   cv::Mat1f inside(g.height, g.width, 0.f);
   for (int i = 0; i < 5; ++i) {
-    const vpHomogeneousMatrix dz(vpTranslationVector(0, 0, std::sqrt(2.0) * sigma_z * kNodes[i]), vpThetaUVector(0, 0, 0));
-    inside += float(kWeights[i] / std::sqrt(M_PI)) * trueSection(*s.simulator->object(), pose.matrix() * dz, g, 8).coverage.pixels;
+    const vpHomogeneousMatrix dz(vpTranslationVector(0, 0, std::sqrt(2.0) * sigma_z * kNodes[i]),
+                                 vpThetaUVector(0, 0, 0));
+    inside += float(kWeights[i] / std::sqrt(M_PI)) *
+              trueSection(*s.simulator->object(), pose.matrix() * dz, g, 8).coverage.pixels;
   }
   cv::GaussianBlur(inside, inside, cv::Size(), us.lateral_fwhm_m * to_sigma / g.pixel_m,
                    PointSpreadFunction::axialFwhm(us) * to_sigma / g.pixel_m, cv::BORDER_REPLICATE);
@@ -326,7 +327,8 @@ IntensityMaps meanPowerImage(const Scene& s, const Pose& pose) {
   for (int v = 0; v < g.height; ++v)
     for (int u = 0; u < g.width; ++u) {
       const double depth = std::max(0.0, transformPoint(pose.matrix(), Eigen::Vector3d(g.x(u), g.y(v), 0)).y());
-      const double p = (p_in * inside(v, u) + p_out * (1 - inside(v, u))) * std::pow(10.0, -residual_db_per_m * depth / 10);
+      const double p =
+          (p_in * inside(v, u) + p_out * (1 - inside(v, u))) * std::pow(10.0, -residual_db_per_m * depth / 10);
       J.pixels(v, u) = float(std::max(p, floor));
     }
   const double sigma = s.config.contour.smoothing_px;
@@ -643,10 +645,10 @@ TEST(PolarContour, EggFromAFarCircle) { coldStartAtRandomPoses("egg", true, kEgg
 TEST(PolarContour, HeartInWaterFromAFarCircle) { coldStartAtRandomPoses("heart", true, kHeartColdFloor); }
 // Without speckle the method meets issue 4's targets, with margin but for the heart's area:
 // what separates the speckled results from them is the speckle (see
-// kEllipsoidTrackingFloor), not a bias of the method. Measured: worst Dice 0.998, 0.996, 0.986; area 0.21, 0.23, 1.90 %; centroid
-// 0.06, 0.09, 0.18 px (ellipsoid, egg, heart). The heart's 1.9 % (seed 17, 0.24 px outside
-// all round) is the slice thickness: the image shows the section averaged over the 1 mm
-// elevation beam, larger there than the section of the plane itself.
+// kEllipsoidTrackingFloor), not a bias of the method. Measured: worst Dice 0.998, 0.996, 0.986; area 0.21, 0.23, 1.90
+// %; centroid 0.06, 0.09, 0.18 px (ellipsoid, egg, heart). The heart's 1.9 % (seed 17, 0.24 px outside all round) is
+// the slice thickness: the image shows the section averaged over the 1 mm elevation beam, larger there than the section
+// of the plane itself.
 constexpr Bounds kWithoutSpeckle{0.985, 0.3, 0.02, 0.2};
 TEST(PolarContour, EllipsoidWithoutSpeckle) { withoutSpeckleAtRandomPoses("ellipsoid", kWithoutSpeckle); }
 TEST(PolarContour, EggWithoutSpeckle) { withoutSpeckleAtRandomPoses("egg", kWithoutSpeckle); }
@@ -832,8 +834,8 @@ std::pair<double, double> speckledDiscErrors(double inside, double outside, int 
 // exactly erf-shaped, such weights bias the egg's centroid by −0.27 px (PolarContour.h).
 TEST(PolarContour, EdgeFitCutsTheCentroidErrorOnSpeckledDiscs) {
   constexpr int kTrials = 30;
-  for (const auto& [inside, outside, name] : {std::tuple{1.0, 1e-5, "bright disc in water"},
-                                              std::tuple{1.0 / 16, 1.0, "dark disc in tissue"}}) {
+  for (const auto& [inside, outside, name] :
+       {std::tuple{1.0, 1e-5, "bright disc in water"}, std::tuple{1.0 / 16, 1.0, "dark disc in tissue"}}) {
     const auto [area_without, centroid_without] = speckledDiscErrors(inside, outside, 0, kTrials);
     const auto [area_with, centroid_with] = speckledDiscErrors(inside, outside, 3, kTrials);
     std::cout << name << ", over " << kTrials << " speckle patterns, mean area error and RMS centroid error: without "
@@ -856,8 +858,9 @@ TEST(PolarContour, HalfWayLevelOfABlurredDiscIsCorrectedForItsCurvature) {
     for (int u = 0; u < g.width; ++u) {
       int in = 0;
       for (int i = 0; i < kSuper * kSuper; ++i)
-        in += (Eigen::Vector2d(u + (i % kSuper + 0.5) / kSuper - 0.5, v + (i / kSuper + 0.5) / kSuper - 0.5) - c)
-                  .norm() < R;
+        in +=
+            (Eigen::Vector2d(u + (i % kSuper + 0.5) / kSuper - 0.5, v + (i / kSuper + 0.5) / kSuper - 0.5) - c).norm() <
+            R;
       J.pixels(v, u) = float(0.01 + 0.99 * in / (kSuper * kSuper));
     }
   IntensityMaps maps{J, FloatImage(g)};

@@ -107,8 +107,8 @@ TEST_F(HomogeneousTissue, SpeckleWidthsMatchPsfWithin15Percent) {
   for (int a = 0; a < 3; ++a) {
     const double w = speckleFwhm(*volume_, us, a);
     std::cout << axis[a] << " speckle -6 dB width " << w * 1e3 << " mm, PSF " << expected[a] * 1e3 << " mm\n";
-    EXPECT_NEAR(w / expected[a], 1.0, 0.15) << axis[a] << ": speckle " << w * 1e3 << " mm, PSF " << expected[a] * 1e3
-                                            << " mm";
+    EXPECT_NEAR(w / expected[a], 1.0, 0.15)
+        << axis[a] << ": speckle " << w * 1e3 << " mm, PSF " << expected[a] * 1e3 << " mm";
   }
 }
 
@@ -131,14 +131,15 @@ TEST(SpeckleSimulator, ObjectContrastToNoiseRatioAsConfigured) {
       for (int i = 0; i < g.size.x(); ++i) {
         const Eigen::Vector3d P = g.toWorld(Eigen::Vector3d(i, j, k));
         const double dB = v.at(i, j, k) * c.ultrasound.dynamic_range_db / 255.0;
-        const bool inside_deep = egg->contains(P + Eigen::Vector3d(0, margin, 0)) &&
-                                 egg->contains(P - Eigen::Vector3d(0, margin, 0)) &&
-                                 egg->contains(P + Eigen::Vector3d(margin, 0, 0)) &&
-                                 egg->contains(P - Eigen::Vector3d(margin, 0, 0));
+        const bool inside_deep =
+            egg->contains(P + Eigen::Vector3d(0, margin, 0)) && egg->contains(P - Eigen::Vector3d(0, margin, 0)) &&
+            egg->contains(P + Eigen::Vector3d(margin, 0, 0)) && egg->contains(P - Eigen::Vector3d(margin, 0, 0));
         const bool outside_far = !egg->contains(P + Eigen::Vector3d(0, margin, 0)) &&
                                  !egg->contains(P - Eigen::Vector3d(0, margin, 0)) && !egg->contains(P);
-        if (inside_deep) in.push_back(dB);
-        else if (outside_far) out.push_back(dB);
+        if (inside_deep)
+          in.push_back(dB);
+        else if (outside_far)
+          out.push_back(dB);
       }
   ASSERT_GT(in.size(), 10000u);
   ASSERT_GT(out.size(), 10000u);

@@ -80,16 +80,15 @@ TEST(MetaImage, RefusesCorruptFiles) {
   EXPECT_NE(variant("DimSize = 23 17 9", "DimSize = 23 17 10").find("bytes"), std::string::npos);
   EXPECT_NE(variant("MET_UCHAR", "MET_FLOAT").find("ElementType"), std::string::npos);
   EXPECT_NE(variant("CompressedData = False", "CompressedData = True").find("CompressedData"), std::string::npos);
-  EXPECT_NE(variant("TransformMatrix = 1 0 0 0 1 0 0 0 1", "TransformMatrix = 0 1 0 1 0 0 0 0 1").find("TransformMatrix"),
-            std::string::npos);
+  EXPECT_NE(
+      variant("TransformMatrix = 1 0 0 0 1 0 0 0 1", "TransformMatrix = 0 1 0 1 0 0 0 0 1").find("TransformMatrix"),
+      std::string::npos);
   EXPECT_NE(variant("ElementDataFile = v.raw", "ElementDataFile = missing.raw").find("ElementDataFile"),
             std::string::npos);
   EXPECT_NE(variant("NDims = 3", "Garbage line").find("Key = Value"), std::string::npos);
-  EXPECT_NE(errorOf([&] { readMetaImage((dir / "absent.mhd").string(), kMax); }).find("absent.mhd"),
-            std::string::npos);
+  EXPECT_NE(errorOf([&] { readMetaImage((dir / "absent.mhd").string(), kMax); }).find("absent.mhd"), std::string::npos);
   // Too large for the memory limit: refused from the header, before allocating.
-  EXPECT_NE(variant("DimSize = 23 17 9", "DimSize = 100000 100000 100000").find("max_memory_mb"),
-            std::string::npos);
+  EXPECT_NE(variant("DimSize = 23 17 9", "DimSize = 100000 100000 100000").find("max_memory_mb"), std::string::npos);
 }
 
 TEST(PngStack, RoundTripOfParallelSlices) {

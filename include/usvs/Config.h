@@ -18,29 +18,29 @@ namespace usvs {
 
 /** The true object in the simulated volume (world frame). */
 struct ObjectConfig {
-  std::string shape = "egg";                                  ///< ellipsoid | egg | lobed
-  Eigen::Vector3d center_m{0.0, 0.040, 0.0};                  ///< key center_mm
-  Eigen::Vector3d semi_axes_m{0.020, 0.012, 0.010};           ///< key semi_axes_mm: a, b, c
-  Eigen::Vector3d rotation_rad = Eigen::Vector3d::Zero();     ///< key rotation_deg: θu of the object axes
-  double egg_k = 0.25;            ///< egg: (y'/b)² + (z'/c)² ≤ (1 − (x'/a)²)(1 + k·x'/a)²
-  int lobes = 3;                  ///< lobed: number of lobes around z'
-  double lobe_amplitude = 0.25;   ///< lobed: relative radial modulation, in [0, 0.6]
+  std::string shape = "egg";                               ///< ellipsoid | egg | lobed
+  Eigen::Vector3d center_m{0.0, 0.040, 0.0};               ///< key center_mm
+  Eigen::Vector3d semi_axes_m{0.020, 0.012, 0.010};        ///< key semi_axes_mm: a, b, c
+  Eigen::Vector3d rotation_rad = Eigen::Vector3d::Zero();  ///< key rotation_deg: θu of the object axes
+  double egg_k = 0.25;                                     ///< egg: (y'/b)² + (z'/c)² ≤ (1 − (x'/a)²)(1 + k·x'/a)²
+  int lobes = 3;                                           ///< lobed: number of lobes around z'
+  double lobe_amplitude = 0.25;                            ///< lobed: relative radial modulation, in [0, 0.6]
 };
 
 /** Parameters of the online normal estimate (OnlineNormalModel.h gives the equations), and
  *  of the excitation that the loop adds while directions are still on the fallback. */
 struct OnlineModelConfig {
-  double forgetting_factor = 0.95;        ///< λ of (4), in (0, 1]: weight of a key frame relative to the next
-  int max_keyframes = 40;                 ///< key frames kept: 4 mm of elevation travel at δ_kf, λ^40 ≈ 0.13
-  int neighbours = 2;                     ///< k of (2): samples on each side of the nearest point, ≥ 1
-  double neighbourhood_radius_m = 5e-3;   ///< r of (2) [m]: support of the spatial kernel
-  double keyframe_motion_m = 0.1e-3;      ///< δ_kf of (8) [m]
-  double min_excitation_m = 0.3e-3;       ///< E_min of (7) [m]
-  double robust_threshold_m = 0.2e-3;     ///< δ of (4) [m], Huber's threshold on the residual along e_m
-  int robust_iterations = 3;              ///< reweighting passes of (4) after the least-squares one, ≥ 0
-  double slope_smoothing = 8.0;           ///< s of (9) [contour samples]: σ of the Gaussian over the directions (0: none)
-  double excitation_m = 1e-3;             ///< key excitation_mm: amplitude of the elevation dither while on the fallback
-  double excitation_hz = 0.5;             ///< its frequency
+  double forgetting_factor = 0.95;       ///< λ of (4), in (0, 1]: weight of a key frame relative to the next
+  int max_keyframes = 40;                ///< key frames kept: 4 mm of elevation travel at δ_kf, λ^40 ≈ 0.13
+  int neighbours = 2;                    ///< k of (2): samples on each side of the nearest point, ≥ 1
+  double neighbourhood_radius_m = 5e-3;  ///< r of (2) [m]: support of the spatial kernel
+  double keyframe_motion_m = 0.1e-3;     ///< δ_kf of (8) [m]
+  double min_excitation_m = 0.3e-3;      ///< E_min of (7) [m]
+  double robust_threshold_m = 0.2e-3;    ///< δ of (4) [m], Huber's threshold on the residual along e_m
+  int robust_iterations = 3;             ///< reweighting passes of (4) after the least-squares one, ≥ 0
+  double slope_smoothing = 8.0;  ///< s of (9) [contour samples]: σ of the Gaussian over the directions (0: none)
+  double excitation_m = 1e-3;    ///< key excitation_mm: amplitude of the elevation dither while on the fallback
+  double excitation_hz = 0.5;    ///< its frequency
 };
 
 /** Where the interaction matrix takes its surface normals from. */
@@ -49,10 +49,10 @@ struct ModelConfig {
    *  OnlineNormalModel.h) | ground_truth (the simulated object's true normals, TrueSurfaceNormals:
    *  the exact model, a reference for the others; volume.source synthetic only). */
   std::string kind = "ellipsoid";
-  Eigen::Vector3d center_m{0.0, 0.040, 0.0};                  ///< key center_mm
-  Eigen::Vector3d semi_axes_m{0.020, 0.012, 0.010};           ///< key semi_axes_mm
-  Eigen::Vector3d rotation_rad = Eigen::Vector3d::Zero();     ///< key rotation_deg
-  OnlineModelConfig online;                                   ///< kind online only
+  Eigen::Vector3d center_m{0.0, 0.040, 0.0};               ///< key center_mm
+  Eigen::Vector3d semi_axes_m{0.020, 0.012, 0.010};        ///< key semi_axes_mm
+  Eigen::Vector3d rotation_rad = Eigen::Vector3d::Zero();  ///< key rotation_deg
+  OnlineModelConfig online;                                ///< kind online only
 };
 
 /** Desired (teach-by-showing) and initial probe poses in the world frame. */
@@ -63,58 +63,58 @@ struct ProbeConfig {
 
 /** Convolution-model B-mode simulator parameters (../shared/method.md, last section). */
 struct UltrasoundConfig {
-  double center_frequency_hz = 7.5e6;     ///< key center_frequency_mhz
-  double fractional_bandwidth = 0.6;      ///< −6 dB bandwidth / centre frequency
-  double lateral_fwhm_m = 0.5e-3;         ///< key lateral_fwhm_mm: −6 dB width of the lateral PSF
-  double elevation_fwhm_m = 1.0e-3;       ///< key elevation_fwhm_mm
+  double center_frequency_hz = 7.5e6;  ///< key center_frequency_mhz
+  double fractional_bandwidth = 0.6;   ///< −6 dB bandwidth / centre frequency
+  double lateral_fwhm_m = 0.5e-3;      ///< key lateral_fwhm_mm: −6 dB width of the lateral PSF
+  double elevation_fwhm_m = 1.0e-3;    ///< key elevation_fwhm_mm
   double speed_of_sound_m_s = 1540.0;
-  double attenuation_db_cm_mhz = 0.5;     ///< one-way attenuation slope
-  double tgc_compensation = 0.9;          ///< fraction of the round-trip attenuation undone by TGC, [0, 1]
-  double dynamic_range_db = 50.0;         ///< log-compression range mapped onto 0..255
-  double display_top_db = 18.0;           ///< white level, dB above the RMS echo of 0 dB tissue
-  double background_echogenicity_db = 0.0;///< medium around the object (≤ −60: anechoic water)
-  double object_echogenicity_db = -12.0;  ///< inside the object
-  double shadow_db = 0.0;                 ///< extra attenuation behind the object along depth (0: off)
-  double frame_noise_gray = 3.0;          ///< per-frame acquisition noise std [grey levels] (0: off)
+  double attenuation_db_cm_mhz = 0.5;       ///< one-way attenuation slope
+  double tgc_compensation = 0.9;            ///< fraction of the round-trip attenuation undone by TGC, [0, 1]
+  double dynamic_range_db = 50.0;           ///< log-compression range mapped onto 0..255
+  double display_top_db = 18.0;             ///< white level, dB above the RMS echo of 0 dB tissue
+  double background_echogenicity_db = 0.0;  ///< medium around the object (≤ −60: anechoic water)
+  double object_echogenicity_db = -12.0;    ///< inside the object
+  double shadow_db = 0.0;                   ///< extra attenuation behind the object along depth (0: off)
+  double frame_noise_gray = 3.0;            ///< per-frame acquisition noise std [grey levels] (0: off)
 };
 
 /** The B-mode volume: synthetic (built and cached) or loaded from files. */
 struct VolumeConfig {
-  std::string source = "synthetic";                 ///< synthetic | png_stack | mhd
-  std::string path;                                 ///< mhd: the .mhd file; png_stack: folder of PNG slices
-  Eigen::Vector3d min_m{-0.035, 0.0, -0.025};       ///< key min_mm: synthetic extent, world frame
-  Eigen::Vector3d max_m{0.035, 0.066, 0.025};       ///< key max_mm
-  Eigen::Vector3d voxel_m{0.15e-3, 0.05e-3, 0.3e-3};///< key voxel_mm: synthetic voxel size (x, y, z)
-  Eigen::Vector2d stack_pixel_m{0.2e-3, 0.2e-3};    ///< key stack_pixel_mm: png_stack column, row size
-  double stack_spacing_m = 0.5e-3;                  ///< key stack_spacing_mm: png_stack slice spacing (z)
-  Eigen::Vector3d stack_origin_m = Eigen::Vector3d::Zero(); ///< key stack_origin_mm: first pixel of first slice
-  std::string cache_dir = ".usvs_cache";            ///< synthetic volumes are cached here, keyed by parameters
-  double max_memory_mb = 2048.0;                    ///< volumes larger than this are refused before allocation
+  std::string source = "synthetic";                          ///< synthetic | png_stack | mhd
+  std::string path;                                          ///< mhd: the .mhd file; png_stack: folder of PNG slices
+  Eigen::Vector3d min_m{-0.035, 0.0, -0.025};                ///< key min_mm: synthetic extent, world frame
+  Eigen::Vector3d max_m{0.035, 0.066, 0.025};                ///< key max_mm
+  Eigen::Vector3d voxel_m{0.15e-3, 0.05e-3, 0.3e-3};         ///< key voxel_mm: synthetic voxel size (x, y, z)
+  Eigen::Vector2d stack_pixel_m{0.2e-3, 0.2e-3};             ///< key stack_pixel_mm: png_stack column, row size
+  double stack_spacing_m = 0.5e-3;                           ///< key stack_spacing_mm: png_stack slice spacing (z)
+  Eigen::Vector3d stack_origin_m = Eigen::Vector3d::Zero();  ///< key stack_origin_mm: first pixel of first slice
+  std::string cache_dir = ".usvs_cache";                     ///< synthetic volumes are cached here, keyed by parameters
+  double max_memory_mb = 2048.0;                             ///< volumes larger than this are refused before allocation
 };
 
 /** When the loop counts as converged: every |s_i − s*_i| below its tolerance for
  *  hold_frames consecutive frames (the area's tolerance is relative to a*). */
 struct ConvergenceConfig {
-  double xg_m = 0.1e-3;            ///< key xg_mm
-  double yg_m = 0.1e-3;            ///< key yg_mm
+  double xg_m = 0.1e-3;                 ///< key xg_mm
+  double yg_m = 0.1e-3;                 ///< key yg_mm
   double alpha_rad = 0.5 * M_PI / 180;  ///< key alpha_deg
-  double area_fraction = 0.01;     ///< key area_percent
-  double l1_m = 0.1e-3;            ///< key l1_mm
+  double area_fraction = 0.01;          ///< key area_percent
+  double l1_m = 0.1e-3;                 ///< key l1_mm
   int hold_frames = 10;
 };
 
 /** Visual servoing loop parameters. */
 struct ServoConfig {
-  double gain = 0.3;          ///< λ of v = −λ L̂⁺ (s − s*) [1/s]
+  double gain = 0.3;  ///< λ of v = −λ L̂⁺ (s − s*) [1/s]
   /** L̂ of the law, as vpServo's interaction-matrix types: current L(s) (the paper's law) |
    *  desired L* = L(s*), constant | mean (L + L*)/2. desired and mean need model.kind ellipsoid. */
   std::string interaction = "current";
-  double rate_hz = 25.0;      ///< control and image rate
+  double rate_hz = 25.0;  ///< control and image rate
   int max_iterations = 2000;
-  double max_linear_speed_m_s = 10e-3;          ///< key max_linear_speed_mm_s: the screw is scaled down to it
+  double max_linear_speed_m_s = 10e-3;               ///< key max_linear_speed_mm_s: the screw is scaled down to it
   double max_angular_speed_rad_s = 10 * M_PI / 180;  ///< key max_angular_speed_deg_s
-  int latency_frames = 0;     ///< frames between an image and the command computed from it reaching the robot
-  int max_held_frames = 5;    ///< consecutive dropped (black or frozen) frames held with zero velocity before stopping
+  int latency_frames = 0;   ///< frames between an image and the command computed from it reaching the robot
+  int max_held_frames = 5;  ///< consecutive dropped (black or frozen) frames held with zero velocity before stopping
   ConvergenceConfig convergence;
 };
 
@@ -123,17 +123,17 @@ struct FaultConfig {
   int drop_period = 0;              ///< every drop_period-th frame starts a drop (0: none)
   int drop_burst = 1;               ///< consecutive frames lost per drop
   std::string drop_kind = "black";  ///< black (no signal) | frozen (the previous frame again)
-  double shadow_width_m = 0;        ///< key shadow_width_mm: a shadow band sweeping laterally across the image (0: none)
-  double shadow_db = 20;            ///< attenuation inside the band
-  double shadow_speed_m_s = 2e-3;   ///< key shadow_speed_mm_s: lateral speed of the band, from the left edge
+  double shadow_width_m = 0;       ///< key shadow_width_mm: a shadow band sweeping laterally across the image (0: none)
+  double shadow_db = 20;           ///< attenuation inside the band
+  double shadow_speed_m_s = 2e-3;  ///< key shadow_speed_mm_s: lateral speed of the band, from the left edge
 };
 
 /** The least-squares edge fit that refines the converged contour on the unsmoothed
  *  intensity (PolarContour.h, eq. E). */
 struct EdgeFitConfig {
-  int iterations = 3;          ///< Gauss–Newton iterations after each convergence (0: no edge fit)
-  double sigma_px = 0.7;       ///< σ_e of the erf edge profile the fit matches [px]
-  double noise_floor = 1.5;    ///< ε: weights 1/(|μ| + ε|c_out − c_in|)², in units of the contrast
+  int iterations = 3;        ///< Gauss–Newton iterations after each convergence (0: no edge fit)
+  double sigma_px = 0.7;     ///< σ_e of the erf edge profile the fit matches [px]
+  double noise_floor = 1.5;  ///< ε: weights 1/(|μ| + ε|c_out − c_in|)², in units of the contrast
 };
 
 /** The polar Fourier active contour of the segmentation (paper eqs. 4–7, PolarContour.h)
@@ -144,23 +144,24 @@ struct ContourConfig {
   std::string intensity = "power";  ///< image the region force acts on: power | envelope | log (grey levels)
   double dynamic_range_db = 50.0;   ///< log compression of the grey levels, undone for power and envelope [dB]
   double smoothing_px = 2.0;        ///< σ of the Gaussian smoothing of the intensity [px]
-  double psf_sigma_px = 0.55;       ///< σ of the image's own blur of the power, |PSF|² in-plane (RMS of lateral and axial) [px]
-  double region_weight_px = 3.0;    ///< w: radial speed of the region force at full contrast [px per step]
-  double length_weight = 1e-4;      ///< α_s of E_int (length, eq. 5) [1/px per step]
-  double curvature_weight = 1e-5;   ///< β_s of E_int (curvature, eq. 5) [px per step]
-  double area_weight = 0.0;         ///< λ_a of the area term λ_a·S (> 0 shrinks, a balloon) [1/px per step]
-  double step = 1.0;                ///< τ of the semi-implicit step (C/τ + K) q⁺ = (C/τ) q + Q(q)
-  double band_px = 8.0;             ///< width of the bands of the region means, and of the edge probe [px]
-  int mean_harmonics = 2;           ///< L: harmonics of the angular fit of the local means c_in(θ), c_out(θ)
-  int capture_harmonics = 3;        ///< cold start: harmonics the capture phase (global means) moves
-  double capture_tolerance_px = 0.1;///< cold start: the capture phase stops below this RMS motion [px]
-  double tolerance_px = 0.02;       ///< converged when the RMS radial motion of a step is below this [px]
-  int max_iterations = 300;         ///< steps before giving up (status not_converged)
-  std::string contrast = "auto";    ///< object vs surroundings: auto | dark | bright
-  double min_contrast_db = 3.0;     ///< failure below this inside/outside contrast [dB]
-  double min_edge_support = 0.7;    ///< failure when fewer contour samples see a local edge of the right sign
-  double min_radius_px = 4.0;       ///< failure (collapsed) below this mean radius [px]
-  double init_smoothing_px = 4.0;   ///< σ of the smoothing before the automatic (Otsu) initialisation [px]
+  double psf_sigma_px =
+      0.55;  ///< σ of the image's own blur of the power, |PSF|² in-plane (RMS of lateral and axial) [px]
+  double region_weight_px = 3.0;      ///< w: radial speed of the region force at full contrast [px per step]
+  double length_weight = 1e-4;        ///< α_s of E_int (length, eq. 5) [1/px per step]
+  double curvature_weight = 1e-5;     ///< β_s of E_int (curvature, eq. 5) [px per step]
+  double area_weight = 0.0;           ///< λ_a of the area term λ_a·S (> 0 shrinks, a balloon) [1/px per step]
+  double step = 1.0;                  ///< τ of the semi-implicit step (C/τ + K) q⁺ = (C/τ) q + Q(q)
+  double band_px = 8.0;               ///< width of the bands of the region means, and of the edge probe [px]
+  int mean_harmonics = 2;             ///< L: harmonics of the angular fit of the local means c_in(θ), c_out(θ)
+  int capture_harmonics = 3;          ///< cold start: harmonics the capture phase (global means) moves
+  double capture_tolerance_px = 0.1;  ///< cold start: the capture phase stops below this RMS motion [px]
+  double tolerance_px = 0.02;         ///< converged when the RMS radial motion of a step is below this [px]
+  int max_iterations = 300;           ///< steps before giving up (status not_converged)
+  std::string contrast = "auto";      ///< object vs surroundings: auto | dark | bright
+  double min_contrast_db = 3.0;       ///< failure below this inside/outside contrast [dB]
+  double min_edge_support = 0.7;      ///< failure when fewer contour samples see a local edge of the right sign
+  double min_radius_px = 4.0;         ///< failure (collapsed) below this mean radius [px]
+  double init_smoothing_px = 4.0;     ///< σ of the smoothing before the automatic (Otsu) initialisation [px]
   EdgeFitConfig edge_fit;
 };
 
@@ -192,8 +193,7 @@ std::string defaultConfigPath();
 Config loadConfig(const std::string& path, const std::vector<std::string>& overrides = {});
 
 /** loadConfig() from YAML text; \p name stands for the file in messages. */
-Config loadConfigText(const std::string& yaml, const std::string& name,
-                      const std::vector<std::string>& overrides = {});
+Config loadConfigText(const std::string& yaml, const std::string& name, const std::vector<std::string>& overrides = {});
 
 /** The full config as YAML in file units (mm, deg), every key present: what config.yaml holds. */
 std::string toYaml(const Config& config);

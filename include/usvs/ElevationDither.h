@@ -46,9 +46,9 @@ class ElevationDither {
  private:
   double amplitude_m_, frequency_hz_, dt_;
   double side_ = 1.0;
-  int frames_ = 0;        ///< dithered frames since the start or the decision
+  int frames_ = 0;  ///< dithered frames since the start or the decision
   bool decided_ = false;
-  double a0_ = 0.0;       ///< the area at the first dithered frame [m²]
+  double a0_ = 0.0;  ///< the area at the first dithered frame [m²]
 };
 
 }  // namespace usvs

@@ -5,8 +5,8 @@
  *  the interaction matrix (../shared/method.md, "Interaction matrix") and as ground truth. */
 #include <optional>
 
-#include <Eigen/Core>
 #include <visp3/core/vpHomogeneousMatrix.h>
+#include <Eigen/Core>
 
 #include "usvs/Moments.h"
 

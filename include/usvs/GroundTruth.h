@@ -15,10 +15,10 @@ namespace usvs {
 
 /** The true section S of the object by the image plane. */
 struct TrueSection {
-  FloatImage coverage;   ///< fraction of each pixel inside S, in [0, 1]
-  Moments moments;       ///< exact for an ellipsoid (closed form), else from dense sampling
+  FloatImage coverage;  ///< fraction of each pixel inside S, in [0, 1]
+  Moments moments;      ///< exact for an ellipsoid (closed form), else from dense sampling
   Features features;
-  bool cuts = false;     ///< whether the plane cuts the object inside the image at all
+  bool cuts = false;  ///< whether the plane cuts the object inside the image at all
 };
 
 /** The true section at probe pose wMp on the image grid. An ellipsoid uses its closed

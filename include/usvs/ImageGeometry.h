@@ -12,9 +12,9 @@ namespace usvs {
  *  x = (u − u0)·s, y = v·s with u0 = (width − 1)/2 and s = pixel_m (metres).
  *  x is lateral, y axial (depth, into the tissue); the transducer face is y = 0. */
 struct ImageGeometry {
-  int width = 256;         ///< columns [px]
-  int height = 256;        ///< rows [px]
-  double pixel_m = 0.2e-3; ///< square pixel size [m]
+  int width = 256;          ///< columns [px]
+  int height = 256;         ///< rows [px]
+  double pixel_m = 0.2e-3;  ///< square pixel size [m]
 
   double u0() const { return 0.5 * (width - 1); }
   /** Lateral coordinate x [m] of column u [px]. */

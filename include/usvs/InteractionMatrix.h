@@ -11,8 +11,8 @@
 #include <utility>
 #include <vector>
 
-#include <Eigen/Core>
 #include <visp3/core/vpHomogeneousMatrix.h>
+#include <Eigen/Core>
 
 #include "usvs/Moments.h"
 #include "usvs/SurfaceNormalModel.h"
@@ -40,7 +40,7 @@ constexpr double kDefaultGrazingThreshold = 1e-2;
  *  the probe frame, τ the grazing threshold. Dimensionless, one per contour point. */
 struct SurfaceSlopes {
   std::vector<Eigen::Vector2d> K;
-  std::size_t grazing_points = 0;   ///< points where nx² + ny² < τ² (K regularised there)
+  std::size_t grazing_points = 0;  ///< points where nx² + ny² < τ² (K regularised there)
 };
 
 /** The slopes K at each contour point (x, y) [m] of the probe plane, the point lifted to
@@ -88,7 +88,7 @@ FeaturesInteraction featuresInteraction(const Moments& m, const MomentsInteracti
 /** What the loop may log about one interaction matrix. */
 struct InteractionDiagnostics {
   std::size_t contour_points = 0;
-  std::size_t grazing_points = 0;   ///< contour points with a regularised K (see SurfaceSlopes)
+  std::size_t grazing_points = 0;  ///< contour points with a regularised K (see SurfaceSlopes)
 };
 
 /** An interaction matrix and its diagnostics. */

@@ -72,8 +72,8 @@ class EggShape : public ObjectShape {
  *  n lobes around z' with relative amplitude A; F = |P'|/r(d) − 1. */
 class LobedShape : public ObjectShape {
  public:
-  LobedShape(const Eigen::Vector3d& center_m, const Eigen::Vector3d& semi_axes_m, const Eigen::Matrix3d& wRo,
-             int lobes, double amplitude);
+  LobedShape(const Eigen::Vector3d& center_m, const Eigen::Vector3d& semi_axes_m, const Eigen::Matrix3d& wRo, int lobes,
+             double amplitude);
 
  protected:
   double Fo(const Eigen::Vector3d& oP) const override;

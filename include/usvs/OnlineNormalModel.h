@@ -59,8 +59,8 @@
 #include <deque>
 #include <vector>
 
-#include <Eigen/Core>
 #include <visp3/core/vpHomogeneousMatrix.h>
+#include <Eigen/Core>
 
 #include "usvs/Config.h"
 #include "usvs/SurfaceNormalModel.h"
@@ -114,7 +114,7 @@ class OnlineNormalModel : public SurfaceNormalModel {
   };
   /** The estimate of one direction. */
   struct Estimate {
-    Eigen::Vector3d wN = Eigen::Vector3d::Zero();  ///< unit normal, world frame (zero: none)
+    Eigen::Vector3d wN = Eigen::Vector3d::Zero();        ///< unit normal, world frame (zero: none)
     Eigen::Vector3d in_plane = Eigen::Vector3d::Zero();  ///< e_m − a1 e_t of (5), world frame
     Eigen::Vector3d e_z = Eigen::Vector3d::Zero();       ///< the probe's z axis, world frame
     double sigma = 0.0;                                  ///< σ of (3): the slope along e_z
@@ -136,7 +136,7 @@ class OnlineNormalModel : public SurfaceNormalModel {
   void smoothSlopes();
 
   OnlineModelConfig config_;
-  std::deque<Frame> keyframes_;     ///< newest first
+  std::deque<Frame> keyframes_;      ///< newest first
   std::vector<Estimate> estimates_;  ///< one per direction, from the last update
 };
 

@@ -97,10 +97,10 @@ const char* toString(ContourStatus status);
 /** What converge() or track() found. */
 struct ContourReport {
   ContourStatus status = ContourStatus::not_converged;
-  std::string message;       ///< for a person: what failed, with the measured value
-  int iterations = 0;        ///< steps taken
-  double contrast_db = 0;    ///< mean intensity inside over outside [dB] (< 0: dark object)
-  double edge_support = 0;   ///< fraction of samples with a local edge of the object's polarity
+  std::string message;      ///< for a person: what failed, with the measured value
+  int iterations = 0;       ///< steps taken
+  double contrast_db = 0;   ///< mean intensity inside over outside [dB] (< 0: dark object)
+  double edge_support = 0;  ///< fraction of samples with a local edge of the object's polarity
   bool ok() const { return status == ContourStatus::converged; }
 };
 
@@ -163,7 +163,8 @@ class PolarContour {
   FloatImage coverage(const ImageGeometry& geometry) const;
 
  private:
-  /** Which region means the force balances: c_in over the interior (capture) or in a band (local); see the file comment. */
+  /** Which region means the force balances: c_in over the interior (capture) or in a band (local); see the file
+   * comment. */
   enum class Means { capture, local };
 
   /** Steps until the RMS radial motion is below \p tolerance_px or max_iterations;
@@ -204,30 +205,30 @@ class PolarContour {
 
   ContourConfig config_;
   int h_, n_;
-  Eigen::VectorXd theta_;      ///< θ_n, N
-  Eigen::MatrixXd basis_;      ///< N × (2h+1): φ_j(θ_n)
-  Eigen::MatrixXd dense_;      ///< 4N × (2h+1): φ_j(ψ_m), ψ_m = 2πm/(4N)
-  Eigen::MatrixXd dense_d_;    ///< 4N × (2h+1): dφ_j/dψ (ψ_m)
-  Eigen::MatrixXd basis_d_;    ///< N × (2h+1): dφ_j/dθ (θ_n)
-  Eigen::MatrixXd basis_dd_;   ///< N × (2h+1): d²φ_j/dθ² (θ_n)
-  Eigen::MatrixXd mean_basis_; ///< N × (2L+1): the Fourier basis of order L of the local means
+  Eigen::VectorXd theta_;            ///< θ_n, N
+  Eigen::MatrixXd basis_;            ///< N × (2h+1): φ_j(θ_n)
+  Eigen::MatrixXd dense_;            ///< 4N × (2h+1): φ_j(ψ_m), ψ_m = 2πm/(4N)
+  Eigen::MatrixXd dense_d_;          ///< 4N × (2h+1): dφ_j/dψ (ψ_m)
+  Eigen::MatrixXd basis_d_;          ///< N × (2h+1): dφ_j/dθ (θ_n)
+  Eigen::MatrixXd basis_dd_;         ///< N × (2h+1): d²φ_j/dθ² (θ_n)
+  Eigen::MatrixXd mean_basis_;       ///< N × (2L+1): the Fourier basis of order L of the local means
   Eigen::MatrixXd mean_projection_;  ///< (2L+1) × N: least-squares coefficients of N values in mean_basis_
-  double blur_variance_;       ///< σ_b² = psf_sigma_px² + smoothing_px² [px²] (eq. B)
-  Eigen::VectorXd edge_t_;     ///< t_k: the edge fit's offsets along a ray [px]
-  Eigen::VectorXd edge_Phi_;   ///< Φ(t_k/σ_e)
-  Eigen::VectorXd edge_dPhi_;  ///< dΦ(t/σ_e)/dt at t_k [1/px]
-  Eigen::VectorXd c_over_tau_; ///< C_j/τ
-  Eigen::VectorXd lhs_;        ///< C_j/τ + K_j
+  double blur_variance_;             ///< σ_b² = psf_sigma_px² + smoothing_px² [px²] (eq. B)
+  Eigen::VectorXd edge_t_;           ///< t_k: the edge fit's offsets along a ray [px]
+  Eigen::VectorXd edge_Phi_;         ///< Φ(t_k/σ_e)
+  Eigen::VectorXd edge_dPhi_;        ///< dΦ(t/σ_e)/dt at t_k [1/px]
+  Eigen::VectorXd c_over_tau_;       ///< C_j/τ
+  Eigen::VectorXd lhs_;              ///< C_j/τ + K_j
   Eigen::Vector2d centre_{0, 0};
   Eigen::VectorXd q_;
   // Work buffers (no allocation per step).
   mutable Eigen::VectorXd rho_, drho_, ddrho_, offset_, force_, Q_, cin_, cout_, rho_dense_, drho_dense_;
   // The edge fit's rays are the dense angles ψ_m of dense_ (4N).
   Eigen::VectorXd edge_num_, edge_den_;  ///< per ray: Σ_k w r ∂μ/∂δ, Σ_k w (∂μ/∂δ)²
-  Eigen::MatrixXd dense_2h_;   ///< 4N × (4h+1): the Fourier basis of order 2h on the same angles
-  mutable Eigen::VectorXd edge_sums_;               ///< 4h+1 trigonometric sums of gramOfWeights()
-  Eigen::MatrixXd edge_normal_;                     ///< dense_ᵀ diag(den) dense_ + ridge
-  Eigen::VectorXd edge_rhs_;                        ///< dense_ᵀ num
+  Eigen::MatrixXd dense_2h_;             ///< 4N × (4h+1): the Fourier basis of order 2h on the same angles
+  mutable Eigen::VectorXd edge_sums_;    ///< 4h+1 trigonometric sums of gramOfWeights()
+  Eigen::MatrixXd edge_normal_;          ///< dense_ᵀ diag(den) dense_ + ridge
+  Eigen::VectorXd edge_rhs_;             ///< dense_ᵀ num
   Eigen::LLT<Eigen::MatrixXd> edge_llt_;
 };
 

@@ -4,8 +4,8 @@
 #include <array>
 #include <string>
 
-#include <Eigen/Core>
 #include <visp3/core/vpHomogeneousMatrix.h>
+#include <Eigen/Core>
 
 namespace usvs {
 

@@ -31,7 +31,7 @@ class Preprocessor {
   const IntensityMaps& intensity(const BScan& image);
 
  private:
-  cv::Mat1f lut_;       ///< 1 × 256: grey level → linear intensity
+  cv::Mat1f lut_;  ///< 1 × 256: grey level → linear intensity
   IntensityMaps maps_;
   double sigma_px_;
 };

@@ -42,8 +42,8 @@ class CsvRunLog : public ServoObserver {
 class RunVideo : public ServoObserver {
  public:
   /** \throws InputError naming \p path when the video cannot be opened for writing */
-  RunVideo(const std::string& path, double rate_hz, const ImageGeometry& image,
-           std::vector<Eigen::Vector2d> desired_px, ServoObserver& next);
+  RunVideo(const std::string& path, double rate_hz, const ImageGeometry& image, std::vector<Eigen::Vector2d> desired_px,
+           ServoObserver& next);
   void onIteration(const IterationRecord& r) override;
 
  private:

@@ -21,12 +21,12 @@ namespace usvs {
 
 /** What one frame gave. */
 struct SectionMeasurement {
-  ContourReport report;                       ///< the contour's outcome; nothing below is valid unless ok()
-  std::vector<Eigen::Vector2d> contour_px;    ///< N samples (u, v) [px]
-  std::vector<Eigen::Vector2d> contour_xy;    ///< the same in the probe plane [m]
-  Moments moments;                            ///< of the region the contour encloses (exact), probe plane [SI]
-  Features s;                                 ///< (xg, yg, α, a, l1) [SI]
-  Interaction interaction;                    ///< L (5×6) at this frame's pose, model normals
+  ContourReport report;                     ///< the contour's outcome; nothing below is valid unless ok()
+  std::vector<Eigen::Vector2d> contour_px;  ///< N samples (u, v) [px]
+  std::vector<Eigen::Vector2d> contour_xy;  ///< the same in the probe plane [m]
+  Moments moments;                          ///< of the region the contour encloses (exact), probe plane [SI]
+  Features s;                               ///< (xg, yg, α, a, l1) [SI]
+  Interaction interaction;                  ///< L (5×6) at this frame's pose, model normals
   bool ok() const { return report.ok(); }
 };
 

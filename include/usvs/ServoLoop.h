@@ -37,11 +37,11 @@ using Screw = Eigen::Matrix<double, 6, 1>;  ///< (vx, vy, vz, ωx, ωy, ωz) [m/
 
 /** The desired section, learned from the image at probe.desired. */
 struct Teaching {
-  Pose pose;                       ///< probe.desired
+  Pose pose;  ///< probe.desired
   BScan image;
-  SectionMeasurement measurement;  ///< s* = measurement.s, with L at the desired pose
+  SectionMeasurement measurement;                            ///< s* = measurement.s, with L at the desired pose
   double cond_L = std::numeric_limits<double>::quiet_NaN();  ///< cond(L*) from the model normals (NaN: online)
-  bool near_singular = false;      ///< cond_L ≥ kNearSingularCondition: warn
+  bool near_singular = false;                                ///< cond_L ≥ kNearSingularCondition: warn
   std::optional<TrueSection> truth;
 };
 
@@ -49,20 +49,20 @@ struct Teaching {
  *  reached. References are valid during the observer call only. */
 struct IterationRecord {
   int iteration = 0;
-  double time_s = 0;                    ///< at the frame's acquisition
+  double time_s = 0;  ///< at the frame's acquisition
   const BScan* image = nullptr;
-  const SectionMeasurement* measurement = nullptr;  ///< null for a dropped frame
+  const SectionMeasurement* measurement = nullptr;                          ///< null for a dropped frame
   Eigen::Matrix<double, 5, 1> error = Eigen::Matrix<double, 5, 1>::Zero();  ///< s − s*, α wrapped
-  Screw v = Screw::Zero();              ///< sent to the robot, after saturation
-  Pose pose_measured;                   ///< where the frame was taken
-  Pose pose_after;                      ///< after this iteration's motion
+  Screw v = Screw::Zero();                                                  ///< sent to the robot, after saturation
+  Pose pose_measured;                                                       ///< where the frame was taken
+  Pose pose_after;                                                          ///< after this iteration's motion
   double cond_L = 0;
   bool saturated = false;
-  bool frame_dropped = false;           ///< black or frozen frame: not measured, zero velocity held
-  std::size_t fallback_points = 0;      ///< contour points whose normal is the model's fallback (online)
+  bool frame_dropped = false;       ///< black or frozen frame: not measured, zero velocity held
+  std::size_t fallback_points = 0;  ///< contour points whose normal is the model's fallback (online)
   double normal_error_rad = std::numeric_limits<double>::quiet_NaN();  ///< mean angle, model vs true normals
-  const TrueSection* truth = nullptr;   ///< at pose_measured (simulated volumes only)
-  double dice_segmented = -1;           ///< segmented region vs true section (−1: no truth)
+  const TrueSection* truth = nullptr;                                  ///< at pose_measured (simulated volumes only)
+  double dice_segmented = -1;  ///< segmented region vs true section (−1: no truth)
 };
 
 /** Receives each iteration as it happens (the CSV log, the video). */
@@ -81,7 +81,7 @@ struct RunResult {
   Pose final_pose;
   double dice_final_vs_desired = -1;  ///< true sections at the final and desired poses (−1: no truth)
   double cond_L_final = 0;            ///< cond(L) at the last measured frame
-  BScan initial_image, final_image;                            ///< the first and the last segmented frames
+  BScan initial_image, final_image;   ///< the first and the last segmented frames
   std::vector<Eigen::Vector2d> initial_contour_px, final_contour_px;
   std::vector<std::string> warnings;
 };

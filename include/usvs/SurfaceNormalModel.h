@@ -5,8 +5,8 @@
 #include <cstddef>
 #include <vector>
 
-#include <Eigen/Core>
 #include <visp3/core/vpHomogeneousMatrix.h>
+#include <Eigen/Core>
 
 #include "usvs/Ellipsoid.h"
 

@@ -11,9 +11,9 @@ namespace usvs {
 /** Grid geometry of a volume. Voxel (i, j, k) has its centre at the world point
  *  origin + (i·sx, j·sy, k·sz) [m]; i runs fastest in memory (MetaImage order). */
 struct VolumeGeometry {
-  Eigen::Vector3i size = Eigen::Vector3i::Zero();      ///< voxels along world x, y, z
-  Eigen::Vector3d spacing_m = Eigen::Vector3d::Ones(); ///< voxel size [m]
-  Eigen::Vector3d origin_m = Eigen::Vector3d::Zero();  ///< centre of voxel (0, 0, 0) [m]
+  Eigen::Vector3i size = Eigen::Vector3i::Zero();       ///< voxels along world x, y, z
+  Eigen::Vector3d spacing_m = Eigen::Vector3d::Ones();  ///< voxel size [m]
+  Eigen::Vector3d origin_m = Eigen::Vector3d::Zero();   ///< centre of voxel (0, 0, 0) [m]
 
   std::size_t voxelCount() const { return std::size_t(size.x()) * size.y() * size.z(); }
   /** Continuous voxel coordinates of a world point. */
