@@ -6,7 +6,7 @@
 
 seed: 1                       # seeds the speckle and the per-frame acquisition noise
 
-object:                       # the true object (ground truth; never seen by the controller)
+object:                       # the true object (ground truth: imaged; its normals behind L only with model.kind ground_truth)
   shape: egg                  # ellipsoid | egg | lobed
   center_mm: [0, 40, 0]
   semi_axes_mm: [20, 12, 10]  # a, b, c along the object's x', y', z'

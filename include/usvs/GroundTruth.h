@@ -1,7 +1,8 @@
 #pragma once
 /** \file GroundTruth.h
- *  The true cross-section of the simulated object at a probe pose: for tests, logs and
- *  figures only, never for the controller. */
+ *  The true cross-section of the simulated object at a probe pose, for tests, logs and
+ *  figures (the controller's s and s* always come from the image); and the object's true
+ *  surface normals, which stand behind L when model.kind is ground_truth. */
 #include <optional>
 
 #include <visp3/core/vpHomogeneousMatrix.h>
@@ -27,8 +28,9 @@ struct TrueSection {
 TrueSection trueSection(const ObjectShape& object, const vpHomogeneousMatrix& wMp, const ImageGeometry& image,
                         int supersample = 4);
 
-/** The true object's surface normals, as a normal model: the reference that estimated
- *  normals are compared with (never used for control). */
+/** The true object's surface normals, as a normal model: behind L with model.kind
+ *  ground_truth (the exact model, a reference), and what the logged normal_error measures
+ *  every model's normals against. */
 class TrueSurfaceNormals : public SurfaceNormalModel {
  public:
   explicit TrueSurfaceNormals(const ObjectShape& object) : object_(object) {}

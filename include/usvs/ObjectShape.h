@@ -1,7 +1,8 @@
 #pragma once
 /** \file ObjectShape.h
  *  The true object of the simulated volume: an implicit surface F(P) = 0 in the world
- *  frame (F < 0 inside). Ground truth only: the controller never sees it. */
+ *  frame (F < 0 inside). The ground truth: the controller knows it only through the B-scans,
+ *  and through its normals behind L with model.kind ground_truth. */
 #include <memory>
 
 #include <Eigen/Core>
