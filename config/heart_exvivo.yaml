@@ -4,8 +4,7 @@
 # like Fig. 3a. Keys not given here take the defaults documented in egg_simulation.yaml.
 # Its three lobes make many sections nearly isotropic (μ20 ≈ μ02, μ11 ≈ 0), where α is
 # ill-defined and cond(L) in SI passes 1e6; the loop hands vpServo L's rows in metres so
-# that the area's direction is not cut by the pseudo-inverse there (README, "Units of the
-# rows given to vpServo"): all 20 random starts of python_tests/test_random_starts.py converge.
+# that the area's direction is not cut by the pseudo-inverse there (docs/servo.md).
 
 seed: 2
 
@@ -37,11 +36,8 @@ servo:
   max_iterations: 4000
 
 contour:
-  harmonics: 6                # 2x the lobes: the section needs k = 1..6 (noise-free worst Dice 0.986, mean distance
-                              # 0.26 px, as with 8); each harmonic fewer is less speckle in the shape (on the 20 test
-                              # poses, h = 8 -> 6: worst Dice 0.965 -> 0.971, mean distance 0.91 -> 0.89 px; h = 5
-                              # loses the shape: noise-free mean distance 0.64 px)
+  harmonics: 6                # 2x the lobes: the section needs k = 1..6 and each harmonic more only adds speckle
+                              # to the shape; 5 loses it (docs/accuracy.md)
   edge_fit:
     iterations: 0             # off: the slice thickness widens the edges of these oblique lobes unevenly (a dim
-                              # halo outside), which the fit's erf does not match (measured on the 20 test
-                              # poses: noise-free area error 1.9 -> 2.4 %, worst Dice 0.971 -> 0.960)
+                              # halo outside), which the fit's erf does not match (docs/accuracy.md)

@@ -20,7 +20,7 @@ using RowWeights = Eigen::Matrix<double, 5, 1>;
  *  is 1e-2 to 1e-3 of the others (m² against m), so that cond(L) mixes units with geometry;
  *  vpServo's pseudo-inverse zeroes the singular values below 1e-6·σ_max, and once an
  *  ill-defined α (a nearly isotropic section) inflates σ_max it zeroes the area's
- *  direction: v = 0 while a ≠ a* (issue 5). The control law itself is unchanged: for a
+ *  direction: v = 0 while a ≠ a* (docs/servo.md). The control law itself is unchanged: for a
  *  full-row-rank L (5 × 6), (W L)⁺ W e = Lᵀ W (W L Lᵀ W)⁻¹ W e = Lᵀ (L Lᵀ)⁻¹ e = L⁺ e.
  *  \param s_star the desired features (a* > 0, l1* > 0). */
 RowWeights commensurateWeights(const Features& s_star);
