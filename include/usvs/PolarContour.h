@@ -28,9 +28,7 @@
  *    (κ the curvature of the curve, > 0 where convex; γ the angle between its normal and
  *    the ray): a curved boundary blurred by a Gaussian of std σ_b has its half-way level
  *    ½σ_b²κ inside along the normal (the median of n + ½κt², n, t ~ N(0, σ_b²)). Without b the
- *    contour of a convex section would be ~σ_b²/R too small: −0.6 % of the area of the
- *    heart's sections, and a lateral centroid shift of 0.1 px towards the egg's blunt end,
- *    measured on noise-free blurred sections.
+ *    contour of a convex section would be ~σ_b²/R too small (docs/accuracy.md).
  *    Two kinds of means, both a gap of 2σ + 1 px away from the curve (σ = smoothing_px):
  *    - c_out(θ) over a band of width b outside each ray, least-squares fitted by a Fourier
  *      series of order L (mean_harmonics) along the curve;
@@ -46,23 +44,19 @@
  *
  *  The edge fit (eq. E), after each convergence (edge_fit.iterations Gauss–Newton steps):
  *  the region force above reads J, smoothed over σ_b, at one point per sample, so the
- *  speckle's variance, larger on the bright side of the edge, pulls the crossing towards it
- *  (the heart's area −1.5 % on average, the egg's centroid +0.2 px laterally, measured), and
- *  the smoothing spreads the edge, which costs precision. The fit matches an erf edge of
+ *  speckle's variance, larger on the bright side of the edge, pulls the crossing towards it,
+ *  and the smoothing spreads the edge, which costs precision. The fit matches an erf edge of
  *  width σ_e to the unsmoothed intensity P along M = 4N rays ψ_m = πm/(2N) (about one per
- *  pixel of the boundary; with 2N the worst errors grow by a quarter to a half):
+ *  pixel of the boundary):
  *    μ_m(t) = c_in + (c_out − c_in) Φ((t − δ_m)/σ_e),  t the distance along the ray from ρ(ψ_m),
  *    Δq = argmin Σ_m Σ_k w_mk (P(x(ψ_m) + t_k e_m) − μ_m(t_k))²  linearised in δ_m = Σ_j φ_j(ψ_m) Δq_j,
  *    w_mk = 1/(|μ_m(t_k)| + ε |c_out − c_in|)²                                            (eq. E)
  *  on t_k ∈ [−2σ_e, 2σ_e] by 0.5 px, with c_in, c_out the local means of the converged curve
  *  (ε = noise_floor).
  *  The weights follow the speckle's standard deviation (proportional to the mean power),
- *  floored by ε: with ε → 0 (the weights of exponential speckle) the fit is unbiased when
- *  the edge is exactly an erf, but the dark tail then weighs most, and on the simulated
- *  scenes, whose tails are not, it biases the egg's centroid by −0.27 px; ε = 1.5 keeps most
- *  of the gain in spread and little of the tail's weight. On the test scenes the egg's and
- *  the ellipsoid's centroid and area errors come within 0.83–1.13 times the spread of a fit
- *  that knows the section's shape (the known-shape bound, tests/test_polar_contour.cpp).
+ *  floored by ε: ε → 0 (the weights of exponential speckle) is unbiased only for an edge that
+ *  is exactly an erf, and weighs its dark tail most; ε = 1.5 (the default) keeps most of the
+ *  gain in spread and little of the tail's weight (docs/accuracy.md).
  *
  *  Between frames the centre is moved to the curve's centroid and ρ resampled there
  *  (recentre). A curve star-shaped about its current centre (ρ > 0) is always usable: if it
