@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # Installs what usvs needs on Debian 12 (as root): the C++ toolchain and libraries from
 # Debian, and a Python virtual environment (.venv) with the pinned packages of
-# python/requirements.txt plus the project's own Python package. Idempotent: skips what
-# is already there.
+# python/requirements.txt (tests, sweeps, figures) and python/requirements-dev.txt (format,
+# lint, type check, pre-commit) plus the project's own Python package (pyproject.toml).
+# Idempotent: skips what is already there.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -22,9 +23,13 @@ fi
 if [ ! -x .venv/bin/python ]; then
   python3 -m venv .venv
 fi
-stamp=.venv/.usvs-requirements
-if ! cmp -s python/requirements.txt "$stamp" 2>/dev/null; then
-  .venv/bin/pip install --quiet --disable-pip-version-check -r python/requirements.txt
-  cp python/requirements.txt "$stamp"
-fi
-.venv/bin/pip install --quiet --disable-pip-version-check --no-deps --no-build-isolation -e python
+# Each requirements file is installed again only when it differs from the copy (stamp) kept
+# in .venv after its last install.
+for req in python/requirements.txt python/requirements-dev.txt; do
+  stamp=.venv/.usvs-$(basename "$req" .txt)
+  if ! cmp -s "$req" "$stamp" 2>/dev/null; then
+    .venv/bin/pip install --quiet --disable-pip-version-check -r "$req"
+    cp "$req" "$stamp"
+  fi
+done
+.venv/bin/pip install --quiet --disable-pip-version-check --no-deps --no-build-isolation -e .
