@@ -1,4 +1,4 @@
-// Config loading: defaults, --set overrides, and every kind of bad input (issue 2).
+// Config loading: defaults, --set overrides, and every kind of bad input.
 #include <gtest/gtest.h>
 
 #include <cstdlib>

@@ -1,4 +1,4 @@
-// The config loader on ≥ 10,000 randomly mutated configs (issue 7): every one either loads
+// The config loader on ≥ 10,000 randomly mutated configs: every one either loads
 // or stops with an InputError; nothing else escapes, nothing crashes.
 #include <gtest/gtest.h>
 

@@ -163,7 +163,7 @@ TEST(FeatureMoments, CommensurateWeightsLeaveAWellConditionedLawUnchanged) {
       << "weighted " << weighted.transpose() << "\nplain " << plain.transpose();
 }
 
-/** The stall of issue 5: L of the heart config's random start 15 (seed 2026) where it
+/** A stall of vpServo's pseudo-inverse: L of the heart config's random start 15 (seed 2026) where it
  *  stopped with the area 8.8 % above a*. α is ill-defined on that nearly isotropic
  *  section (∂α/∂vz = 204 rad/m), cond(L) = 1.43e6 in SI: vpServo's pseudo-inverse
  *  zeroes the last singular value (< 1e-6·σ_max), the area's direction, and sends v ≈ 0.

@@ -1,4 +1,4 @@
-// Pixel ↔ probe ↔ world geometry, poses, and slicing of an analytic volume (issue 2).
+// Pixel ↔ probe ↔ world geometry, poses, and slicing of an analytic volume.
 #include <gtest/gtest.h>
 
 #include <random>

@@ -1,4 +1,4 @@
-// Ground-truth sections: dense sampling against the ellipse closed form (issue 2).
+// Ground-truth sections: dense sampling against the ellipse closed form.
 #include <gtest/gtest.h>
 
 #include <random>

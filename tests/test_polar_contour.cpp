@@ -1,4 +1,4 @@
-// The polar Fourier active contour (issue 4): accuracy against the true section on
+// The polar Fourier active contour: accuracy against the true section on
 // simulated B-scans of three shapes and both contrasts, from a near and a far initial
 // circle, over a tracked sequence, and its failure detection.
 #include <gtest/gtest.h>
@@ -144,49 +144,12 @@ struct Bounds {
   double dice, distance_px, area, centroid_px;
 };
 
-/** Issue 4's targets. */
+/** The accuracy targets (docs/accuracy.md). */
 constexpr Bounds kTargets{0.97, 1.0, 0.02, 0.5};
 
-/** Where a scene does not meet kTargets yet, the floor measured now (worst case + ~10 %),
- *  so that a regression fails while issue 4 stays open for the gap; the report says
- *  which targets are met. Measured (seed-fixed): ellipsoid tracking centroid 0.55 px; egg
- *  centroid 0.52 px from a far circle, 0.66 px tracking; heart (h = 6) area 3.5–3.6 %,
- *  centroid 0.68–0.79 px, tracking Dice 0.960, mean distance 1.04 px, area 4.9 %, centroid
- *  0.87 px.
- *  What the gap is:
- *  - not a bias of the method: on the mean power image without speckle (EggWithoutSpeckle
- *    etc.) the same contour meets the targets with margin (Dice ≥ 0.986, area ≤ 1.9 %,
- *    centroid ≤ 0.18 px);
- *  - the speckle, at what the B-scans hold: a least-squares fit that knows the section's
- *    shape and the imaging exactly and finds only its position and size (the known-shape
- *    bound, againstTheKnownShapeBound) is off by up to 0.68 px in the heart's centroid and
- *    5.1 % in its area on the same B-scans, 0.50 px (egg) and 0.42 px (ellipsoid) in the
- *    centroid. With the edge fit (eq. E) the contour's RMS errors are within 0.83–1.13
- *    times the bound's; without it (the heart's config, see there) 1.05–2.0 times: the
- *    edge fit took the egg's worst centroid from 0.84 to 0.49–0.52 px and its lateral bias
- *    from +0.22 to +0.06 px. Weighting the same known-shape fit for the speckle (1/M²,
- *    one-step maximum likelihood) narrows it (heart area −0.16 ± 0.24 %, largest 1.0 %) but
- *    biases it laterally by −0.21, −0.15, +0.34 px (ellipsoid, egg, heart) even against the
- *    test's own mean image: its precision comes from the edges' dark tails, down to the log
- *    compression's floor (32 dB under the heart's tissue), where the mean image is not exact and
- *    where, on the heart, the slice thickness's halo depends on the surface off the plane;
- *    a segmentation of one B-scan knows neither;
- *  - on other speckle realisations (config seed 3, 4, before the edge fit) the worst cases
- *    were as large (egg centroid 0.80, 0.85 px; heart area 3.0, 4.7 %, Dice 0.963, 0.949,
- *    centroid 1.1, 1.5 px);
- *  - tried on the heart, without removing it (they trade one error for another): more
- *    smoothing (σ 1–4 px, with 64–256 samples), 4–12 harmonics (6, the config's now, met
- *    the Dice but left the area and the centroid as they were), wider bands or constant
- *    means (mean_harmonics 0–2), an envelope, log or power-law force, curvature
- *    regularisation, the force weighted by ρ or by the arc length, and, at h = 8, the edge fit with
- *    σ_e 0.7–2 px (area 3.6 → 2.7 %, centroid 0.69 → 0.59 px, but Dice 0.965 → 0.958 and
- *    the noise-free area 1.9 → 2.4–3.1 %: the slice thickness's halo is no erf), a
- *    maximum-likelihood (exponential speckle) edge weighting (its dark tail weighs most, and
- *    there the profile is least like the model), and a slicer interpolating in power instead
- *    of grey levels (heart area 3.6 → 2.9 %, Dice 0.965 → 0.963).
- *  Over the 20 poses the errors are (mean ± sd): egg centroid x +0.06 ± 0.21 px, y −0.11 ±
- *  0.10 px (bound +0.05 ± 0.21, −0.08 ± 0.12); heart area −1.5 ± 1.3 % (bound
- *  −0.9 ± 1.6 %); ellipsoid centroid x −0.08 ± 0.18 px (bound −0.06 ± 0.16). */
+/** Where a scene does not meet kTargets, the floor measured (worst case + ~10 %, seed-fixed),
+ *  so that a regression fails; the report says which targets are met. The measurements, and
+ *  what the B-scans allow (the known-shape bound): docs/accuracy.md. */
 constexpr Bounds kEllipsoidTrackingFloor{0.97, 1.0, 0.02, 0.62};
 constexpr Bounds kEggFarFloor{0.97, 1.0, 0.02, 0.57};
 constexpr Bounds kEggTrackingFloor{0.97, 1.0, 0.02, 0.75};
@@ -194,7 +157,7 @@ constexpr Bounds kHeartColdFloor{0.97, 1.0, 0.04, 0.9};
 constexpr Bounds kHeartTrackingFloor{0.95, 1.2, 0.056, 0.95};
 
 /** The worst value of each error over a run, with where it happened; printed with the
- *  issue's targets, then asserted against the required bounds. */
+ *  targets, then asserted against the required bounds. */
 class Worst {
  public:
   explicit Worst(std::string title) : title_(std::move(title)) {}
@@ -206,7 +169,7 @@ class Worst {
     keep(a.centroid_px, 1, centroid_, a, context);
   }
   void fail(const std::string& what) { failures_.push_back(what); }
-  /** Prints the worst cases and whether issue 4's targets are met, then expects \p required. */
+  /** Prints the worst cases and whether kTargets are met, then expects \p required. */
   void report(const Bounds& required = kTargets) const {
     std::cout << title_ << ", worst over " << count_ << " results:\n";
     const bool met[4] = {dice_.value >= kTargets.dice, distance_.value <= kTargets.distance_px,
@@ -643,19 +606,14 @@ TEST(PolarContour, HeartInWaterFromAutomaticInitialisation) { coldStartAtRandomP
 TEST(PolarContour, EllipsoidFromAFarCircle) { coldStartAtRandomPoses("ellipsoid", true); }
 TEST(PolarContour, EggFromAFarCircle) { coldStartAtRandomPoses("egg", true, kEggFarFloor); }
 TEST(PolarContour, HeartInWaterFromAFarCircle) { coldStartAtRandomPoses("heart", true, kHeartColdFloor); }
-// Without speckle the method meets issue 4's targets, with margin but for the heart's area:
-// what separates the speckled results from them is the speckle (see
-// kEllipsoidTrackingFloor), not a bias of the method. Measured: worst Dice 0.998, 0.996, 0.986; area 0.21, 0.23, 1.90
-// %; centroid 0.06, 0.09, 0.18 px (ellipsoid, egg, heart). The heart's 1.9 % (seed 17, 0.24 px outside all round) is
-// the slice thickness: the image shows the section averaged over the 1 mm elevation beam, larger there than the section
-// of the plane itself.
+// Without speckle the method meets kTargets, so that the gap of the speckled results is the speckle, not a bias of
+// the method; the heart's area error is the slice thickness (the image shows the section averaged over the elevation
+// beam). Measured: docs/accuracy.md.
 constexpr Bounds kWithoutSpeckle{0.985, 0.3, 0.02, 0.2};
 TEST(PolarContour, EllipsoidWithoutSpeckle) { withoutSpeckleAtRandomPoses("ellipsoid", kWithoutSpeckle); }
 TEST(PolarContour, EggWithoutSpeckle) { withoutSpeckleAtRandomPoses("egg", kWithoutSpeckle); }
 TEST(PolarContour, HeartInWaterWithoutSpeckle) { withoutSpeckleAtRandomPoses("heart", kWithoutSpeckle); }
-// The contour's RMS errors over the known-shape bound's, measured (centroid, area):
-// ellipsoid 1.13, 1.11; egg 1.03, 0.83; heart (no edge fit) 1.06, 1.06; without the edge
-// fit the ellipsoid's were 1.35, 2.03 and the egg's 1.53, 1.07. Bars at those + ~10 %.
+// Bars (centroid, area): the contour's RMS errors over the known-shape bound's as measured (docs/accuracy.md), + ~10 %.
 TEST(PolarContour, EllipsoidAgainstTheKnownShapeBound) { againstTheKnownShapeBound("ellipsoid", 1.25, 1.25); }
 TEST(PolarContour, EggAgainstTheKnownShapeBound) { againstTheKnownShapeBound("egg", 1.15, 0.95); }
 TEST(PolarContour, HeartInWaterAgainstTheKnownShapeBound) { againstTheKnownShapeBound("heart", 1.2, 1.2); }
@@ -826,12 +784,8 @@ std::pair<double, double> speckledDiscErrors(double inside, double outside, int 
 
 }  // namespace
 
-// Measured (RMS centroid error without → with the edge fit, mean area error alike): bright
-// disc in water 0.49 → 0.32 px, −1.07 → −1.21 %; dark disc in tissue 0.38 → 0.26 px,
-// +1.25 → +1.37 %. The area's pull towards the bright side stays at the default noise floor
-// (1.5); with 0.05 (the weights of exponential speckle) it goes (+0.74 %, +0.04 %) and the
-// centroid error falls to 0.12, 0.17 px, but on the simulated scenes, whose edges are not
-// exactly erf-shaped, such weights bias the egg's centroid by −0.27 px (PolarContour.h).
+// The edge fit cuts the RMS centroid error by at least a quarter and leaves the area's pull towards the bright side
+// (the default noise floor keeps it; docs/accuracy.md).
 TEST(PolarContour, EdgeFitCutsTheCentroidErrorOnSpeckledDiscs) {
   constexpr int kTrials = 30;
   for (const auto& [inside, outside, name] :

@@ -1,4 +1,4 @@
-// Measured realism of the convolution-model B-mode volume (issue 2): first- and
+// Measured realism of the convolution-model B-mode volume: first- and
 // second-order speckle statistics and the object's contrast, on the default parameters.
 #include <gtest/gtest.h>
 

@@ -1,4 +1,4 @@
-// Volume files: MetaImage and PNG stacks round-trip; corrupt files are refused (issue 2).
+// Volume files: MetaImage and PNG stacks round-trip; corrupt files are refused.
 #include <gtest/gtest.h>
 
 #include <cstdlib>
