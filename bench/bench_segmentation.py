@@ -12,6 +12,7 @@ Prints time [ms] and Dice against the true section for each method, per scene.
 With --bench-contour (bench/CMakeLists.txt builds it), a second table gives the contour's
 tracking-update and cold-start medians on one core (taskset -c 0) for the three configs.
 """
+
 import argparse
 import json
 import math
@@ -26,8 +27,11 @@ from skimage import draw, filters, measure, segmentation
 
 SCENES = {
     "egg in tissue (dark)": ["object.shape=egg"],
-    "heart in water (bright)": ["object.shape=lobed", "ultrasound.background_echogenicity_db=-70",
-                                "ultrasound.object_echogenicity_db=0"],
+    "heart in water (bright)": [
+        "object.shape=lobed",
+        "ultrasound.background_echogenicity_db=-70",
+        "ultrasound.object_echogenicity_db=0",
+    ],
 }
 
 
@@ -63,8 +67,12 @@ def ours(args, image_path, c, workdir):
     out = os.path.join(workdir, "seg")
     times = []
     for _ in range(5):
-        r = subprocess.run([args.usvs, "segment", image_path, "--out", out, "--init", "%f,%f,%f" % c] + sum(
-            [["--set", s] for s in args.sets], []), capture_output=True, text=True)
+        r = subprocess.run(
+            [args.usvs, "segment", image_path, "--out", out, "--init", "%f,%f,%f" % c]
+            + sum([["--set", s] for s in args.sets], []),
+            capture_output=True,
+            text=True,
+        )
         if r.returncode != 0:
             return float("nan"), None, r.stderr.strip()
         times.append(json.load(open(os.path.join(out, "features.json")))["time_ms"])
@@ -78,8 +86,16 @@ def ours(args, image_path, c, workdir):
 def snake(img, c):
     t = np.linspace(0, 2 * np.pi, 200)
     init = np.stack([c[1] + c[2] * np.sin(t), c[0] + c[2] * np.cos(t)], axis=1)
-    s = segmentation.active_contour(filters.gaussian(img, 3, preserve_range=True), init, alpha=0.01, beta=1.0,
-                                    w_line=0, w_edge=1, gamma=0.01, max_num_iter=1000)
+    s = segmentation.active_contour(
+        filters.gaussian(img, 3, preserve_range=True),
+        init,
+        alpha=0.01,
+        beta=1.0,
+        w_line=0,
+        w_edge=1,
+        gamma=0.01,
+        max_num_iter=1000,
+    )
     m = np.zeros(img.shape, bool)
     rr, cc = draw.polygon(s[:, 0], s[:, 1], shape=img.shape)
     m[rr, cc] = True
@@ -87,14 +103,16 @@ def snake(img, c):
 
 
 def chan_vese(img, c):
-    return segmentation.morphological_chan_vese(filters.gaussian(img, 2), 60, init_level_set=disk(img.shape, c),
-                                                smoothing=2).astype(bool)
+    return segmentation.morphological_chan_vese(
+        filters.gaussian(img, 2), 60, init_level_set=disk(img.shape, c), smoothing=2
+    ).astype(bool)
 
 
 def geodesic(img, c):
     g = segmentation.inverse_gaussian_gradient(filters.gaussian(img, 2), alpha=100, sigma=2)
-    return segmentation.morphological_geodesic_active_contour(g, 150, init_level_set=disk(img.shape, c),
-                                                              smoothing=2, balloon=-1, threshold="auto").astype(bool)
+    return segmentation.morphological_geodesic_active_contour(
+        g, 150, init_level_set=disk(img.shape, c), smoothing=2, balloon=-1, threshold="auto"
+    ).astype(bool)
 
 
 def otsu_largest(img, c):
@@ -111,20 +129,35 @@ def otsu_largest(img, c):
 def speed_table(args):
     """Tracking and cold-start medians of the polar contour, one core, preprocessing included."""
     configs = ["config/egg_simulation.yaml", "config/ellipsoid_exact.yaml", "config/heart_exvivo.yaml"]
-    r = subprocess.run(["taskset", "-c", "0", args.bench_contour] + configs + ["--set", "volume.cache_dir=" + args.cache],
-                       capture_output=True, text=True, check=True)
+    r = subprocess.run(
+        ["taskset", "-c", "0", args.bench_contour] + configs + ["--set", "volume.cache_dir=" + args.cache],
+        capture_output=True,
+        text=True,
+        check=True,
+    )
     print("\npolar contour speed, one core (taskset -c 0), preprocessing included")
     print("  %-30s %14s %8s %16s %8s" % ("config", "tracking ms", "steps", "cold start ms", "steps"))
     for line in r.stdout.splitlines():
         j = json.loads(line)
-        print("  %-30s %14.3f %8d %16.3f %8d" % (os.path.basename(j["config"]), j["tracking_median_ms"],
-                                                 j["tracking_steps_median"], j["cold_start_median_ms"],
-                                                 j["cold_start_steps_median"]))
+        print(
+            "  %-30s %14.3f %8d %16.3f %8d"
+            % (
+                os.path.basename(j["config"]),
+                j["tracking_median_ms"],
+                j["tracking_steps_median"],
+                j["cold_start_median_ms"],
+                j["cold_start_steps_median"],
+            )
+        )
 
 
-METHODS = [("ours (usvs segment)", None), ("skimage active_contour", snake),
-           ("skimage morph. Chan-Vese", chan_vese), ("skimage morph. geodesic AC", geodesic),
-           ("blur+Otsu+largest (skimage)", otsu_largest)]
+METHODS = [
+    ("ours (usvs segment)", None),
+    ("skimage active_contour", snake),
+    ("skimage morph. Chan-Vese", chan_vese),
+    ("skimage morph. geodesic AC", geodesic),
+    ("blur+Otsu+largest (skimage)", otsu_largest),
+]
 #: The scikit-image contours the speed-up is taken against (not the Otsu baseline).
 SKIMAGE_CONTOURS = [name for name, _ in METHODS[1:4]]
 
@@ -139,11 +172,21 @@ def compare(args):
             args.sets = sets + ["volume.cache_dir=" + args.cache]
             rows = {name: ([], []) for name, _ in METHODS}
             for i in range(args.images):
-                pose = "%g,%g,%g,%g,%g,%g" % (rng.uniform(-2, 2), 5 + rng.uniform(-1, 1), 4 + rng.uniform(-1.5, 1.5),
-                                               4 + rng.uniform(-3, 3), -6 + rng.uniform(-3, 3), rng.uniform(-10, 10))
+                pose = "%g,%g,%g,%g,%g,%g" % (
+                    rng.uniform(-2, 2),
+                    5 + rng.uniform(-1, 1),
+                    4 + rng.uniform(-1.5, 1.5),
+                    4 + rng.uniform(-3, 3),
+                    -6 + rng.uniform(-3, 3),
+                    rng.uniform(-10, 10),
+                )
                 img_path, truth_path = os.path.join(workdir, "b.png"), os.path.join(workdir, "t.png")
-                subprocess.run([args.usvs, "slice", "--pose", pose, "--out", img_path, "--truth", truth_path] +
-                               sum([["--set", s] for s in args.sets], []), check=True, capture_output=True)
+                subprocess.run(
+                    [args.usvs, "slice", "--pose", pose, "--out", img_path, "--truth", truth_path]
+                    + sum([["--set", s] for s in args.sets], []),
+                    check=True,
+                    capture_output=True,
+                )
                 img = iio.imread(img_path).astype(float) / 255.0
                 truth = iio.imread(truth_path).astype(float) / 255.0
                 c = far_circle(truth, rng)
@@ -181,7 +224,10 @@ def main():
             if d:
                 print("  %-30s %12.3f %10.4f %10.4f" % (name, np.median(t), np.mean(d), np.min(d)))
         ref = min(np.median(rows[n][0]) for n in SKIMAGE_CONTOURS if rows[n][0])
-        print("  speed-up of ours over the fastest scikit-image contour: %.0fx" % (ref / np.median(rows[METHODS[0][0]][0])))
+        print(
+            "  speed-up of ours over the fastest scikit-image contour: %.0fx"
+            % (ref / np.median(rows[METHODS[0][0]][0]))
+        )
 
 
 if __name__ == "__main__":

@@ -25,6 +25,7 @@ project's .venv has both); python_tests/test_features_bench.py runs it so, into 
 
     .venv/bin/python bench/run_all.py --usvs build/usvs --quick --no-segmentation --out /tmp/RESULTS.md
 """
+
 import os
 
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")  # one core: set before numpy loads its BLAS
@@ -50,8 +51,16 @@ STAGES = ["slice", "preprocess", "contour", "moments", "interaction", "control",
 REF_WIDTH_PX, REF_PIXEL_MM = 256, 0.2
 #: Contour keys in pixels, scaled with the image so that the contour sees the same physical
 #: scales (blur, bands, speeds, tolerances) at every image size.
-PIXEL_KEYS = ["smoothing_px", "psf_sigma_px", "region_weight_px", "band_px", "capture_tolerance_px", "tolerance_px",
-              "min_radius_px", "init_smoothing_px"]
+PIXEL_KEYS = [
+    "smoothing_px",
+    "psf_sigma_px",
+    "region_weight_px",
+    "band_px",
+    "capture_tolerance_px",
+    "tolerance_px",
+    "min_radius_px",
+    "init_smoothing_px",
+]
 #: Equal-area radial samples per ray (PolarContour.cpp: kBandRings) of each band mean.
 BAND_RINGS = 2
 #: The machine counts as idle when its 1-minute load average before the run is below this.
@@ -85,6 +94,7 @@ def log(msg):
 
 # --- the machine --------------------------------------------------------------------------
 
+
 def cpu_model():
     """CPU 0's model name, family and model numbers and widest vector extension (/proc/cpuinfo)."""
     info = {}
@@ -93,9 +103,12 @@ def cpu_model():
         info[key.strip()] = value.strip()
     flags = info.get("flags", "").split()
     vector = next((v for f, v in (("avx512f", "AVX-512"), ("avx2", "AVX2"), ("sse4_2", "SSE4.2")) if f in flags), "")
-    return "%s (family %s, model %s%s)" % (info.get("model name", platform.processor() or "unknown"),
-                                          info.get("cpu family", "?"), info.get("model", "?"),
-                                          ", " + vector if vector else "")
+    return "%s (family %s, model %s%s)" % (
+        info.get("model name", platform.processor() or "unknown"),
+        info.get("cpu family", "?"),
+        info.get("model", "?"),
+        ", " + vector if vector else "",
+    )
 
 
 def caches():
@@ -141,6 +154,7 @@ def mem_total_gib():
 
 # --- the roofs ----------------------------------------------------------------------------
 
+
 def copy_bandwidth(nbytes, repeat):
     """Streaming copy of nbytes on this core: the best [GB/s], counting each byte read and written."""
     src = np.full(nbytes, 7, np.uint8)
@@ -166,6 +180,7 @@ def gemm_rate(n, dtype, repeat=5):
 
 
 # --- usvs bench ---------------------------------------------------------------------------
+
 
 def bench(args, iterations, sets=(), build=False):
     """One `usvs bench` run: its JSON (status 'stopped' when the loop stopped early)."""
@@ -206,6 +221,7 @@ def growth_exponent(x, y):
 
 
 # --- what bounds each stage ---------------------------------------------------------------
+
 
 def rotation(theta_u_deg):
     """Rotation matrix of a θu vector [deg] (Rodrigues)."""
@@ -265,25 +281,41 @@ def contour_step_flops(contour):
 
 # --- the report ---------------------------------------------------------------------------
 
+
 def machine_section(rep, args, load_before):
     idle = load_before[0] < IDLE_LOAD
     rep.add("## Machine", "")
-    rep.table(["", ""], [
-        ["CPU", cpu_model()],
-        ["cores", "%d (%s), %.0f MHz" % (os.cpu_count(), platform.machine(), cpu_hz() / 1e6)],
-        ["caches", caches()],
-        ["memory", "%.1f GiB" % mem_total_gib()],
-        ["date", datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")],
-        ["git commit", git_commit()],
-        ["usvs", "%s (%s), built %s" % (
-            os.path.relpath(args.usvs, ROOT) if args.usvs.startswith(str(ROOT)) else args.usvs, subprocess.run([args.usvs, "--version"], capture_output=True, text=True).stdout.strip(),
-            datetime.datetime.fromtimestamp(Path(args.usvs).stat().st_mtime, datetime.timezone.utc)
-            .strftime("%Y-%m-%d %H:%M UTC"))],
-        ["load average before the run (1, 5, 15 min)", "%.2f, %.2f, %.2f" % load_before],
-        ["idle", "yes" if idle else "**no: the machine was shared while this ran; the times are contended "
-                                    "(upper bounds), regenerate on an idle machine**"],
-        ["pinned to", "CPU %d (this script and every usvs it runs)" % args.cpu],
-    ])
+    rep.table(
+        ["", ""],
+        [
+            ["CPU", cpu_model()],
+            ["cores", "%d (%s), %.0f MHz" % (os.cpu_count(), platform.machine(), cpu_hz() / 1e6)],
+            ["caches", caches()],
+            ["memory", "%.1f GiB" % mem_total_gib()],
+            ["date", datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")],
+            ["git commit", git_commit()],
+            [
+                "usvs",
+                "%s (%s), built %s"
+                % (
+                    os.path.relpath(args.usvs, ROOT) if args.usvs.startswith(str(ROOT)) else args.usvs,
+                    subprocess.run([args.usvs, "--version"], capture_output=True, text=True).stdout.strip(),
+                    datetime.datetime.fromtimestamp(Path(args.usvs).stat().st_mtime, datetime.timezone.utc).strftime(
+                        "%Y-%m-%d %H:%M UTC"
+                    ),
+                ),
+            ],
+            ["load average before the run (1, 5, 15 min)", "%.2f, %.2f, %.2f" % load_before],
+            [
+                "idle",
+                "yes"
+                if idle
+                else "**no: the machine was shared while this ran; the times are contended "
+                "(upper bounds), regenerate on an idle machine**",
+            ],
+            ["pinned to", "CPU %d (this script and every usvs it runs)" % args.cpu],
+        ],
+    )
 
 
 def roofs_section(rep, args, config):
@@ -295,12 +327,22 @@ def roofs_section(rep, args, config):
     log("matrix products %d x %d" % (n, n))
     roofs = {"bandwidth_gb_s": bw, "sgemm_gflop_s": gemm_rate(n, np.float32), "dgemm_gflop_s": gemm_rate(n, np.float64)}
     rep.add("## The machine's roofs (one core)", "")
-    rep.table(["roof", "measured", "how"], [
-        ["memory bandwidth", "%.1f GB/s" % bw, "best of repeated `numpy.copyto` of %.0f MB (the volume's size), "
-                                                "bytes read + written" % (nbytes / 1e6)],
-        ["float32 arithmetic", "%.1f GFLOP/s" % roofs["sgemm_gflop_s"], "best %d³ matrix product (BLAS, one thread)" % n],
-        ["float64 arithmetic", "%.1f GFLOP/s" % roofs["dgemm_gflop_s"], "the same in float64"],
-    ])
+    rep.table(
+        ["roof", "measured", "how"],
+        [
+            [
+                "memory bandwidth",
+                "%.1f GB/s" % bw,
+                "best of repeated `numpy.copyto` of %.0f MB (the volume's size), bytes read + written" % (nbytes / 1e6),
+            ],
+            [
+                "float32 arithmetic",
+                "%.1f GFLOP/s" % roofs["sgemm_gflop_s"],
+                "best %d³ matrix product (BLAS, one thread)" % n,
+            ],
+            ["float64 arithmetic", "%.1f GFLOP/s" % roofs["dgemm_gflop_s"], "the same in float64"],
+        ],
+    )
     return roofs
 
 
@@ -309,23 +351,58 @@ def stages_section(rep, args):
     log("usvs bench: %d x %d iterations" % (repeat, iterations))
     runs = [bench(args, iterations, build=not args.quick)] + repeated(args, iterations, repeat=repeat - 1)
     it = best_of(runs, "iteration")
-    rep.add("## One iteration, stage by stage", "",
-            "`taskset -c %d %s bench %s --iterations %d`, the least over %d run(s) of each run's median and p95:" %
-            (args.cpu, Path(args.usvs).name, args.config.relative_to(ROOT) if args.config.is_relative_to(ROOT) else args.config,
-             iterations, repeat), "")
-    rep.table(["stage", "median ms", "p95 ms", "share of the iteration"],
-              [[s, "%.3f" % best_of(runs, s), "%.3f" % best_of(runs, s, "p95_ms"),
-                "%.0f %%" % (100 * best_of(runs, s) / it) if s != "iteration" else ""] for s in STAGES])
+    rep.add(
+        "## One iteration, stage by stage",
+        "",
+        "`taskset -c %d %s bench %s --iterations %d`, the least over %d run(s) of each run's median and p95:"
+        % (
+            args.cpu,
+            Path(args.usvs).name,
+            args.config.relative_to(ROOT) if args.config.is_relative_to(ROOT) else args.config,
+            iterations,
+            repeat,
+        ),
+        "",
+    )
+    rep.table(
+        ["stage", "median ms", "p95 ms", "share of the iteration"],
+        [
+            [
+                s,
+                "%.3f" % best_of(runs, s),
+                "%.3f" % best_of(runs, s, "p95_ms"),
+                "%.0f %%" % (100 * best_of(runs, s) / it) if s != "iteration" else "",
+            ]
+            for s in STAGES
+        ],
+    )
     j = runs[0]
     build = j["volume_build_s"]
-    rep.add("Image %d × %d px, contour h = %d, N = %d (%d steps per frame, median); peak RSS %.0f MiB; volume "
-            "load %.2f s%s." % (j["image_px"][0], j["image_px"][1], j["contour"]["harmonics"], j["contour"]["samples"],
-                               j["contour"]["steps_median"], j["peak_rss_mb"], j["volume_load_s"],
-                               ", fresh build %.1f s" % build if build is not None else ""), "",
-            "**Against the paper's budget:** the whole iteration takes %.2f ms (p95 %.2f ms), %.0f times inside the "
-            "%.0f ms of the paper's 25 Hz loop (p95: %.0f times)." %
-            (it, best_of(runs, "iteration", "p95_ms"), BUDGET_MS / it, BUDGET_MS,
-             BUDGET_MS / best_of(runs, "iteration", "p95_ms")), "")
+    rep.add(
+        "Image %d × %d px, contour h = %d, N = %d (%d steps per frame, median); peak RSS %.0f MiB; volume "
+        "load %.2f s%s."
+        % (
+            j["image_px"][0],
+            j["image_px"][1],
+            j["contour"]["harmonics"],
+            j["contour"]["samples"],
+            j["contour"]["steps_median"],
+            j["peak_rss_mb"],
+            j["volume_load_s"],
+            ", fresh build %.1f s" % build if build is not None else "",
+        ),
+        "",
+        "**Against the paper's budget:** the whole iteration takes %.2f ms (p95 %.2f ms), %.0f times inside the "
+        "%.0f ms of the paper's 25 Hz loop (p95: %.0f times)."
+        % (
+            it,
+            best_of(runs, "iteration", "p95_ms"),
+            BUDGET_MS / it,
+            BUDGET_MS,
+            BUDGET_MS / best_of(runs, "iteration", "p95_ms"),
+        ),
+        "",
+    )
     return runs
 
 
@@ -335,31 +412,77 @@ def scaling_section(rep, args, config):
     harmonics = [4, 8] if args.quick else [2, 4, 8, 16, 32]
     samples = [32, 64] if args.quick else [32, 64, 128, 256, 512]
     n_for_h = max(4 * max(harmonics), config["contour"]["samples"])
-    cases = ([("image", w, image_sets(config, w)) for w in sizes] +
-             [("harmonics", h, ["contour.harmonics=%d" % h, "contour.samples=%d" % n_for_h]) for h in harmonics] +
-             [("samples", n, ["contour.samples=%d" % n]) for n in samples])
+    cases = (
+        [("image", w, image_sets(config, w)) for w in sizes]
+        + [("harmonics", h, ["contour.harmonics=%d" % h, "contour.samples=%d" % n_for_h]) for h in harmonics]
+        + [("samples", n, ["contour.samples=%d" % n]) for n in samples]
+    )
     rows, table = [], []
     for kind, x, sets in cases:
         log("scaling: %s = %d" % (kind, x))
         runs = repeated(args, iterations, sets, repeat)
         j = runs[0]
         steps = int(np.median([r["contour"]["steps_median"] for r in runs]))
-        row = {"kind": kind, "x": x, "image": j["image_px"][0], "h": j["contour"]["harmonics"],
-               "N": j["contour"]["samples"], "steps": steps, "status": j["status"],
-               **{s: best_of(runs, s) for s in STAGES}}
+        row = {
+            "kind": kind,
+            "x": x,
+            "image": j["image_px"][0],
+            "h": j["contour"]["harmonics"],
+            "N": j["contour"]["samples"],
+            "steps": steps,
+            "status": j["status"],
+            **{s: best_of(runs, s) for s in STAGES},
+        }
         rows.append(row)
-        table.append(["%d²" % row["image"], row["h"], row["N"], "%.3f" % row["slice"], "%.3f" % row["preprocess"],
-                      "%.3f" % row["contour"], row["steps"],
-                      "%.1f" % (1e3 * row["contour"] / max(row["steps"], 1)), "%.3f" % row["iteration"],
-                      "%.0f×" % (BUDGET_MS / row["iteration"]), row["status"]])
-    rep.add("## Scaling", "",
-            "`usvs bench --iterations %d`, each time the least of %d run(s)' medians. Image sizes over the same field of view "
-            "(%.1f mm square: `image.pixel_mm` = %g × %d / width), with the contour's pixel keys (%s) scaled with "
-            "the image so that it sees the same physical scales; the harmonics at N = %d; the samples at h = %d." %
-            (iterations, repeat, REF_WIDTH_PX * REF_PIXEL_MM, REF_PIXEL_MM, REF_WIDTH_PX,
-             ", ".join("`%s`" % k for k in PIXEL_KEYS), n_for_h, config["contour"]["harmonics"]), "")
-    rep.table(["image", "h", "N", "slice ms", "preprocess ms", "contour ms", "steps", "µs per step", "iteration ms",
-               "inside 40 ms", "status"], table)
+        table.append(
+            [
+                "%d²" % row["image"],
+                row["h"],
+                row["N"],
+                "%.3f" % row["slice"],
+                "%.3f" % row["preprocess"],
+                "%.3f" % row["contour"],
+                row["steps"],
+                "%.1f" % (1e3 * row["contour"] / max(row["steps"], 1)),
+                "%.3f" % row["iteration"],
+                "%.0f×" % (BUDGET_MS / row["iteration"]),
+                row["status"],
+            ]
+        )
+    rep.add(
+        "## Scaling",
+        "",
+        "`usvs bench --iterations %d`, each time the least of %d run(s)' medians. Image sizes over the same field of view "
+        "(%.1f mm square: `image.pixel_mm` = %g × %d / width), with the contour's pixel keys (%s) scaled with "
+        "the image so that it sees the same physical scales; the harmonics at N = %d; the samples at h = %d."
+        % (
+            iterations,
+            repeat,
+            REF_WIDTH_PX * REF_PIXEL_MM,
+            REF_PIXEL_MM,
+            REF_WIDTH_PX,
+            ", ".join("`%s`" % k for k in PIXEL_KEYS),
+            n_for_h,
+            config["contour"]["harmonics"],
+        ),
+        "",
+    )
+    rep.table(
+        [
+            "image",
+            "h",
+            "N",
+            "slice ms",
+            "preprocess ms",
+            "contour ms",
+            "steps",
+            "µs per step",
+            "iteration ms",
+            "inside 40 ms",
+            "status",
+        ],
+        table,
+    )
 
     def exponent(kind, stage, per_step=False):
         rs = [r for r in rows if r["kind"] == kind]
@@ -368,29 +491,46 @@ def scaling_section(rep, args, config):
 
     ref = next(r for r in rows if r["kind"] == "image" and r["image"] == REF_WIDTH_PX)
     big = sorted((s for s in STAGES if s != "iteration"), key=lambda s: -ref[s])[:2]
-    rep.add("**How it grows.** Fitted as cost ∝ x^p over each sweep. Against the image width the iteration grows "
-            "with p = %.2f. The slice (p = %.2f) touches every pixel: p = 2 is its model, fixed costs pull it below "
-            "on small images. The preprocessing (p = %.2f) blurs every pixel with taps that grow with the scaled σ: "
-            "its model is pixels × taps, p = 3. The contour (p = %.2f, per step p = %.2f) reads the image only at "
-            "its samples, so its flops do not depend on the image; what grows is the cost of those reads once the "
-            "float image (4 bytes a pixel) outgrows the caches, and its fixed per-frame work spread over fewer "
-            "steps. Against the harmonics h the contour per step grows with p = %.2f and the iteration with "
-            "p = %.2f: only the products N × (2h+1) grow with h. Against the samples N the contour per step grows "
-            "with p = %.2f (linear in N above a fixed cost) and the iteration with p = %.2f. At the default size "
-            "the largest stages are the %s (%.0f %%) and the %s (%.0f %%), so the image size is what the "
-            "iteration's cost follows." %
-            (exponent("image", "iteration"), exponent("image", "slice"), exponent("image", "preprocess"),
-             exponent("image", "contour"), exponent("image", "contour", True),
-             exponent("harmonics", "contour", True), exponent("harmonics", "iteration"),
-             exponent("samples", "contour", True), exponent("samples", "iteration"),
-             big[0], 100 * ref[big[0]] / ref["iteration"], big[1], 100 * ref[big[1]] / ref["iteration"]), "")
+    rep.add(
+        "**How it grows.** Fitted as cost ∝ x^p over each sweep. Against the image width the iteration grows "
+        "with p = %.2f. The slice (p = %.2f) touches every pixel: p = 2 is its model, fixed costs pull it below "
+        "on small images. The preprocessing (p = %.2f) blurs every pixel with taps that grow with the scaled σ: "
+        "its model is pixels × taps, p = 3. The contour (p = %.2f, per step p = %.2f) reads the image only at "
+        "its samples, so its flops do not depend on the image; what grows is the cost of those reads once the "
+        "float image (4 bytes a pixel) outgrows the caches, and its fixed per-frame work spread over fewer "
+        "steps. Against the harmonics h the contour per step grows with p = %.2f and the iteration with "
+        "p = %.2f: only the products N × (2h+1) grow with h. Against the samples N the contour per step grows "
+        "with p = %.2f (linear in N above a fixed cost) and the iteration with p = %.2f. At the default size "
+        "the largest stages are the %s (%.0f %%) and the %s (%.0f %%), so the image size is what the "
+        "iteration's cost follows."
+        % (
+            exponent("image", "iteration"),
+            exponent("image", "slice"),
+            exponent("image", "preprocess"),
+            exponent("image", "contour"),
+            exponent("image", "contour", True),
+            exponent("harmonics", "contour", True),
+            exponent("harmonics", "iteration"),
+            exponent("samples", "contour", True),
+            exponent("samples", "iteration"),
+            big[0],
+            100 * ref[big[0]] / ref["iteration"],
+            big[1],
+            100 * ref[big[1]] / ref["iteration"],
+        ),
+        "",
+    )
     return rows
 
 
 def bounds_section(rep, config, roofs, stage_runs, scaling_rows):
-    rep.add("## What bounds each stage", "",
-            "Roofs from above: %.1f GB/s streaming, %.1f GFLOP/s float32, %.1f GFLOP/s float64 (one core)." %
-            (roofs["bandwidth_gb_s"], roofs["sgemm_gflop_s"], roofs["dgemm_gflop_s"]), "")
+    rep.add(
+        "## What bounds each stage",
+        "",
+        "Roofs from above: %.1f GB/s streaming, %.1f GFLOP/s float32, %.1f GFLOP/s float64 (one core)."
+        % (roofs["bandwidth_gb_s"], roofs["sgemm_gflop_s"], roofs["dgemm_gflop_s"]),
+        "",
+    )
     images = [x for x in scaling_rows if x["kind"] == "image"]
     hz = cpu_hz()
     slice_rows, ratios, cycles = [], [], []
@@ -400,31 +540,64 @@ def bounds_section(rep, config, roofs, stage_runs, scaling_rows):
         bound_ms = touched / roofs["bandwidth_gb_s"] / 1e6
         ratios.append(bound_ms / r["slice"])
         cycles.append(r["slice"] * 1e-3 * hz / (w * w))
-        slice_rows.append(["%d²" % w, "%.2f" % (requested / 1e6), "%.2f" % (touched / 1e6),
-                           "yes" if touched < cache_bytes(2) else "no", "%.3f" % bound_ms, "%.3f" % r["slice"],
-                           "%.0f %%" % (100 * ratios[-1]), "%.1f" % (1e6 * r["slice"] / (w * w)), "%.0f" % cycles[-1]])
-    rep.add("**Slice: memory traffic.** Each pixel blends 8 voxels (1 byte each) of a %s-voxel volume (%.0f MB) "
-            "that does not fit in the private caches; the bytes that must come from memory are the distinct 64-byte "
-            "lines of the volume that the 8 × pixels reads fall in, plus the image written and the noise read "
-            "(computed for the B-scan at `probe.desired`, replicating Slicer.cpp's geometry). At the streaming "
-            "bandwidth they would take the bound below; bound / measured is how close the slice runs to it (100 %% "
-            "= at the roof). Where those lines fit in the L2 cache (%.0f MiB) most of them are still there from the "
-            "previous frame (the probe moves little between frames), so the slice may beat the bound there. Cycles "
-            "at the nominal %.0f MHz." % (" × ".join(str(n) for n in volume_geometry(config)[0]),
-                                         np.prod(volume_geometry(config)[0]) / 1e6, cache_bytes(2) / 2**20, hz / 1e6),
-            "")
-    rep.table(["image", "MB requested", "MB from memory", "fits in L2", "memory bound ms", "measured ms",
-               "bound / measured", "ns per pixel", "cycles per pixel"], slice_rows)
+        slice_rows.append(
+            [
+                "%d²" % w,
+                "%.2f" % (requested / 1e6),
+                "%.2f" % (touched / 1e6),
+                "yes" if touched < cache_bytes(2) else "no",
+                "%.3f" % bound_ms,
+                "%.3f" % r["slice"],
+                "%.0f %%" % (100 * ratios[-1]),
+                "%.1f" % (1e6 * r["slice"] / (w * w)),
+                "%.0f" % cycles[-1],
+            ]
+        )
+    rep.add(
+        "**Slice: memory traffic.** Each pixel blends 8 voxels (1 byte each) of a %s-voxel volume (%.0f MB) "
+        "that does not fit in the private caches; the bytes that must come from memory are the distinct 64-byte "
+        "lines of the volume that the 8 × pixels reads fall in, plus the image written and the noise read "
+        "(computed for the B-scan at `probe.desired`, replicating Slicer.cpp's geometry). At the streaming "
+        "bandwidth they would take the bound below; bound / measured is how close the slice runs to it (100 %% "
+        "= at the roof). Where those lines fit in the L2 cache (%.0f MiB) most of them are still there from the "
+        "previous frame (the probe moves little between frames), so the slice may beat the bound there. Cycles "
+        "at the nominal %.0f MHz."
+        % (
+            " × ".join(str(n) for n in volume_geometry(config)[0]),
+            np.prod(volume_geometry(config)[0]) / 1e6,
+            cache_bytes(2) / 2**20,
+            hz / 1e6,
+        ),
+        "",
+    )
+    rep.table(
+        [
+            "image",
+            "MB requested",
+            "MB from memory",
+            "fits in L2",
+            "memory bound ms",
+            "measured ms",
+            "bound / measured",
+            "ns per pixel",
+            "cycles per pixel",
+        ],
+        slice_rows,
+    )
     near = [r["image"] for r, x in zip(images, ratios) if x >= 0.7]
     work = [r["image"] for r, x in zip(images, ratios) if x < 0.5]
-    verdict = "Bound / measured: %s." % ", ".join("%.0f %% at %d²" % (100 * x, r["image"]) for r, x in zip(images, ratios))
+    verdict = "Bound / measured: %s." % ", ".join(
+        "%.0f %% at %d²" % (100 * x, r["image"]) for r, x in zip(images, ratios)
+    )
     if near:
         verdict += " Near its memory bound (≥ 70 %%) at %s." % ", ".join("%d²" % w for w in near)
     if work:
-        verdict += (" Below half of it at %s, where the work per pixel bounds the slice: %.0f–%.0f cycles a pixel "
-                    "over the sizes for 8 byte loads at computed addresses and 7 fixed-point blends, scalar (the "
-                    "gathers do not vectorise), then the noise." % (", ".join("%d²" % w for w in work), min(cycles),
-                                                                    max(cycles)))
+        verdict += (
+            " Below half of it at %s, where the work per pixel bounds the slice: %.0f–%.0f cycles a pixel "
+            "over the sizes for 8 byte loads at computed addresses and 7 fixed-point blends, scalar (the "
+            "gathers do not vectorise), then the noise."
+            % (", ".join("%d²" % w for w in work), min(cycles), max(cycles))
+        )
     rep.add(verdict + " Either way its cost follows the pixel count.", "")
 
     pre_rows = []
@@ -433,13 +606,25 @@ def bounds_section(rep, config, roofs, stage_runs, scaling_rows):
         sigma = config["contour"]["smoothing_px"] * w / REF_WIDTH_PX
         flops = preprocess_flops(sigma, w, w)
         rate = flops / r["preprocess"] / 1e6
-        pre_rows.append(["%d²" % w, "%g" % sigma, gaussian_taps(sigma), "%.1f" % (flops / 1e6), "%.3f" % r["preprocess"],
-                         "%.1f" % rate, "%.0f %%" % (100 * rate / roofs["sgemm_gflop_s"])])
-    rep.add("**Preprocessing: arithmetic.** A LUT to the linear intensity, then a separable Gaussian blur in float32 "
-            "(2 passes × 2 flops per tap per pixel; σ scales with the image, and the taps, round(8σ + 1), with it). "
-            "Its traffic, about 17 bytes a pixel (1 read, 4 written by the LUT; 4 read and 4 written by each pass), "
-            "is small next to its 4 × taps flops a pixel, so its bound is arithmetic; its rate against the float32 "
-            "roof:", "")
+        pre_rows.append(
+            [
+                "%d²" % w,
+                "%g" % sigma,
+                gaussian_taps(sigma),
+                "%.1f" % (flops / 1e6),
+                "%.3f" % r["preprocess"],
+                "%.1f" % rate,
+                "%.0f %%" % (100 * rate / roofs["sgemm_gflop_s"]),
+            ]
+        )
+    rep.add(
+        "**Preprocessing: arithmetic.** A LUT to the linear intensity, then a separable Gaussian blur in float32 "
+        "(2 passes × 2 flops per tap per pixel; σ scales with the image, and the taps, round(8σ + 1), with it). "
+        "Its traffic, about 17 bytes a pixel (1 read, 4 written by the LUT; 4 read and 4 written by each pass), "
+        "is small next to its 4 × taps flops a pixel, so its bound is arithmetic; its rate against the float32 "
+        "roof:",
+        "",
+    )
     rep.table(["image", "σ px", "taps", "MFLOP", "measured ms", "GFLOP/s", "of float32 roof"], pre_rows)
 
     table, fractions = [], []
@@ -450,24 +635,39 @@ def bounds_section(rep, config, roofs, stage_runs, scaling_rows):
         per_step_ms = r["contour"] / max(r["steps"], 1)
         rate = contour_step_flops(contour) / per_step_ms / 1e6
         fractions.append(100 * rate / roofs["dgemm_gflop_s"])
-        table.append([r["h"], r["N"], contour_step_flops(contour), "%.1f" % (1e3 * per_step_ms), "%.2f" % rate,
-                      "%.1f %%" % fractions[-1]])
-    rep.add("**Contour: arithmetic.** The contour makes N × (1 + 2 × %d) bilinear reads of the smoothed image per "
-            "step, a few kB out of an image that fits in L2 at the default size, so memory does not bound it; its work is the float64 products of "
-            "the N × (2h+1) Fourier basis and the per-sample band reads (flops counted in `contour_step_flops`). "
-            "Per step (the contour stage over its median steps, so the fixed per-frame work, re-centring and "
-            "the final checks, is included):" % BAND_RINGS, "")
+        table.append(
+            [
+                r["h"],
+                r["N"],
+                contour_step_flops(contour),
+                "%.1f" % (1e3 * per_step_ms),
+                "%.2f" % rate,
+                "%.1f %%" % fractions[-1],
+            ]
+        )
+    rep.add(
+        "**Contour: arithmetic.** The contour makes N × (1 + 2 × %d) bilinear reads of the smoothed image per "
+        "step, a few kB out of an image that fits in L2 at the default size, so memory does not bound it; its work is the float64 products of "
+        "the N × (2h+1) Fourier basis and the per-sample band reads (flops counted in `contour_step_flops`). "
+        "Per step (the contour stage over its median steps, so the fixed per-frame work, re-centring and "
+        "the final checks, is included):" % BAND_RINGS,
+        "",
+    )
     rep.table(["h", "N", "flops per step", "µs per step", "GFLOP/s", "of float64 roof"], table)
     j = {s: best_of(stage_runs, s) for s in STAGES}
-    rep.add("The contour runs at %.1f–%.1f %% of its arithmetic roof: its vectors are short (N = %d, 2h + 1 = %d), so the "
-            "time goes to the dependent scalar chain of each sample (a square root, a bilinear gather at a "
-            "data-dependent address, a division, a clamp) rather than to flops; the products with the basis are "
-            "the part that grows with h." % (min(fractions), max(fractions), config["contour"]["samples"],
-                                             2 * config["contour"]["harmonics"] + 1), "",
-            "**The rest** (moments %.3f ms, interaction matrix %.3f ms, control %.3f ms, logging %.3f ms at the "
-            "default): fixed costs of O(N) sums and 5 × 6 matrices (the pseudo-inverse in vpServo), bound by call "
-            "and allocation overhead, not by memory or arithmetic; logging formats one CSV row and flushes it (one "
-            "write system call per iteration)." % (j["moments"], j["interaction"], j["control"], j["logging"]), "")
+    rep.add(
+        "The contour runs at %.1f–%.1f %% of its arithmetic roof: its vectors are short (N = %d, 2h + 1 = %d), so the "
+        "time goes to the dependent scalar chain of each sample (a square root, a bilinear gather at a "
+        "data-dependent address, a division, a clamp) rather than to flops; the products with the basis are "
+        "the part that grows with h."
+        % (min(fractions), max(fractions), config["contour"]["samples"], 2 * config["contour"]["harmonics"] + 1),
+        "",
+        "**The rest** (moments %.3f ms, interaction matrix %.3f ms, control %.3f ms, logging %.3f ms at the "
+        "default): fixed costs of O(N) sums and 5 × 6 matrices (the pseudo-inverse in vpServo), bound by call "
+        "and allocation overhead, not by memory or arithmetic; logging formats one CSV row and flushes it (one "
+        "write system call per iteration)." % (j["moments"], j["interaction"], j["control"], j["logging"]),
+        "",
+    )
 
 
 def segmentation_section(rep, args):
@@ -477,12 +677,15 @@ def segmentation_section(rep, args):
     seg_args = argparse.Namespace(usvs=args.usvs, images=args.images, cache=str(args.cache))
     log("segmentation: %d images per scene" % args.images)
     results, failures = bench_segmentation.compare(seg_args)
-    rep.add("## Segmentation: ours against scikit-image", "",
-            "`bench/bench_segmentation.py`: %d simulated 256 × 256 B-scan(s) per scene, every method from the same "
-            "far initial circle (1.75 × the section's equivalent radius, offset by 20 %% of it), Dice against the "
-            "true section. Ours is `usvs segment`'s own `time_ms` (preprocessing and cold start, its buffers set up beforehand as in the loop, median of 5 runs); "
-            "scikit-image's is the best of 3 calls (1 for active_contour) in this process, same core." %
-            args.images, "")
+    rep.add(
+        "## Segmentation: ours against scikit-image",
+        "",
+        "`bench/bench_segmentation.py`: %d simulated 256 × 256 B-scan(s) per scene, every method from the same "
+        "far initial circle (1.75 × the section's equivalent radius, offset by 20 %% of it), Dice against the "
+        "true section. Ours is `usvs segment`'s own `time_ms` (preprocessing and cold start, its buffers set up beforehand as in the loop, median of 5 runs); "
+        "scikit-image's is the best of 3 calls (1 for active_contour) in this process, same core." % args.images,
+        "",
+    )
     ours = bench_segmentation.METHODS[0][0]
     for scene, rows in results.items():
         t_ours = float(np.median(rows[ours][0])) if rows[ours][0] else float("nan")
@@ -490,13 +693,23 @@ def segmentation_section(rep, args):
         for name, _ in bench_segmentation.METHODS:
             t, d = rows[name]
             if d:
-                table.append([name, "%.2f" % np.median(t), "%.0f×" % (np.median(t) / t_ours) if name != ours else "1×",
-                              "%.4f" % np.mean(d), "%.4f" % np.min(d)])
+                table.append(
+                    [
+                        name,
+                        "%.2f" % np.median(t),
+                        "%.0f×" % (np.median(t) / t_ours) if name != ours else "1×",
+                        "%.4f" % np.mean(d),
+                        "%.4f" % np.min(d),
+                    ]
+                )
         rep.add("**%s**" % scene, "")
         rep.table(["method", "median ms", "time / ours", "mean Dice", "min Dice"], table)
         fastest = min((float(np.median(rows[n][0])), n) for n in bench_segmentation.SKIMAGE_CONTOURS if rows[n][0])
-        rep.add("Ours is %.0f times faster than the fastest scikit-image contour (%s) here." %
-                (fastest[0] / t_ours, fastest[1]), "")
+        rep.add(
+            "Ours is %.0f times faster than the fastest scikit-image contour (%s) here."
+            % (fastest[0] / t_ours, fastest[1]),
+            "",
+        )
     for failure in failures:
         rep.add("- ours failed: " + failure)
     if failures:
@@ -506,10 +719,16 @@ def segmentation_section(rep, args):
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--usvs", default=str(ROOT / "build" / "usvs"), help="the usvs binary (default build/usvs)")
-    ap.add_argument("--config", type=Path, default=ROOT / "config" / "egg_simulation.yaml",
-                    help="the config every bench runs on (synthetic volume)")
+    ap.add_argument(
+        "--config",
+        type=Path,
+        default=ROOT / "config" / "egg_simulation.yaml",
+        help="the config every bench runs on (synthetic volume)",
+    )
     ap.add_argument("--cache", type=Path, default=ROOT / ".usvs_cache", help="volume.cache_dir")
-    ap.add_argument("--out", type=Path, default=ROOT / "bench" / "RESULTS.md", help="the report (default bench/RESULTS.md)")
+    ap.add_argument(
+        "--out", type=Path, default=ROOT / "bench" / "RESULTS.md", help="the report (default bench/RESULTS.md)"
+    )
     ap.add_argument("--images", type=int, default=4, help="B-scans per scene in the segmentation comparison")
     ap.add_argument("--quick", action="store_true", help="few iterations and two sizes: checks that it runs")
     ap.add_argument("--no-segmentation", action="store_true", help="skip the scikit-image comparison")
@@ -524,26 +743,37 @@ def main():
         ap.error("--images %d: expected at least 1" % args.images)
     config = yaml.safe_load(args.config.read_text())
     if config.get("volume", {}).get("source", "synthetic") != "synthetic":
-        ap.error("--config %s: volume.source must be synthetic (the slice's traffic model needs its grid)" % args.config)
+        ap.error(
+            "--config %s: volume.source must be synthetic (the slice's traffic model needs its grid)" % args.config
+        )
     if not args.no_segmentation:
         try:
             import skimage  # noqa: F401
         except ImportError:
-            ap.error("scikit-image is missing: run in the bench venv (see the top of %s) or pass --no-segmentation" %
-                     Path(__file__).name)
+            ap.error(
+                "scikit-image is missing: run in the bench venv (see the top of %s) or pass --no-segmentation"
+                % Path(__file__).name
+            )
     load_before = os.getloadavg()
     args.cpu = min(os.sched_getaffinity(0))
     os.sched_setaffinity(0, {args.cpu})
     started = time.time()
 
     rep = Report()
-    rep.add("# usvs performance report", "",
-            "Generated by `bench/run_all.py%s%s`; regenerate it with the command at the top of "
-            "`bench/run_all.py`. All times are wall-clock on one core (CPU %d)." %
-            (" --quick" if args.quick else "", " --no-segmentation" if args.no_segmentation else "", args.cpu), "")
+    rep.add(
+        "# usvs performance report",
+        "",
+        "Generated by `bench/run_all.py%s%s`; regenerate it with the command at the top of "
+        "`bench/run_all.py`. All times are wall-clock on one core (CPU %d)."
+        % (" --quick" if args.quick else "", " --no-segmentation" if args.no_segmentation else "", args.cpu),
+        "",
+    )
     if load_before[0] >= IDLE_LOAD:
-        rep.add("**Measured on a shared machine** (load average %.2f before the run): the times are contended, "
-                "upper bounds of the idle ones." % load_before[0], "")
+        rep.add(
+            "**Measured on a shared machine** (load average %.2f before the run): the times are contended, "
+            "upper bounds of the idle ones." % load_before[0],
+            "",
+        )
     machine_section(rep, args, load_before)
     roofs = roofs_section(rep, args, config)
     stage_runs = stages_section(rep, args)

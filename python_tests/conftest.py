@@ -1,5 +1,6 @@
 """Shared fixtures: the usvs binary, and one volume cache for the whole session so a
 synthetic volume is built once."""
+
 from __future__ import annotations
 
 from pathlib import Path

@@ -7,6 +7,7 @@ Each case builds its own small input in a temporary folder: a copy of the defaul
 with one key changed (written to ``bad.yaml``), or a small volume file. Its ``names`` are
 strings stderr must contain; ``{dir}`` stands for the case's folder.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass, field
@@ -52,13 +53,16 @@ def mhd(folder: Path, header: str, raw: bytes | None = None) -> Path:
     return path
 
 
-MHD_4X4X4 = ("ObjectType = Image\nNDims = 3\nBinaryData = True\nBinaryDataByteOrderMSB = False\n"
-             "ElementSpacing = 1 1 1\nDimSize = 4 4 4\nElementType = MET_UCHAR\nElementDataFile = v.raw\n")
+MHD_4X4X4 = (
+    "ObjectType = Image\nNDims = 3\nBinaryData = True\nBinaryDataByteOrderMSB = False\n"
+    "ElementSpacing = 1 1 1\nDimSize = 4 4 4\nElementType = MET_UCHAR\nElementDataFile = v.raw\n"
+)
 
 
 def mhd_volume(header: str, raw: bytes | None = None) -> Callable[[Path], list[str]]:
     def args(d: Path) -> list[str]:
         return ["--set", "volume.source=mhd", "--set", f"volume.path={mhd(d, header, raw)}"]
+
     return args
 
 
@@ -71,6 +75,7 @@ def png_stack(sizes: list[tuple[int, int]], corrupt: bool = False) -> Callable[[
         if corrupt:
             (stack / f"b{len(sizes):03d}.png").write_bytes(b"\x89PNG\r\n\x1a\n not an image")
         return ["--set", "volume.source=png_stack", "--set", f"volume.path={stack}"]
+
     return args
 
 
@@ -80,86 +85,129 @@ def config_args(**changes) -> Callable[[Path], list[str]]:
 
 @dataclass(frozen=True)
 class Case:
-    command: str                          # run | slice
-    args: Callable[[Path], list[str]]     # the arguments after the command, given the case's folder
-    names: tuple[str, ...]                # what stderr must contain; {dir} is the case's folder
+    command: str  # run | slice
+    args: Callable[[Path], list[str]]  # the arguments after the command, given the case's folder
+    names: tuple[str, ...]  # what stderr must contain; {dir} is the case's folder
     extra: tuple[str, ...] = field(default=())
 
 
 CASES = {
-    "malformed_yaml": Case("slice", lambda d: [str(raw_config(d, "servo: {gain: [0.3\n"))],
-                           ("{dir}/bad.yaml", "valid YAML", "line")),
-    "top_level_not_mapping": Case("slice", lambda d: [str(raw_config(d, "- 1\n- 2\n"))],
-                                  ("{dir}/bad.yaml", "mapping")),
+    "malformed_yaml": Case(
+        "slice", lambda d: [str(raw_config(d, "servo: {gain: [0.3\n"))], ("{dir}/bad.yaml", "valid YAML", "line")
+    ),
+    "top_level_not_mapping": Case("slice", lambda d: [str(raw_config(d, "- 1\n- 2\n"))], ("{dir}/bad.yaml", "mapping")),
     "missing_config": Case("run", lambda d: [str(d / "absent.yaml")], ("{dir}/absent.yaml", "no such file")),
     "unknown_key": Case("run", config_args(servo__gian=0.3), ("{dir}/bad.yaml", "servo.gian", "unknown key")),
     "unknown_section": Case("slice", config_args(sevro={"gain": 1}), ("{dir}/bad.yaml", "sevro", "unknown key")),
-    "wrong_type_number": Case("run", config_args(servo__gain="fast"),
-                              ("{dir}/bad.yaml", "servo.gain", "finite number", "fast")),
-    "wrong_type_integer": Case("slice", config_args(image__height_px=12.5),
-                               ("{dir}/bad.yaml", "image.height_px", "integer")),
+    "wrong_type_number": Case(
+        "run", config_args(servo__gain="fast"), ("{dir}/bad.yaml", "servo.gain", "finite number", "fast")
+    ),
+    "wrong_type_integer": Case(
+        "slice", config_args(image__height_px=12.5), ("{dir}/bad.yaml", "image.height_px", "integer")
+    ),
     "section_not_mapping": Case("run", config_args(servo=3), ("{dir}/bad.yaml", "servo", "mapping")),
     "bad_choice": Case("slice", config_args(object__shape="cube"), ("{dir}/bad.yaml", "object.shape", "egg", "cube")),
-    "short_vector": Case("slice", config_args(object__center_mm=[0, 40]),
-                         ("{dir}/bad.yaml", "object.center_mm", "3 numbers")),
-    "nan_in_vector": Case("run", config_args(probe__initial={"position_mm": [0, float("nan"), 0],
-                                                             "rotation_deg": [0, 0, 0]}),
-                          ("{dir}/bad.yaml", "probe.initial.position_mm", "finite")),
+    "short_vector": Case(
+        "slice", config_args(object__center_mm=[0, 40]), ("{dir}/bad.yaml", "object.center_mm", "3 numbers")
+    ),
+    "nan_in_vector": Case(
+        "run",
+        config_args(probe__initial={"position_mm": [0, float("nan"), 0], "rotation_deg": [0, 0, 0]}),
+        ("{dir}/bad.yaml", "probe.initial.position_mm", "finite"),
+    ),
     "nan_gain": Case("run", config_args(servo__gain=float("nan")), ("{dir}/bad.yaml", "servo.gain", "finite")),
-    "infinite_pixel": Case("slice", config_args(image__pixel_mm=float("inf")),
-                           ("{dir}/bad.yaml", "image.pixel_mm", "finite")),
+    "infinite_pixel": Case(
+        "slice", config_args(image__pixel_mm=float("inf")), ("{dir}/bad.yaml", "image.pixel_mm", "finite")
+    ),
     "negative_size": Case("slice", config_args(image__width_px=-5), ("{dir}/bad.yaml", "image.width_px", "[16, 4096]")),
     "zero_size": Case("slice", config_args(image__height_px=0), ("{dir}/bad.yaml", "image.height_px", "[16, 4096]")),
-    "zero_semi_axis": Case("slice", config_args(object__semi_axes_mm=[20, 0, 10]),
-                           ("{dir}/bad.yaml", "object.semi_axes_mm", "> 0")),
+    "zero_semi_axis": Case(
+        "slice", config_args(object__semi_axes_mm=[20, 0, 10]), ("{dir}/bad.yaml", "object.semi_axes_mm", "> 0")
+    ),
     "zero_gain": Case("run", config_args(servo__gain=0), ("{dir}/bad.yaml", "servo.gain", "> 0")),
     "negative_gain": Case("run", config_args(servo__gain=-0.3), ("{dir}/bad.yaml", "servo.gain", "> 0")),
     "zero_rate": Case("run", config_args(servo__rate_hz=0), ("{dir}/bad.yaml", "servo.rate_hz", "[0.1, 10000]")),
     "negative_seed": Case("slice", config_args(seed=-1), ("{dir}/bad.yaml", "seed", "non-negative integer")),
     "empty_value": Case("run", config_args(servo__max_iterations=None), ("{dir}/bad.yaml", "servo.max_iterations")),
-    "inverted_volume_extent": Case("slice", config_args(volume__min_mm=[0, 0, 0], volume__max_mm=[10, -1, 10]),
-                                   ("{dir}/bad.yaml", "volume.max_mm", "greater")),
-    "synthetic_volume_too_large": Case("slice", config_args(volume__voxel_mm=[0.005, 0.005, 0.005]),
-                                       ("{dir}/bad.yaml", "volume", "volume.max_memory_mb")),
-    "mhd_missing": Case("slice", lambda d: ["--set", "volume.source=mhd", "--set", f"volume.path={d}/none.mhd"],
-                        ("{dir}/none.mhd", "expected")),
-    "mhd_corrupt_header": Case("slice", mhd_volume("this is not a MetaImage header\n"),
-                               ("{dir}/v.mhd", "'Key = Value' header lines")),
-    "mhd_wrong_element_type": Case("slice", mhd_volume(MHD_4X4X4.replace("MET_UCHAR", "MET_FLOAT"), bytes(256)),
-                                   ("{dir}/v.mhd", "ElementType", "MET_UCHAR")),
-    "mhd_too_large": Case("slice", mhd_volume(MHD_4X4X4.replace("4 4 4", "100000 100000 1000")),
-                          ("{dir}/v.mhd", "volume.max_memory_mb")),
+    "inverted_volume_extent": Case(
+        "slice",
+        config_args(volume__min_mm=[0, 0, 0], volume__max_mm=[10, -1, 10]),
+        ("{dir}/bad.yaml", "volume.max_mm", "greater"),
+    ),
+    "synthetic_volume_too_large": Case(
+        "slice",
+        config_args(volume__voxel_mm=[0.005, 0.005, 0.005]),
+        ("{dir}/bad.yaml", "volume", "volume.max_memory_mb"),
+    ),
+    "mhd_missing": Case(
+        "slice",
+        lambda d: ["--set", "volume.source=mhd", "--set", f"volume.path={d}/none.mhd"],
+        ("{dir}/none.mhd", "expected"),
+    ),
+    "mhd_corrupt_header": Case(
+        "slice", mhd_volume("this is not a MetaImage header\n"), ("{dir}/v.mhd", "'Key = Value' header lines")
+    ),
+    "mhd_wrong_element_type": Case(
+        "slice",
+        mhd_volume(MHD_4X4X4.replace("MET_UCHAR", "MET_FLOAT"), bytes(256)),
+        ("{dir}/v.mhd", "ElementType", "MET_UCHAR"),
+    ),
+    "mhd_too_large": Case(
+        "slice", mhd_volume(MHD_4X4X4.replace("4 4 4", "100000 100000 1000")), ("{dir}/v.mhd", "volume.max_memory_mb")
+    ),
     "raw_missing": Case("slice", mhd_volume(MHD_4X4X4), ("{dir}/v.mhd", "ElementDataFile", "{dir}/v.raw")),
     "raw_short": Case("slice", mhd_volume(MHD_4X4X4, bytes(63)), ("{dir}/v.raw", "64 bytes", "63 bytes")),
     "png_stack_mismatched_sizes": Case("slice", png_stack([(30, 20), (31, 20)]), ("{dir}/stack/b001.png", "30 px")),
-    "png_stack_corrupt_slice": Case("slice", png_stack([(30, 20)], corrupt=True),
-                                    ("{dir}/stack/b001.png", "readable PNG")),
+    "png_stack_corrupt_slice": Case(
+        "slice", png_stack([(30, 20)], corrupt=True), ("{dir}/stack/b001.png", "readable PNG")
+    ),
     "ground_truth_without_simulated_object": Case(
-        "run", lambda d: [str(config_with(d, model__kind="ground_truth")), "--set", "volume.source=mhd",
-                          "--set", f"volume.path={d}/v.mhd"],
-        ("{dir}/bad.yaml", "model.kind", "volume.source synthetic", "ground_truth")),
-    "png_stack_missing": Case("slice", lambda d: ["--set", "volume.source=png_stack", "--set", f"volume.path={d}/no"],
-                              ("{dir}/no", "folder of PNG slices")),
-    "desired_plane_misses_object": Case("run", config_args(probe__desired={"position_mm": [0, 12, 22],
-                                                                           "rotation_deg": [0, 0, 0]}),
-                                        ("{dir}/bad.yaml", "probe.desired", "shows the object")),
+        "run",
+        lambda d: [
+            str(config_with(d, model__kind="ground_truth")),
+            "--set",
+            "volume.source=mhd",
+            "--set",
+            f"volume.path={d}/v.mhd",
+        ],
+        ("{dir}/bad.yaml", "model.kind", "volume.source synthetic", "ground_truth"),
+    ),
+    "png_stack_missing": Case(
+        "slice",
+        lambda d: ["--set", "volume.source=png_stack", "--set", f"volume.path={d}/no"],
+        ("{dir}/no", "folder of PNG slices"),
+    ),
+    "desired_plane_misses_object": Case(
+        "run",
+        config_args(probe__desired={"position_mm": [0, 12, 22], "rotation_deg": [0, 0, 0]}),
+        ("{dir}/bad.yaml", "probe.desired", "shows the object"),
+    ),
     "bad_pose_argument": Case("slice", lambda d: ["--pose", "1,2,3"], ("--pose", "expected")),
-    "contour_samples_below_4h": Case("run", config_args(contour__harmonics=64, contour__samples=8),
-                                     ("{dir}/bad.yaml", "contour.samples", "4 × contour.harmonics = 256")),
-    "edge_fit_without_width": Case("run", config_args(contour__edge_fit__sigma_px=0),
-                                   ("{dir}/bad.yaml", "contour.edge_fit.sigma_px", "[0.05, 20]")),
+    "contour_samples_below_4h": Case(
+        "run",
+        config_args(contour__harmonics=64, contour__samples=8),
+        ("{dir}/bad.yaml", "contour.samples", "4 × contour.harmonics = 256"),
+    ),
+    "edge_fit_without_width": Case(
+        "run", config_args(contour__edge_fit__sigma_px=0), ("{dir}/bad.yaml", "contour.edge_fit.sigma_px", "[0.05, 20]")
+    ),
 }
 
 #: Bad output paths: the case's own --out replaces the test's.
 OUTPUT_CASES = {
     "run_out_is_a_file": Case("run", lambda d: ["--out", str(_file(d / "taken"))], ("--out {dir}/taken", "a folder")),
-    "run_out_under_a_file": Case("run", lambda d: ["--out", str(_file(d / "taken") / "x")],
-                                 ("--out {dir}/taken/x", "a folder that can be created")),
+    "run_out_under_a_file": Case(
+        "run",
+        lambda d: ["--out", str(_file(d / "taken") / "x")],
+        ("--out {dir}/taken/x", "a folder that can be created"),
+    ),
     "slice_out_not_png": Case("slice", lambda d: ["--out", str(d / "b.txt")], ("--out {dir}/b.txt", ".png")),
-    "slice_out_folder_missing": Case("slice", lambda d: ["--out", str(d / "no" / "b.png")],
-                                     ("--out {dir}/no/b.png", "existing folder")),
-    "slice_truth_not_png": Case("slice", lambda d: ["--out", str(d / "b.png"), "--truth", str(d / "t.jpeg")],
-                                ("--truth {dir}/t.jpeg", ".png")),
+    "slice_out_folder_missing": Case(
+        "slice", lambda d: ["--out", str(d / "no" / "b.png")], ("--out {dir}/no/b.png", "existing folder")
+    ),
+    "slice_truth_not_png": Case(
+        "slice", lambda d: ["--out", str(d / "b.png"), "--truth", str(d / "t.jpeg")], ("--truth {dir}/t.jpeg", ".png")
+    ),
 }
 
 

@@ -1,4 +1,5 @@
 """The command-line contract (../shared/contract.md): help, version, exit statuses, messages."""
+
 from __future__ import annotations
 
 import numpy as np
@@ -101,8 +102,19 @@ def test_png_stack_volume_is_sliced(usvs, tmp_path):
     for k in range(40):
         Image.fromarray(rng.integers(60, 200, size=(300, 260), dtype=np.uint8)).save(stack / f"b{k:03d}.png")
     out = tmp_path / "from_stack.png"
-    r = usvs("slice", "--set", "volume.source=png_stack", "--set", f"volume.path={stack}",
-             "--set", "volume.stack_origin_mm=[-26, 0, -10]", "--pose", "0,0,0,0,0,0", "--out", out)
+    r = usvs(
+        "slice",
+        "--set",
+        "volume.source=png_stack",
+        "--set",
+        f"volume.path={stack}",
+        "--set",
+        "volume.stack_origin_mm=[-26, 0, -10]",
+        "--pose",
+        "0,0,0,0,0,0",
+        "--out",
+        out,
+    )
     assert r.returncode == 0, r.stderr
     image = np.asarray(Image.open(out))
     assert 60 <= image[10:200, 10:240].mean() <= 200

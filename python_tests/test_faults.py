@@ -1,5 +1,6 @@
 """Faults (issue 7): dropped frames, a shadow band, a lost object, command latency and a
 killed process; the loop holds or stops cleanly and never sends a wild velocity."""
+
 from __future__ import annotations
 
 import os
@@ -36,8 +37,19 @@ def assert_velocities_bounded(out):
 @pytest.mark.parametrize("kind", ["black", "frozen"])
 def test_dropped_frames_are_held_at_zero_velocity(usvs, tmp_path, kind):
     out = tmp_path / kind
-    r = usvs("run", EGG, "--out", out, "--no-plots", "--set", "faults.drop_period=40", "--set", "faults.drop_burst=3",
-             "--set", f"faults.drop_kind={kind}")
+    r = usvs(
+        "run",
+        EGG,
+        "--out",
+        out,
+        "--no-plots",
+        "--set",
+        "faults.drop_period=40",
+        "--set",
+        "faults.drop_burst=3",
+        "--set",
+        f"faults.drop_kind={kind}",
+    )
     summary = read_summary(out / "summary.json")
     assert r.returncode == 0, summary["message"]
     log = assert_velocities_bounded(out)
@@ -49,8 +61,19 @@ def test_dropped_frames_are_held_at_zero_velocity(usvs, tmp_path, kind):
 
 def test_too_many_dropped_frames_stop_the_run(usvs, tmp_path):
     out = tmp_path / "drops"
-    r = usvs("run", EGG, "--out", out, "--no-plots", "--set", "faults.drop_period=30", "--set", "faults.drop_burst=10",
-             "--set", "servo.max_held_frames=5")
+    r = usvs(
+        "run",
+        EGG,
+        "--out",
+        out,
+        "--no-plots",
+        "--set",
+        "faults.drop_period=30",
+        "--set",
+        "faults.drop_burst=10",
+        "--set",
+        "servo.max_held_frames=5",
+    )
     assert r.returncode == 1
     summary = read_summary(out / "summary.json")
     assert summary["status"] == "frames_dropped"
@@ -61,8 +84,19 @@ def test_too_many_dropped_frames_stop_the_run(usvs, tmp_path):
 
 def test_shadow_band_crossing_the_object(usvs, tmp_path):
     out = tmp_path / "shadow"
-    r = usvs("run", EGG, "--out", out, "--no-plots", "--set", "faults.shadow_width_mm=6", "--set",
-             "faults.shadow_db=15", "--set", "faults.shadow_speed_mm_s=4")
+    r = usvs(
+        "run",
+        EGG,
+        "--out",
+        out,
+        "--no-plots",
+        "--set",
+        "faults.shadow_width_mm=6",
+        "--set",
+        "faults.shadow_db=15",
+        "--set",
+        "faults.shadow_speed_mm_s=4",
+    )
     summary = read_summary(out / "summary.json")
     assert summary["status"] in {"converged", "object_lost"}, summary["message"]
     assert r.returncode == (0 if summary["status"] == "converged" else 1)
@@ -71,13 +105,16 @@ def test_shadow_band_crossing_the_object(usvs, tmp_path):
         assert all(log[c][-1] == 0 for c in VELOCITIES)
 
 
-@pytest.mark.parametrize("start, why", [
-    ("{position_mm: [18, 12, 3], rotation_deg: [3, -15, 0]}", "object partly out of the image"),
-    # The egg's surface is at z = 10 mm: this plane passes 0.1 mm beside it, within the 1 mm
-    # slice thickness, so the image holds a faint smudge (about -1 dB) but no section. (At
-    # z = 9.95 mm the section, 46 mm², is segmented and the loop converges from there.)
-    ("{position_mm: [0, 12, 10.1], rotation_deg: [0, 0, 0]}", "plane tangent to the object"),
-])
+@pytest.mark.parametrize(
+    "start, why",
+    [
+        ("{position_mm: [18, 12, 3], rotation_deg: [3, -15, 0]}", "object partly out of the image"),
+        # The egg's surface is at z = 10 mm: this plane passes 0.1 mm beside it, within the 1 mm
+        # slice thickness, so the image holds a faint smudge (about -1 dB) but no section. (At
+        # z = 9.95 mm the section, 46 mm², is segmented and the loop converges from there.)
+        ("{position_mm: [0, 12, 10.1], rotation_deg: [0, 0, 0]}", "plane tangent to the object"),
+    ],
+)
 def test_object_lost_within_one_frame(usvs, tmp_path, start, why):
     out = tmp_path / "lost"
     r = usvs("run", EGG, "--out", out, "--no-plots", "--set", f"probe.initial={start}")
@@ -98,9 +135,20 @@ def test_one_frame_of_latency_still_converges(usvs, tmp_path):
 
 def test_killed_run_leaves_a_readable_log(cache_dir, tmp_path):
     out = tmp_path / "killed"
-    proc = subprocess.Popen([str(binary()), "run", str(CONFIGS["heart_exvivo"]), "--out", str(out), "--no-plots",
-                             "--set", f"volume.cache_dir={cache_dir}"], stdout=subprocess.DEVNULL,
-                            stderr=subprocess.DEVNULL)
+    proc = subprocess.Popen(
+        [
+            str(binary()),
+            "run",
+            str(CONFIGS["heart_exvivo"]),
+            "--out",
+            str(out),
+            "--no-plots",
+            "--set",
+            f"volume.cache_dir={cache_dir}",
+        ],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
     log_path = out / "log.csv"
     deadline = time.time() + 60
     while time.time() < deadline and (not log_path.exists() or log_path.read_text().count("\n") < 51):

@@ -1,4 +1,5 @@
 """usvs features and usvs bench print the JSON of the contract."""
+
 from __future__ import annotations
 
 import json
@@ -63,23 +64,65 @@ def test_bench_report_quick(tmp_path, cache_dir):
     """bench/run_all.py --quick writes the report: the machine, the stage table and a
     well-formed scaling table (one row per case, every time a positive number)."""
     out = tmp_path / "RESULTS.md"
-    r = subprocess.run([sys.executable, str(cli.SOURCE_ROOT / "bench" / "run_all.py"), "--usvs", str(cli.binary()),
-                        "--quick", "--no-segmentation", "--cache", str(cache_dir), "--out", str(out)],
-                       capture_output=True, text=True, timeout=600, stdin=subprocess.DEVNULL)
+    r = subprocess.run(
+        [
+            sys.executable,
+            str(cli.SOURCE_ROOT / "bench" / "run_all.py"),
+            "--usvs",
+            str(cli.binary()),
+            "--quick",
+            "--no-segmentation",
+            "--cache",
+            str(cache_dir),
+            "--out",
+            str(out),
+        ],
+        capture_output=True,
+        text=True,
+        timeout=600,
+        stdin=subprocess.DEVNULL,
+    )
     assert r.returncode == 0, r.stderr
     text = out.read_text()
-    for fact in ("| CPU |", "| cores |", "| git commit |", "| idle |", "memory bandwidth", "Against the paper's budget"):
+    for fact in (
+        "| CPU |",
+        "| cores |",
+        "| git commit |",
+        "| idle |",
+        "memory bandwidth",
+        "Against the paper's budget",
+    ):
         assert fact in text, fact
 
     header, rows = markdown_table(text, "One iteration, stage by stage")
     assert header[:3] == ["stage", "median ms", "p95 ms"]
     stages = {row[0]: (float(row[1]), float(row[2])) for row in rows}
-    assert list(stages) == ["slice", "preprocess", "contour", "moments", "interaction", "control", "logging", "iteration"]
+    assert list(stages) == [
+        "slice",
+        "preprocess",
+        "contour",
+        "moments",
+        "interaction",
+        "control",
+        "logging",
+        "iteration",
+    ]
     assert all(0 < median <= p95 for median, p95 in stages.values()), stages
 
     header, rows = markdown_table(text, "Scaling")
-    assert header == ["image", "h", "N", "slice ms", "preprocess ms", "contour ms", "steps", "µs per step",
-                      "iteration ms", "inside 40 ms", "status"]
+    assert header == [
+        "image",
+        "h",
+        "N",
+        "slice ms",
+        "preprocess ms",
+        "contour ms",
+        "steps",
+        "µs per step",
+        "iteration ms",
+        "inside 40 ms",
+        "status",
+    ]
     assert all(len(row) == len(header) for row in rows), rows
     # --quick: two image sizes, two harmonics, two sample counts.
     assert [row[0] for row in rows[:2]] == ["128²", "256²"] and len(rows) == 6, rows

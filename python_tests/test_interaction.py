@@ -4,6 +4,7 @@ section from the config's initial pose. The type asked for is the one used: conf
 records it and the first velocity differs from the current law's. The error norm decays
 at −λ within 30 % for current and mean; with the constant L* it decays at that rate only
 near s*, so the desired law is held to convergence alone."""
+
 from __future__ import annotations
 
 import numpy as np

@@ -5,6 +5,7 @@ estimated normals are from the true ones; and a faint start near the egg's tip, 
 elevation dither used to lose, converges because the dither turns to the side where the
 section grows (ElevationDither.h).
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -41,8 +42,10 @@ def test_shipped_config_converges_with_online_normals(usvs, tmp_path, name):
     normal_error = np.degrees(log["normal_error"])
     fallback = log["fallback_points"]
     final_error = normal_error[-50:].mean()
-    print(f"{name}: {summary['status']} after {summary['iterations']} iterations, Dice {dice:.3f}, "
-          f"normal error {normal_error[0]:.1f} -> {final_error:.1f} deg, fallback {fallback[0]:.0f} -> {fallback[-1]:.0f}")
+    print(
+        f"{name}: {summary['status']} after {summary['iterations']} iterations, Dice {dice:.3f}, "
+        f"normal error {normal_error[0]:.1f} -> {final_error:.1f} deg, fallback {fallback[0]:.0f} -> {fallback[-1]:.0f}"
+    )
     assert r.returncode == 0, summary["message"]
     assert summary["status"] == "converged"
     assert dice >= DICE_REQUIRED.get(name, 0.0)
@@ -59,8 +62,10 @@ def test_faint_start_near_the_tip_turns_the_dither_and_converges(usvs, tmp_path)
     r, summary, log = run_online(usvs, tmp_path, "egg_simulation", f"probe.initial={EGG_TIP_START}")
     vz = log["vz"]
     area = log["area_true"]
-    print(f"egg tip start: {summary['status']} after {summary['iterations']} iterations; "
-          f"v_z [mm/s] {np.round(vz[:8] * 1e3, 2)}; true area [mm²] {np.round(area[:10] * 1e6)}")
+    print(
+        f"egg tip start: {summary['status']} after {summary['iterations']} iterations; "
+        f"v_z [mm/s] {np.round(vz[:8] * 1e3, 2)}; true area [mm²] {np.round(area[:10] * 1e6)}"
+    )
     assert r.returncode == 0, summary["message"]
     assert summary["dice_final_vs_desired"] >= DICE_REQUIRED["egg_simulation"]
     # (1) from rest towards +z, then the turn: the area fell, so the dither goes to −z.

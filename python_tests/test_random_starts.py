@@ -10,6 +10,7 @@ dropped the area's direction, leaving v = 0 with the area 9 % off. For a non-ell
 object the pose left free by five features changes the section's shape, so the heart's
 Dice is reported, not required.
 """
+
 from __future__ import annotations
 
 import pytest

@@ -1,5 +1,6 @@
 """The closed loop (issue 5): every config converges, errors decay at the rate λ, the
 outputs agree with each other, and a lost object stops the probe cleanly."""
+
 from __future__ import annotations
 
 import json
@@ -46,13 +47,21 @@ def test_outputs_agree(run):
     assert header[: len(CONTRACT_COLUMNS)] == CONTRACT_COLUMNS
     assert len(log["iter"]) == summary["iterations"]
     last = {k: v[-1] for k, v in log.items()}
-    np.testing.assert_allclose([last[c] for c in ("tx", "ty", "tz", "tux", "tuy", "tuz")], summary["final_pose"],
-                               rtol=0, atol=1e-9)
+    np.testing.assert_allclose(
+        [last[c] for c in ("tx", "ty", "tz", "tux", "tuy", "tuz")], summary["final_pose"], rtol=0, atol=1e-9
+    )
     final_error = [last[f] - last[f + "_d"] for f in ("xg", "yg", "alpha", "area", "l1")]
     np.testing.assert_allclose(final_error, summary["final_error"], rtol=0, atol=1e-12)
     assert summary["cond_L_desired"] > 0
-    assert set(summary["timing_ms"]) >= {"slice", "preprocess", "contour", "moments", "interaction", "control",
-                                         "iteration"}
+    assert set(summary["timing_ms"]) >= {
+        "slice",
+        "preprocess",
+        "contour",
+        "moments",
+        "interaction",
+        "control",
+        "iteration",
+    }
     for figure in ("initial.png", "final.png", "desired.png", "errors.png", "velocities.png", "run.png"):
         assert (out / "figures" / figure).stat().st_size > 1000, figure
     # config.yaml is the configuration used, loadable as it is.
@@ -79,7 +88,8 @@ def test_object_out_of_the_image_is_lost_with_zero_velocity(usvs, tmp_path):
     assert len(log["iter"]) == summary["iterations"] >= 1
     assert all(log[c][-1] == 0.0 for c in ("vx", "vy", "vz", "wx", "wy", "wz"))
     assert json.loads((out / "summary.json").read_text())["final_pose"] == pytest.approx(
-        [0, 0.012, 0.020, *summary["initial_pose"][3:]], abs=1e-12)
+        [0, 0.012, 0.020, *summary["initial_pose"][3:]], abs=1e-12
+    )
 
 
 def test_video_of_the_run(usvs, tmp_path):

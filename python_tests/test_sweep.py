@@ -1,6 +1,7 @@
 """The campaign tool (issue 7): one runs.csv row per run with every column, resume without
 redoing finished runs, the same rows on a Dask cluster as on the local pool, figures, and
 exit status 2 on bad arguments. Short runs (max_iterations lowered, higher gains), 2 workers."""
+
 from __future__ import annotations
 
 import csv
@@ -21,8 +22,14 @@ RUN_METADATA = ("wall_time_s", "host")
 
 
 def sweep(*args, check: bool = True) -> subprocess.CompletedProcess:
-    r = subprocess.run([sys.executable, "-m", "usvs_tools.sweep", *map(str, args)], capture_output=True,
-                       text=True, timeout=300, stdin=subprocess.DEVNULL, check=False)
+    r = subprocess.run(
+        [sys.executable, "-m", "usvs_tools.sweep", *map(str, args)],
+        capture_output=True,
+        text=True,
+        timeout=300,
+        stdin=subprocess.DEVNULL,
+        check=False,
+    )
     if check:
         assert r.returncode == 0, r.stdout + r.stderr
     return r
@@ -41,8 +48,19 @@ def results(rows: dict[str, dict[str, str]]) -> dict[str, dict[str, str]]:
 
 @pytest.fixture(scope="module")
 def campaign_args(cache_dir) -> list[str]:
-    return [DEFAULT_CONFIG, "--seed", "3", "--gains", "0.6,1.0", "--noise-gray", "0,3",
-            "--set", f"volume.cache_dir={cache_dir}", "--set", "servo.max_iterations=300"]
+    return [
+        DEFAULT_CONFIG,
+        "--seed",
+        "3",
+        "--gains",
+        "0.6,1.0",
+        "--noise-gray",
+        "0,3",
+        "--set",
+        f"volume.cache_dir={cache_dir}",
+        "--set",
+        "servo.max_iterations=300",
+    ]
 
 
 @pytest.fixture(scope="module")
@@ -102,21 +120,25 @@ def test_resume_skips_finished_runs(campaign, campaign_args, tmp_path):
 
 def test_dask_cluster_gives_the_local_rows(campaign, campaign_args, tmp_path):
     distributed = pytest.importorskip("distributed")
-    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=False, protocol="tcp",
-                                  host="127.0.0.1", dashboard_address=None) as cluster:
+    with distributed.LocalCluster(
+        n_workers=2, threads_per_worker=1, processes=False, protocol="tcp", host="127.0.0.1", dashboard_address=None
+    ) as cluster:
         sweep(*campaign_args, "--runs", 4, "--out", tmp_path, "--scheduler", cluster.scheduler_address)
     local = results(read_rows(campaign))
     assert results(read_rows(tmp_path)) == {k: local[k] for k in sorted(local)[:4]}
 
 
-@pytest.mark.parametrize("args, message", [
-    (["--runs", "0"], "--runs"),
-    (["--runs", "2", "--gains", "0.3,fast"], "--gains"),
-    (["--runs", "2", "--noise-gray", "-1"], "--noise-gray"),
-    (["--runs", "2", "--set", "servo.gain=0.2"], "servo.gain is drawn by the sweep"),
-    (["--runs", "2", "--set", "servo.bogus=1"], "servo.bogus"),
-    (["--runs", "2", "--set", "model.kind=online", "--model-axes-pct", "20"], "no model ellipsoid"),
-])
+@pytest.mark.parametrize(
+    "args, message",
+    [
+        (["--runs", "0"], "--runs"),
+        (["--runs", "2", "--gains", "0.3,fast"], "--gains"),
+        (["--runs", "2", "--noise-gray", "-1"], "--noise-gray"),
+        (["--runs", "2", "--set", "servo.gain=0.2"], "servo.gain is drawn by the sweep"),
+        (["--runs", "2", "--set", "servo.bogus=1"], "servo.bogus"),
+        (["--runs", "2", "--set", "model.kind=online", "--model-axes-pct", "20"], "no model ellipsoid"),
+    ],
+)
 def test_bad_arguments_exit_2(tmp_path, cache_dir, args, message):
     out = tmp_path / "campaign"
     r = sweep(DEFAULT_CONFIG, "--out", out, "--set", f"volume.cache_dir={cache_dir}", *args, check=False)

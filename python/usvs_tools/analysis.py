@@ -1,4 +1,5 @@
 """Quantities read off a run: normalised feature errors and their exponential decay rate."""
+
 from __future__ import annotations
 
 import numpy as np
@@ -24,8 +25,13 @@ def tolerances_si(config: dict) -> dict[str, float]:
     """The convergence tolerances of a config.yaml written by ``usvs run``, in the units of
     :func:`normalised_errors` (m, rad, fraction of a*, m)."""
     c = config["servo"]["convergence"]
-    return {"xg": c["xg_mm"] * 1e-3, "yg": c["yg_mm"] * 1e-3, "alpha": np.radians(c["alpha_deg"]),
-            "area": c["area_percent"] / 100, "l1": c["l1_mm"] * 1e-3}
+    return {
+        "xg": c["xg_mm"] * 1e-3,
+        "yg": c["yg_mm"] * 1e-3,
+        "alpha": np.radians(c["alpha_deg"]),
+        "area": c["area_percent"] / 100,
+        "l1": c["l1_mm"] * 1e-3,
+    }
 
 
 def decay_rate(time_s: np.ndarray, error_norm: np.ndarray) -> float:

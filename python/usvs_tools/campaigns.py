@@ -19,6 +19,7 @@ of another shape: for it a converged run succeeds, and its final Dice is reporte
 Exit status: 0 every run of every cell has its row; 1 some runs raised (run again to retry
 them); 2 bad arguments.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -37,10 +38,10 @@ WRONG_MODEL = ("--model-axes-pct", "20", "--model-centre-mm", "3", "--model-rota
 
 @dataclass(frozen=True)
 class Scene:
-    config: str       #: the config's file name in config/
-    label: str        #: its name in the table
-    own_model: str    #: what the config's own model is
-    min_dice: float   #: a converged run succeeds when its final Dice is at least this
+    config: str  #: the config's file name in config/
+    label: str  #: its name in the table
+    own_model: str  #: what the config's own model is
+    min_dice: float  #: a converged run succeeds when its final Dice is at least this
 
 
 @dataclass(frozen=True)
@@ -66,13 +67,34 @@ def cell_dir(out: Path, scene: str, model: str) -> Path:
     return out / scene / model
 
 
-def sweep_args(scene: str, model: str, runs: int, seed: int, out: Path, executor_args: list[str],
-               cache_dir: Path, config_dir: Path = SOURCE_ROOT / "config") -> list[str]:
+def sweep_args(
+    scene: str,
+    model: str,
+    runs: int,
+    seed: int,
+    out: Path,
+    executor_args: list[str],
+    cache_dir: Path,
+    config_dir: Path = SOURCE_ROOT / "config",
+) -> list[str]:
     """The ``usvs_tools.sweep`` command line of one cell."""
     s = SCENES[scene]
-    return [str(config_dir / s.config), "--runs", str(runs), "--seed", str(seed),
-            "--out", str(cell_dir(out, scene, model)), "--min-dice", str(s.min_dice), "--no-keep-logs",
-            "--set", f"volume.cache_dir={cache_dir}", *MODELS[model].args, *executor_args]
+    return [
+        str(config_dir / s.config),
+        "--runs",
+        str(runs),
+        "--seed",
+        str(seed),
+        "--out",
+        str(cell_dir(out, scene, model)),
+        "--min-dice",
+        str(s.min_dice),
+        "--no-keep-logs",
+        "--set",
+        f"volume.cache_dir={cache_dir}",
+        *MODELS[model].args,
+        *executor_args,
+    ]
 
 
 def cell_row(scene: str, model: str, rows: list[dict[str, str]]) -> str:
@@ -82,13 +104,18 @@ def cell_row(scene: str, model: str, rows: list[dict[str, str]]) -> str:
     stats = sweep.campaign_stats(rows, s.min_dice)
     times = sorted(float(r["converged_time_s"]) for r in rows if r["status"] == "converged")
     p90 = times[min(len(times) - 1, int(0.9 * len(times)))] if times else float("nan")
-    failures = Counter(r["status"] if r["status"] != "converged" else f"Dice < {s.min_dice}"
-                       for r in rows if not sweep.succeeded(r, s.min_dice))
+    failures = Counter(
+        r["status"] if r["status"] != "converged" else f"Dice < {s.min_dice}"
+        for r in rows
+        if not sweep.succeeded(r, s.min_dice)
+    )
     failed = ", ".join(f"{n} {status}" for status, n in failures.most_common()) or "none"
     normals = s.own_model if model == "own" else MODELS[model].label
     rate = 100 * stats["success_rate"]
-    return (f"| {s.label} | {normals} | {stats['successes']}/{stats['runs']} = {rate:.1f} % | "
-            f"{stats['median_converged_time_s']:.1f} s / {p90:.1f} s | {stats['median_dice']:.3f} | {failed} |")
+    return (
+        f"| {s.label} | {normals} | {stats['successes']}/{stats['runs']} = {rate:.1f} % | "
+        f"{stats['median_converged_time_s']:.1f} s / {p90:.1f} s | {stats['median_dice']:.3f} | {failed} |"
+    )
 
 
 #: The file of a cell's folder that names the commit its binary was built from.
@@ -113,8 +140,10 @@ def cell_commit(out: Path, scene: str, model: str, default: str) -> str:
 def table(out: Path, cells: list[tuple[str, str]], commit: str) -> str:
     """The markdown table of the finished cells (those with a runs.csv), with the commit the
     runs were measured at (the cells' own when they recorded one, else ``commit``)."""
-    lines = ["| scene | normals behind L | success | convergence time, median / p90 | final Dice, median "
-             "| failures |", "| --- | --- | --- | --- | --- | --- |"]
+    lines = [
+        "| scene | normals behind L | success | convergence time, median / p90 | final Dice, median | failures |",
+        "| --- | --- | --- | --- | --- | --- |",
+    ]
     commits: dict[str, list[str]] = {}
     for scene, model in cells:
         path = cell_dir(out, scene, model) / "runs.csv"
@@ -124,8 +153,11 @@ def table(out: Path, cells: list[tuple[str, str]], commit: str) -> str:
     if len(commits) <= 1:
         footer = f"Measured with usvs at commit {next(iter(commits), commit)}."
     else:
-        footer = "Measured with usvs at commit " + "; ".join(
-            f"{c} ({', '.join(names)})" for c, names in commits.items()) + "."
+        footer = (
+            "Measured with usvs at commit "
+            + "; ".join(f"{c} ({', '.join(names)})" for c, names in commits.items())
+            + "."
+        )
     return "\n".join(lines) + f"\n\n{footer}\n"
 
 
@@ -136,21 +168,26 @@ def _cells(text: str | None) -> list[tuple[str, str]]:
     for item in text.split(","):
         scene, _, model = item.partition(":")
         if scene not in SCENES or model not in MODELS:
-            raise argparse.ArgumentTypeError(f"expected SCENE:MODEL with SCENE in {sorted(SCENES)} and MODEL in "
-                                             f"{sorted(MODELS)}, got {item!r}")
+            raise argparse.ArgumentTypeError(
+                f"expected SCENE:MODEL with SCENE in {sorted(SCENES)} and MODEL in {sorted(MODELS)}, got {item!r}"
+            )
         cells.append((scene, model))
     return cells
 
 
 def _commit() -> str:
-    r = subprocess.run(["git", "-C", str(SOURCE_ROOT), "describe", "--always", "--dirty"], capture_output=True,
-                       text=True, check=False)
+    r = subprocess.run(
+        ["git", "-C", str(SOURCE_ROOT), "describe", "--always", "--dirty"], capture_output=True, text=True, check=False
+    )
     return r.stdout.strip() or "unknown"
 
 
 def parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="python -m usvs_tools.campaigns", description=__doc__.split("\n\n")[0],
-                                formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+    p = argparse.ArgumentParser(
+        prog="python -m usvs_tools.campaigns",
+        description=__doc__.split("\n\n")[0],
+        formatter_class=argparse.ArgumentDefaultsHelpFormatter,
+    )
     p.add_argument("--out", type=Path, required=True, help="folder of the campaigns and of table.md")
     p.add_argument("--runs", type=sweep._positive_int, default=200, help="runs per cell")
     p.add_argument("--seed", type=int, default=7, help="seed of the draws, the same for every cell")
@@ -158,10 +195,17 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--scheduler", help="address of a Dask scheduler (tcp://host:port)")
     p.add_argument("--only", type=_cells, help="comma-separated SCENE:MODEL cells (default: all)")
     p.add_argument("--cache-dir", type=Path, default=SOURCE_ROOT / ".usvs_cache", help="volume cache")
-    p.add_argument("--config-dir", type=Path, default=SOURCE_ROOT / "config",
-                   help="where the scenes' configs are (e.g. a copy frozen with the binary of $USVS_BIN)")
-    p.add_argument("--commit", default=None, help="the commit the binary was built from, for the table "
-                   "(default: the source tree's)")
+    p.add_argument(
+        "--config-dir",
+        type=Path,
+        default=SOURCE_ROOT / "config",
+        help="where the scenes' configs are (e.g. a copy frozen with the binary of $USVS_BIN)",
+    )
+    p.add_argument(
+        "--commit",
+        default=None,
+        help="the commit the binary was built from, for the table (default: the source tree's)",
+    )
     return p
 
 
@@ -173,8 +217,18 @@ def main(argv: list[str] | None = None) -> int:
     status = 0
     for scene, model in cells:
         print(f"usvs_tools.campaigns: {scene} with {model} model", flush=True)
-        code = sweep.main(sweep_args(scene, model, args.runs, args.seed, args.out, executor_args,
-                                     args.cache_dir.resolve(), args.config_dir.resolve()))
+        code = sweep.main(
+            sweep_args(
+                scene,
+                model,
+                args.runs,
+                args.seed,
+                args.out,
+                executor_args,
+                args.cache_dir.resolve(),
+                args.config_dir.resolve(),
+            )
+        )
         if code == 2:
             return 2
         record_commit(args.out, scene, model, commit)

@@ -1,4 +1,5 @@
 """Running the ``usvs`` command-line program."""
+
 from __future__ import annotations
 
 import os
@@ -28,6 +29,13 @@ class UsvsResult:
 
 def run_usvs(*args: str | os.PathLike, cwd: str | os.PathLike | None = None, timeout: float = 600.0) -> UsvsResult:
     """Runs ``usvs ARGS...`` and returns its status and output (never raises on a non-zero status)."""
-    proc = subprocess.run([str(binary()), *map(str, args)], cwd=cwd, capture_output=True, text=True,
-                          timeout=timeout, stdin=subprocess.DEVNULL, check=False)
+    proc = subprocess.run(
+        [str(binary()), *map(str, args)],
+        cwd=cwd,
+        capture_output=True,
+        text=True,
+        timeout=timeout,
+        stdin=subprocess.DEVNULL,
+        check=False,
+    )
     return UsvsResult(proc.returncode, proc.stdout, proc.stderr)

@@ -8,6 +8,7 @@ desired red) and writes into DIR/figures/:
 - ``velocities.png``: the six velocity components sent to the probe, in mm/s and deg/s;
 - ``run.png``: initial and final B-scans beside both plots, the page to read first.
 """
+
 from __future__ import annotations
 
 import sys
@@ -98,8 +99,10 @@ def draw(run_dir: str | Path) -> list[Path]:
     plot_errors(axes[1, 0], log)
     plot_velocities(axes[1, 1], log)
     dice = summary.get("dice_final_vs_desired")
-    fig.suptitle(f"{summary['status']} after {summary['iterations']} iterations"
-                 + (f", Dice final vs desired section {dice:.3f}" if dice is not None else ""))
+    fig.suptitle(
+        f"{summary['status']} after {summary['iterations']} iterations"
+        + (f", Dice final vs desired section {dice:.3f}" if dice is not None else "")
+    )
     fig.savefig(figures / "run.png", dpi=90)
     plt.close(fig)
     written.append(figures / "run.png")

@@ -1,4 +1,5 @@
 """Reading the outputs of ``usvs run``: log.csv and summary.json."""
+
 from __future__ import annotations
 
 import json
@@ -8,8 +9,9 @@ from pathlib import Path
 import numpy as np
 
 #: The columns of log.csv that ../shared/contract.md guarantees, in order (more follow).
-CONTRACT_COLUMNS = ("iter,time_s,xg,yg,alpha,area,l1,xg_d,yg_d,alpha_d,area_d,l1_d,vx,vy,vz,wx,wy,wz,"
-                    "tx,ty,tz,tux,tuy,tuz").split(",")
+CONTRACT_COLUMNS = (
+    "iter,time_s,xg,yg,alpha,area,l1,xg_d,yg_d,alpha_d,area_d,l1_d,vx,vy,vz,wx,wy,wz,tx,ty,tz,tux,tuy,tuz"
+).split(",")
 
 
 def read_log(path: str | os.PathLike) -> dict[str, np.ndarray]:

@@ -1,5 +1,6 @@
 """Probe poses as the configs write them (position in mm, θu rotation in degrees, world
 frame), random starts around a desired pose, and whether a start shows the object."""
+
 from __future__ import annotations
 
 import os
@@ -59,16 +60,27 @@ def perturbed(desired: ProbePose, dt_mm: np.ndarray, dr_deg: np.ndarray) -> Prob
     return ProbePose(tuple(position.tolist()), tuple(np.degrees(thetau_from_rotation(R)).tolist()))
 
 
-def section_in_image(config: os.PathLike, pose: ProbePose, extra_args: tuple[str, ...] = (),
-                     min_area_px: int = 1000) -> bool:
+def section_in_image(
+    config: os.PathLike, pose: ProbePose, extra_args: tuple[str, ...] = (), min_area_px: int = 1000
+) -> bool:
     """Whether the true section at ``pose`` lies wholly inside the image, with at least
     ``min_area_px`` pixels (from ``usvs slice --truth``). 1000 px (40 mm² at 0.2 mm) keeps
     out planes that only graze the object: through a 1 mm thick slice such a section is a
     faint smudge that no segmentation can start on."""
     with tempfile.TemporaryDirectory() as tmp:
         truth = Path(tmp) / "truth.png"
-        r = run_usvs("slice", config, "--pose", pose.as_argument(), "--no-noise", "--out", Path(tmp) / "b.png",
-                     "--truth", truth, *extra_args)
+        r = run_usvs(
+            "slice",
+            config,
+            "--pose",
+            pose.as_argument(),
+            "--no-noise",
+            "--out",
+            Path(tmp) / "b.png",
+            "--truth",
+            truth,
+            *extra_args,
+        )
         if r.returncode != 0:
             raise RuntimeError(f"usvs slice failed: {r.stderr}")
         mask = np.asarray(Image.open(truth)) > 0
@@ -76,8 +88,15 @@ def section_in_image(config: os.PathLike, pose: ProbePose, extra_args: tuple[str
     return bool(mask.sum() >= min_area_px and not border.any())
 
 
-def random_starts(config: os.PathLike, desired: ProbePose, count: int, seed: int, max_mm: float = 8.0,
-                  max_deg: float = 15.0, extra_args: tuple[str, ...] = ()) -> list[ProbePose]:
+def random_starts(
+    config: os.PathLike,
+    desired: ProbePose,
+    count: int,
+    seed: int,
+    max_mm: float = 8.0,
+    max_deg: float = 15.0,
+    extra_args: tuple[str, ...] = (),
+) -> list[ProbePose]:
     """``count`` initial poses drawn uniformly within ±max_mm and ±max_deg of ``desired``
     (seeded), keeping only those whose true section lies wholly inside the image."""
     rng = np.random.default_rng(seed)

@@ -19,6 +19,7 @@ on the local cores or, through ``--scheduler``, on any Dask cluster that sees th
 Exit status: 0 every run has its row; 1 some runs raised (rerun to retry them); 2 bad
 arguments (a message on stderr).
 """
+
 from __future__ import annotations
 
 import argparse
@@ -48,28 +49,48 @@ import yaml  # noqa: E402
 
 from usvs_tools.cli import run_usvs  # noqa: E402
 from usvs_tools.logs import read_log, read_summary  # noqa: E402
-from usvs_tools.poses import (ProbePose, perturbed, rotation_from_thetau,  # noqa: E402
-                              section_in_image, thetau_from_rotation)
+from usvs_tools.poses import (
+    ProbePose,
+    perturbed,
+    rotation_from_thetau,  # noqa: E402
+    section_in_image,
+    thetau_from_rotation,
+)
 
 XYZ = ("x", "y", "z")
 #: The columns of runs.csv, in order: the run, its inputs, its outputs, where and how long it ran.
 COLUMNS = tuple(
     ["run_id", "seed"]
-    + [f"initial_{a}_mm" for a in XYZ] + [f"initial_r{a}_deg" for a in XYZ]
-    + [f"start_offset_{a}_mm" for a in XYZ] + [f"start_turn_{a}_deg" for a in XYZ]
+    + [f"initial_{a}_mm" for a in XYZ]
+    + [f"initial_r{a}_deg" for a in XYZ]
+    + [f"start_offset_{a}_mm" for a in XYZ]
+    + [f"start_turn_{a}_deg" for a in XYZ]
     + ["start_offset_mm", "start_turn_deg"]
-    + [f"model_center_{a}_mm" for a in XYZ] + [f"model_semi_axis_{a}_mm" for a in "abc"]
+    + [f"model_center_{a}_mm" for a in XYZ]
+    + [f"model_semi_axis_{a}_mm" for a in "abc"]
     + [f"model_rotation_{a}_deg" for a in XYZ]
     + ["model_shift_mm", "model_axes_error_pct", "model_turn_deg"]
     + ["frame_noise_gray", "gain"]
     + ["status", "exit_code", "message", "iterations", "dice_final_vs_desired"]
-    + ["final_error_xg_mm", "final_error_yg_mm", "final_error_alpha_deg", "final_error_area_pct",
-       "final_error_l1_mm", "converged_time_s"]
+    + [
+        "final_error_xg_mm",
+        "final_error_yg_mm",
+        "final_error_alpha_deg",
+        "final_error_area_pct",
+        "final_error_l1_mm",
+        "converged_time_s",
+    ]
     + ["wall_time_s", "host"]
 )
 #: Config keys the sweep draws itself; a --set of them would be silently overridden.
-DRAWN_KEYS = ("probe.initial", "model.center_mm", "model.semi_axes_mm", "model.rotation_deg",
-              "servo.gain", "ultrasound.frame_noise_gray")
+DRAWN_KEYS = (
+    "probe.initial",
+    "model.center_mm",
+    "model.semi_axes_mm",
+    "model.rotation_deg",
+    "servo.gain",
+    "ultrasound.frame_noise_gray",
+)
 #: A run succeeds when it converges in the image and its final true section overlaps the
 #: desired one at least this much (the threshold of python_tests/test_random_starts.py).
 SUCCESS_DICE = 0.98
@@ -103,9 +124,11 @@ class Ellipsoid:
 
     def as_sets(self) -> tuple[str, ...]:
         """The ``--set`` overrides that give a run this model."""
-        return (f"model.center_mm={_yaml_list(self.center_mm)}",
-                f"model.semi_axes_mm={_yaml_list(self.semi_axes_mm)}",
-                f"model.rotation_deg={_yaml_list(self.rotation_deg)}")
+        return (
+            f"model.center_mm={_yaml_list(self.center_mm)}",
+            f"model.semi_axes_mm={_yaml_list(self.semi_axes_mm)}",
+            f"model.rotation_deg={_yaml_list(self.rotation_deg)}",
+        )
 
 
 @dataclass(frozen=True)
@@ -124,15 +147,15 @@ class Ranges:
 class Campaign:
     """Everything a run of the campaign depends on; picklable, sent to the workers."""
 
-    config: str                    # absolute path of the base config
-    sets: tuple[str, ...]          # the user's KEY=VALUE overrides, applied to every command
+    config: str  # absolute path of the base config
+    sets: tuple[str, ...]  # the user's KEY=VALUE overrides, applied to every command
     seed: int
     ranges: Ranges
     noise_gray: tuple[float, ...]  # frame_noise_gray levels to draw from
-    gains: tuple[float, ...]       # servo gains to draw from
-    desired: ProbePose             # probe.desired of the effective config
-    model: Ellipsoid | None        # the config's model ellipsoid (None: model.kind online)
-    runs_dir: str                  # DIR/runs
+    gains: tuple[float, ...]  # servo gains to draw from
+    desired: ProbePose  # probe.desired of the effective config
+    model: Ellipsoid | None  # the config's model ellipsoid (None: model.kind online)
+    runs_dir: str  # DIR/runs
     keep_logs: bool = True
 
     def set_args(self, extra: Iterable[str] = ()) -> tuple[str, ...]:
@@ -142,8 +165,14 @@ class Campaign:
     def drawing_settings(self) -> dict:
         """What the runs depend on (the volume cache aside); a resumed campaign must keep these."""
         sets = [s for s in self.sets if not s.startswith("volume.cache_dir=")]
-        return {"config": self.config, "sets": sets, "seed": self.seed, "ranges": asdict(self.ranges),
-                "noise_gray": list(self.noise_gray), "gains": list(self.gains)}
+        return {
+            "config": self.config,
+            "sets": sets,
+            "seed": self.seed,
+            "ranges": asdict(self.ranges),
+            "noise_gray": list(self.noise_gray),
+            "gains": list(self.gains),
+        }
 
 
 @dataclass(frozen=True)
@@ -157,9 +186,11 @@ class ModelError:
     def applied_to(self, model: Ellipsoid) -> Ellipsoid:
         """``model`` scaled, moved, and turned about its own axes."""
         R = rotation_from_thetau(np.radians(model.rotation_deg)) @ rotation_from_thetau(np.radians(self.turn_deg))
-        return Ellipsoid(_vec3(np.add(model.center_mm, self.shift_mm)),
-                         _vec3(np.multiply(model.semi_axes_mm, self.scale)),
-                         _vec3(np.degrees(thetau_from_rotation(R))))
+        return Ellipsoid(
+            _vec3(np.add(model.center_mm, self.shift_mm)),
+            _vec3(np.multiply(model.semi_axes_mm, self.scale)),
+            _vec3(np.degrees(thetau_from_rotation(R))),
+        )
 
 
 @dataclass(frozen=True)
@@ -178,8 +209,14 @@ class RunSpec:
     def set_args(self, campaign: Campaign) -> tuple[str, ...]:
         """The ``--set`` arguments of this run: the campaign's overrides, then the drawn values."""
         model = self.model.as_sets() if self.model else ()
-        return campaign.set_args((f"probe.initial={self.initial.as_config()}", *model,
-                                  f"servo.gain={self.gain}", f"ultrasound.frame_noise_gray={self.frame_noise_gray}"))
+        return campaign.set_args(
+            (
+                f"probe.initial={self.initial.as_config()}",
+                *model,
+                f"servo.gain={self.gain}",
+                f"ultrasound.frame_noise_gray={self.frame_noise_gray}",
+            )
+        )
 
 
 def run_id(index: int) -> str:
@@ -220,8 +257,16 @@ def draw_spec(campaign: Campaign, index: int) -> RunSpec:
     initial, offset, turn = _draw_start(campaign, start_rng)
     error = _draw_model_error(campaign.ranges, model_rng)
     model = error.applied_to(campaign.model) if campaign.model else None
-    return RunSpec(index, initial, offset, turn, error, model,
-                   float(noise_rng.choice(campaign.noise_gray)), float(gain_rng.choice(campaign.gains)))
+    return RunSpec(
+        index,
+        initial,
+        offset,
+        turn,
+        error,
+        model,
+        float(noise_rng.choice(campaign.noise_gray)),
+        float(gain_rng.choice(campaign.gains)),
+    )
 
 
 def _input_columns(campaign: Campaign, spec: RunSpec) -> dict[str, object]:
@@ -251,10 +296,14 @@ def _output_columns(run_dir: Path, summary: dict) -> dict[str, object]:
     e = summary["final_error"]
     area_d = summary["s_desired"][3]
     row: dict[str, object] = {
-        "status": summary["status"], "message": summary.get("message", ""), "iterations": summary["iterations"],
+        "status": summary["status"],
+        "message": summary.get("message", ""),
+        "iterations": summary["iterations"],
         "dice_final_vs_desired": summary.get("dice_final_vs_desired"),
-        "final_error_xg_mm": 1e3 * e[0], "final_error_yg_mm": 1e3 * e[1],
-        "final_error_alpha_deg": math.degrees(e[2]), "final_error_area_pct": 100 * e[3] / area_d,
+        "final_error_xg_mm": 1e3 * e[0],
+        "final_error_yg_mm": 1e3 * e[1],
+        "final_error_alpha_deg": math.degrees(e[2]),
+        "final_error_area_pct": 100 * e[3] / area_d,
         "final_error_l1_mm": 1e3 * e[4],
     }
     log = run_dir / "log.csv"
@@ -309,6 +358,7 @@ def run_one(campaign: Campaign, index: int) -> dict[str, object]:
 
 # ---- runs.csv ---------------------------------------------------------------------------
 
+
 def _complete_lines(path: Path) -> str:
     """The text of ``path`` without a last line cut short by a kill (every row ends in a newline)."""
     text = path.read_text() if path.is_file() else ""
@@ -345,6 +395,7 @@ def row_writer(path: Path) -> Iterator[Callable[[dict[str, object]], None]]:
 
 
 # ---- execution --------------------------------------------------------------------------
+
 
 @contextmanager
 def executor_for(scheduler: str | None, workers: int) -> Iterator[Executor]:
@@ -388,12 +439,16 @@ def run_campaign(campaign: Campaign, runs: int, csv_path: Path, executor: Execut
                 print(f"[{k}/{len(todo)}] run {run_id(futures[future])} raised: {e}", file=sys.stderr, flush=True)
                 continue
             write(row)
-            print(f"[{k}/{len(todo)}] run {row['run_id']}: {row['status']}, {row.get('iterations')} iterations, "
-                  f"dice {row.get('dice_final_vs_desired')}", flush=True)
+            print(
+                f"[{k}/{len(todo)}] run {row['run_id']}: {row['status']}, {row.get('iterations')} iterations, "
+                f"dice {row.get('dice_final_vs_desired')}",
+                flush=True,
+            )
     return failed
 
 
 # ---- figures and statistics -------------------------------------------------------------
+
 
 def _float(value: str | None) -> float:
     return float(value) if value not in (None, "") else math.nan
@@ -410,9 +465,13 @@ def campaign_stats(rows: list[dict[str, str]], min_dice: float = SUCCESS_DICE) -
     ok = [succeeded(r, min_dice) for r in rows]
     times = [_float(r["converged_time_s"]) for r in rows if r["status"] == "converged"]
     dice = [_float(r["dice_final_vs_desired"]) for r in rows]
-    return {"runs": len(rows), "successes": sum(ok), "success_rate": sum(ok) / len(rows) if rows else math.nan,
-            "median_converged_time_s": float(np.nanmedian(times)) if times else math.nan,
-            "median_dice": float(np.nanmedian(dice)) if rows else math.nan}
+    return {
+        "runs": len(rows),
+        "successes": sum(ok),
+        "success_rate": sum(ok) / len(rows) if rows else math.nan,
+        "median_converged_time_s": float(np.nanmedian(times)) if times else math.nan,
+        "median_dice": float(np.nanmedian(dice)) if rows else math.nan,
+    }
 
 
 def _plot_success(ax, magnitude: np.ndarray, ok: np.ndarray, label: str, bins: int = 6) -> None:
@@ -436,10 +495,12 @@ def draw_figures(rows: list[dict[str, str]], out_dir: Path, min_dice: float = SU
     of convergence times; returns the files written."""
     ok = np.array([succeeded(r, min_dice) for r in rows], float)
     fig, axes = plt.subplots(1, 2, figsize=(10, 4), layout="constrained")
-    _plot_success(axes[0], np.array([_float(r["start_offset_mm"]) for r in rows]), ok,
-                  "initial translation error |Δt| (mm)")
-    _plot_success(axes[1], np.array([_float(r["start_turn_deg"]) for r in rows]), ok,
-                  "initial rotation error |θu| (deg)")
+    _plot_success(
+        axes[0], np.array([_float(r["start_offset_mm"]) for r in rows]), ok, "initial translation error |Δt| (mm)"
+    )
+    _plot_success(
+        axes[1], np.array([_float(r["start_turn_deg"]) for r in rows]), ok, "initial rotation error |θu| (deg)"
+    )
     fig.suptitle(f"success (converged, Dice ≥ {min_dice}) of {len(rows)} runs")
     success = out_dir / "success_vs_start_error.png"
     fig.savefig(success, dpi=100)
@@ -461,6 +522,7 @@ def draw_figures(rows: list[dict[str, str]], out_dir: Path, min_dice: float = SU
 
 
 # ---- setting a campaign up --------------------------------------------------------------
+
 
 def effective_config(config: Path, sets: tuple[str, ...]) -> dict:
     """The configuration ``usvs run`` uses (defaults and overrides applied), from a one-iteration
@@ -489,11 +551,17 @@ def make_campaign(args: argparse.Namespace) -> Campaign:
     ranges = Ranges(args.max_mm, args.max_deg, args.model_axes_pct, args.model_centre_mm, args.model_rotation_deg)
     desired = config["probe"]["desired"]
     return Campaign(
-        config=str(args.config), sets=sets, seed=args.seed, ranges=ranges,
+        config=str(args.config),
+        sets=sets,
+        seed=args.seed,
+        ranges=ranges,
         noise_gray=tuple(args.noise_gray or [float(config["ultrasound"]["frame_noise_gray"])]),
         gains=tuple(args.gains or [float(config["servo"]["gain"])]),
         desired=ProbePose(_vec3(desired["position_mm"]), _vec3(desired["rotation_deg"])),
-        model=_base_model(config, ranges), runs_dir=str(args.out / "runs"), keep_logs=args.keep_logs)
+        model=_base_model(config, ranges),
+        runs_dir=str(args.out / "runs"),
+        keep_logs=args.keep_logs,
+    )
 
 
 def check_resumable(campaign: Campaign, path: Path) -> None:
@@ -504,13 +572,16 @@ def check_resumable(campaign: Campaign, path: Path) -> None:
         before = json.loads(path.read_text())
         changed = sorted(k for k in settings if before.get(k) != settings[k])
         if changed:
-            raise UsageError(f"{path.parent} holds a campaign drawn with other {', '.join(changed)} "
-                             f"(see {path}); resume it with the same settings or use a new --out")
+            raise UsageError(
+                f"{path.parent} holds a campaign drawn with other {', '.join(changed)} "
+                f"(see {path}); resume it with the same settings or use a new --out"
+            )
     else:
         path.write_text(json.dumps(settings, indent=2) + "\n")
 
 
 # ---- command line -----------------------------------------------------------------------
+
 
 def _number_list(kind: str, minimum: float) -> Callable[[str], list[float]]:
     def parse(text: str) -> list[float]:
@@ -521,6 +592,7 @@ def _number_list(kind: str, minimum: float) -> Callable[[str], list[float]]:
         if not all(v >= minimum and math.isfinite(v) for v in values):
             raise argparse.ArgumentTypeError(f"expected {kind}s ≥ {minimum}, got {text!r}")
         return values
+
     return parse
 
 
@@ -548,30 +620,58 @@ def _override(text: str) -> str:
 
 
 def parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="python -m usvs_tools.sweep", description=__doc__.split("\n\n")[0],
-                                formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+    p = argparse.ArgumentParser(
+        prog="python -m usvs_tools.sweep",
+        description=__doc__.split("\n\n")[0],
+        formatter_class=argparse.ArgumentDefaultsHelpFormatter,
+    )
     p.add_argument("config", type=Path, help="base config of every run")
     p.add_argument("--runs", type=_positive_int, required=True, help="number of runs of the campaign")
     p.add_argument("--out", type=Path, required=True, help="campaign folder: runs.csv, figures, runs/<id>/")
     p.add_argument("--seed", type=int, default=1, help="seed of the draws (with the run index)")
     p.add_argument("--scheduler", help="address of a Dask scheduler (tcp://host:port); default: local processes")
-    p.add_argument("--workers", type=_positive_int, default=os.cpu_count() or 1,
-                   help="local worker processes (ignored with --scheduler)")
+    p.add_argument(
+        "--workers",
+        type=_positive_int,
+        default=os.cpu_count() or 1,
+        help="local worker processes (ignored with --scheduler)",
+    )
     p.add_argument("--max-mm", type=_non_negative, default=8.0, help="start offset: ± this per world axis")
     p.add_argument("--max-deg", type=_non_negative, default=15.0, help="start turn: ± this per θu component")
     p.add_argument("--model-axes-pct", type=_non_negative, default=0.0, help="model semi-axes scaled by ± this %%")
     p.add_argument("--model-centre-mm", type=_non_negative, default=0.0, help="model centre moved ± this per axis")
-    p.add_argument("--model-rotation-deg", type=_non_negative, default=0.0,
-                   help="model turned ± this per θu component, about its own axes")
-    p.add_argument("--noise-gray", type=_number_list("noise level", 0.0),
-                   help="frame_noise_gray levels to draw from (default: the config's)")
+    p.add_argument(
+        "--model-rotation-deg",
+        type=_non_negative,
+        default=0.0,
+        help="model turned ± this per θu component, about its own axes",
+    )
+    p.add_argument(
+        "--noise-gray",
+        type=_number_list("noise level", 0.0),
+        help="frame_noise_gray levels to draw from (default: the config's)",
+    )
     p.add_argument("--gains", type=_number_list("gain", 1e-9), help="servo gains to draw from (default: the config's)")
-    p.add_argument("--set", type=_override, action="append", default=[], metavar="KEY=VALUE",
-                   help="override a config key of every run, as usvs --set (repeatable)")
-    p.add_argument("--no-keep-logs", dest="keep_logs", action="store_false",
-                   help="delete each run's log.csv and figures/ once its row is written (summary.json stays)")
-    p.add_argument("--min-dice", type=_non_negative, default=SUCCESS_DICE,
-                   help="a converged run succeeds when its final Dice is at least this")
+    p.add_argument(
+        "--set",
+        type=_override,
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="override a config key of every run, as usvs --set (repeatable)",
+    )
+    p.add_argument(
+        "--no-keep-logs",
+        dest="keep_logs",
+        action="store_false",
+        help="delete each run's log.csv and figures/ once its row is written (summary.json stays)",
+    )
+    p.add_argument(
+        "--min-dice",
+        type=_non_negative,
+        default=SUCCESS_DICE,
+        help="a converged run succeeds when its final Dice is at least this",
+    )
     return p
 
 
@@ -593,9 +693,11 @@ def main(argv: list[str] | None = None) -> int:
     rows = read_rows(csv_path)
     draw_figures(rows, args.out, args.min_dice)
     stats = campaign_stats(rows, args.min_dice)
-    print(f"{stats['successes']}/{stats['runs']} runs succeeded ({100 * stats['success_rate']:.1f} %), "
-          f"median convergence time {stats['median_converged_time_s']:.2f} s, "
-          f"median Dice {stats['median_dice']:.4f}; {args.out}/runs.csv")
+    print(
+        f"{stats['successes']}/{stats['runs']} runs succeeded ({100 * stats['success_rate']:.1f} %), "
+        f"median convergence time {stats['median_converged_time_s']:.2f} s, "
+        f"median Dice {stats['median_dice']:.4f}; {args.out}/runs.csv"
+    )
     return 1 if failed else 0
 
 
