@@ -14,6 +14,7 @@ tracking-update and cold-start medians on one core (taskset -c 0) for the three 
 """
 
 import argparse
+import functools
 import json
 import math
 import os
@@ -21,8 +22,8 @@ import subprocess
 import tempfile
 import time
 
-import numpy as np
 import imageio.v3 as iio
+import numpy as np
 from skimage import draw, filters, measure, segmentation
 
 SCENES = {
@@ -170,8 +171,8 @@ def compare(args):
     with tempfile.TemporaryDirectory() as workdir:
         for scene, sets in SCENES.items():
             args.sets = sets + ["volume.cache_dir=" + args.cache]
-            rows = {name: ([], []) for name, _ in METHODS}
-            for i in range(args.images):
+            rows: dict[str, tuple[list[float], list[float]]] = {name: ([], []) for name, _ in METHODS}
+            for _ in range(args.images):
                 pose = "%g,%g,%g,%g,%g,%g" % (
                     rng.uniform(-2, 2),
                     5 + rng.uniform(-1, 1),
@@ -197,7 +198,7 @@ def compare(args):
                             failures.append("%s, pose %s: %s" % (scene, pose, err))
                             continue
                     else:
-                        t, mask = timed(lambda: f(img, c), repeat=1 if f is snake else 3)
+                        t, mask = timed(functools.partial(f, img, c), repeat=1 if f is snake else 3)
                     rows[name][0].append(t)
                     rows[name][1].append(dice(mask, truth))
             results[scene] = rows

@@ -3,7 +3,9 @@ synthetic volume is built once."""
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
 import pytest
 
@@ -22,13 +24,13 @@ def cache_dir() -> Path:
 
 
 @pytest.fixture(scope="session")
-def usvs(cache_dir):
+def usvs(cache_dir: Path) -> Callable[..., cli.UsvsResult]:
     """Runs usvs with the session's volume cache appended to every command that takes a config."""
 
-    def run(*args, cache=True, **kwargs):
-        args = list(map(str, args))
-        if cache and args and args[0] in {"run", "slice", "features", "bench", "volume", "segment"}:
-            args += ["--set", f"volume.cache_dir={cache_dir}"]
-        return cli.run_usvs(*args, **kwargs)
+    def run(*args: object, cache: bool = True, **kwargs: Any) -> cli.UsvsResult:
+        argv = [str(a) for a in args]
+        if cache and argv and argv[0] in {"run", "slice", "features", "bench", "volume", "segment"}:
+            argv += ["--set", f"volume.cache_dir={cache_dir}"]
+        return cli.run_usvs(*argv, **kwargs)
 
     return run

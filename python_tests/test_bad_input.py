@@ -10,9 +10,9 @@ strings stderr must contain; ``{dir}`` stands for the case's folder.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Callable
 
 import numpy as np
 import pytest
@@ -24,7 +24,7 @@ from conftest import DEFAULT_CONFIG
 CRASH_SIGNS = ("Traceback", "terminate called", "Aborted", "core dumped", "Segmentation fault", "std::")
 
 
-def config_with(folder: Path, **changes) -> Path:
+def config_with(folder: Path, **changes: object) -> Path:
     """The default config with each ``a__b=value`` set at key a.b, written to folder/bad.yaml."""
     config = yaml.safe_load(DEFAULT_CONFIG.read_text())
     for dotted, value in changes.items():
@@ -79,7 +79,7 @@ def png_stack(sizes: list[tuple[int, int]], corrupt: bool = False) -> Callable[[
     return args
 
 
-def config_args(**changes) -> Callable[[Path], list[str]]:
+def config_args(**changes: object) -> Callable[[Path], list[str]]:
     return lambda d: [str(config_with(d, **changes))]
 
 

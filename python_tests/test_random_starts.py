@@ -13,6 +13,8 @@ Dice is reported, not required.
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import pytest
 import yaml
 
@@ -24,7 +26,7 @@ STARTS = 20
 DICE_REQUIRED = {"egg_simulation": 0.98, "ellipsoid_exact": 0.98}
 
 
-def desired_pose(config_path) -> ProbePose:
+def desired_pose(config_path: Path) -> ProbePose:
     d = yaml.safe_load(config_path.read_text())["probe"]["desired"]
     return ProbePose(tuple(d["position_mm"]), tuple(d["rotation_deg"]))
 

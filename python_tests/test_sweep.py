@@ -21,7 +21,7 @@ RUNS = 6
 RUN_METADATA = ("wall_time_s", "host")
 
 
-def sweep(*args, check: bool = True) -> subprocess.CompletedProcess:
+def sweep(*args: object, check: bool = True) -> subprocess.CompletedProcess[str]:
     r = subprocess.run(
         [sys.executable, "-m", "usvs_tools.sweep", *map(str, args)],
         capture_output=True,
@@ -47,9 +47,9 @@ def results(rows: dict[str, dict[str, str]]) -> dict[str, dict[str, str]]:
 
 
 @pytest.fixture(scope="module")
-def campaign_args(cache_dir) -> list[str]:
+def campaign_args(cache_dir: Path) -> list[str]:
     return [
-        DEFAULT_CONFIG,
+        str(DEFAULT_CONFIG),
         "--seed",
         "3",
         "--gains",
@@ -64,7 +64,7 @@ def campaign_args(cache_dir) -> list[str]:
 
 
 @pytest.fixture(scope="module")
-def campaign(tmp_path_factory, campaign_args) -> Path:
+def campaign(tmp_path_factory: pytest.TempPathFactory, campaign_args: list[str]) -> Path:
     out = tmp_path_factory.mktemp("sweep") / "campaign"
     sweep(*campaign_args, "--runs", RUNS, "--out", out, "--workers", 2)
     return out

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
 FEATURES = ("xg", "yg", "alpha", "area", "l1")
@@ -21,7 +23,7 @@ def normalised_errors(log: dict[str, np.ndarray], tolerance: dict[str, float]) -
     return np.column_stack(cols)
 
 
-def tolerances_si(config: dict) -> dict[str, float]:
+def tolerances_si(config: dict[str, Any]) -> dict[str, float]:
     """The convergence tolerances of a config.yaml written by ``usvs run``, in the units of
     :func:`normalised_errors` (m, rad, fraction of a*, m)."""
     c = config["servo"]["convergence"]
@@ -41,7 +43,7 @@ def decay_rate(time_s: np.ndarray, error_norm: np.ndarray) -> float:
     return float(slope)
 
 
-def first_half_decay(log: dict[str, np.ndarray], config: dict) -> tuple[float, float]:
+def first_half_decay(log: dict[str, np.ndarray], config: dict[str, Any]) -> tuple[float, float]:
     """(slope of log‖e‖ over the first half of a run [1/s], the run's gain λ [1/s]), e the
     normalised feature errors: the pair that issue 5 requires within 30 % of each other."""
     e = np.linalg.norm(normalised_errors(log, tolerances_si(config)), axis=1)

@@ -8,6 +8,8 @@ from dataclasses import dataclass
 from pathlib import Path
 
 SOURCE_ROOT = Path(__file__).resolve().parents[2]
+#: A path argument: a string or a path object.
+StrPath = str | os.PathLike[str]
 
 
 def binary() -> Path:
@@ -27,7 +29,7 @@ class UsvsResult:
     stderr: str
 
 
-def run_usvs(*args: str | os.PathLike, cwd: str | os.PathLike | None = None, timeout: float = 600.0) -> UsvsResult:
+def run_usvs(*args: StrPath, cwd: StrPath | None = None, timeout: float = 600.0) -> UsvsResult:
     """Runs ``usvs ARGS...`` and returns its status and output (never raises on a non-zero status)."""
     proc = subprocess.run(
         [str(binary()), *map(str, args)],

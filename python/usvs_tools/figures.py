@@ -17,11 +17,12 @@ from pathlib import Path
 import matplotlib
 
 matplotlib.use("Agg")
-import matplotlib.image as mpimg  # noqa: E402
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+import matplotlib.image as mpimg
+import matplotlib.pyplot as plt
+import numpy as np
+from matplotlib.axes import Axes
 
-from usvs_tools.logs import read_log, read_summary  # noqa: E402
+from usvs_tools.logs import read_log, read_summary
 
 # (column, label) of the five feature errors, drawn in mm, deg and % of a*.
 ERRORS = [
@@ -47,7 +48,7 @@ def feature_errors(log: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
     }
 
 
-def plot_errors(ax, log: dict[str, np.ndarray]) -> None:
+def plot_errors(ax: Axes, log: dict[str, np.ndarray]) -> None:
     errors = feature_errors(log)
     for name, label in ERRORS:
         ax.plot(log["time_s"], errors[name], label=label)
@@ -58,7 +59,7 @@ def plot_errors(ax, log: dict[str, np.ndarray]) -> None:
     ax.legend(fontsize=8)
 
 
-def plot_velocities(ax, log: dict[str, np.ndarray]) -> None:
+def plot_velocities(ax: Axes, log: dict[str, np.ndarray]) -> None:
     for name, label in LINEAR:
         ax.plot(log["time_s"], log[name] * 1e3, label=f"{label} (mm/s)")
     for name, label in ANGULAR:
@@ -70,7 +71,7 @@ def plot_velocities(ax, log: dict[str, np.ndarray]) -> None:
     ax.legend(fontsize=8, ncol=2)
 
 
-def show_bscan(ax, path: Path, title: str) -> None:
+def show_bscan(ax: Axes, path: Path, title: str) -> None:
     if path.is_file():
         ax.imshow(mpimg.imread(path))
     ax.set_title(title)

@@ -3,7 +3,7 @@ frame), random starts around a desired pose, and whether a start shows the objec
 
 from __future__ import annotations
 
-import os
+import math
 import tempfile
 from dataclasses import dataclass
 from pathlib import Path
@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 from PIL import Image
 
-from usvs_tools.cli import run_usvs
+from usvs_tools.cli import StrPath, run_usvs
 
 
 def rotation_from_thetau(thetau: np.ndarray) -> np.ndarray:
@@ -20,18 +20,18 @@ def rotation_from_thetau(thetau: np.ndarray) -> np.ndarray:
     if theta < 1e-12:
         return np.eye(3)
     k = thetau / theta
-    K = np.array([[0, -k[2], k[1]], [k[2], 0, -k[0]], [-k[1], k[0], 0]])
-    return np.eye(3) + np.sin(theta) * K + (1 - np.cos(theta)) * K @ K
+    K = np.array([[0, -k[2], k[1]], [k[2], 0, -k[0]], [-k[1], k[0], 0]], dtype=np.float64)
+    return np.eye(3) + math.sin(theta) * K + (1 - math.cos(theta)) * K @ K
 
 
 def thetau_from_rotation(R: np.ndarray) -> np.ndarray:
     """θu vector [rad] of a rotation matrix (angle in [0, π))."""
     c = np.clip((np.trace(R) - 1) / 2, -1.0, 1.0)
-    theta = np.arccos(c)
+    theta = math.acos(float(c))
     if theta < 1e-12:
         return np.zeros(3)
     w = np.array([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]])
-    return theta * w / (2 * np.sin(theta))
+    return theta * w / (2 * math.sin(theta))
 
 
 @dataclass(frozen=True)
@@ -61,7 +61,7 @@ def perturbed(desired: ProbePose, dt_mm: np.ndarray, dr_deg: np.ndarray) -> Prob
 
 
 def section_in_image(
-    config: os.PathLike, pose: ProbePose, extra_args: tuple[str, ...] = (), min_area_px: int = 1000
+    config: StrPath, pose: ProbePose, extra_args: tuple[str, ...] = (), min_area_px: int = 1000
 ) -> bool:
     """Whether the true section at ``pose`` lies wholly inside the image, with at least
     ``min_area_px`` pixels (from ``usvs slice --truth``). 1000 px (40 mm² at 0.2 mm) keeps
@@ -89,7 +89,7 @@ def section_in_image(
 
 
 def random_starts(
-    config: os.PathLike,
+    config: StrPath,
     desired: ProbePose,
     count: int,
     seed: int,

@@ -39,20 +39,22 @@ from concurrent.futures import Executor, ProcessPoolExecutor, as_completed
 from contextlib import contextmanager
 from dataclasses import asdict, dataclass
 from pathlib import Path
+from typing import Any
 
 import matplotlib
 
 matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-import yaml  # noqa: E402
+import matplotlib.pyplot as plt
+import numpy as np
+import yaml
+from matplotlib.axes import Axes
 
-from usvs_tools.cli import run_usvs  # noqa: E402
-from usvs_tools.logs import read_log, read_summary  # noqa: E402
+from usvs_tools.cli import run_usvs
+from usvs_tools.logs import read_log, read_summary
 from usvs_tools.poses import (
     ProbePose,
     perturbed,
-    rotation_from_thetau,  # noqa: E402
+    rotation_from_thetau,
     section_in_image,
     thetau_from_rotation,
 )
@@ -162,7 +164,7 @@ class Campaign:
         """``--set`` arguments of the user's overrides followed by ``extra``."""
         return tuple(arg for s in (*self.sets, *extra) for arg in ("--set", s))
 
-    def drawing_settings(self) -> dict:
+    def drawing_settings(self) -> dict[str, Any]:
         """What the runs depend on (the volume cache aside); a resumed campaign must keep these."""
         sets = [s for s in self.sets if not s.startswith("volume.cache_dir=")]
         return {
@@ -272,16 +274,16 @@ def draw_spec(campaign: Campaign, index: int) -> RunSpec:
 def _input_columns(campaign: Campaign, spec: RunSpec) -> dict[str, object]:
     """The run id, the seed and every drawn input of a run (model columns empty without a model)."""
     row: dict[str, object] = {"run_id": run_id(spec.index), "seed": campaign.seed}
-    row.update({f"initial_{a}_mm": v for a, v in zip(XYZ, spec.initial.position_mm)})
-    row.update({f"initial_r{a}_deg": v for a, v in zip(XYZ, spec.initial.rotation_deg)})
-    row.update({f"start_offset_{a}_mm": v for a, v in zip(XYZ, spec.start_offset_mm)})
-    row.update({f"start_turn_{a}_deg": v for a, v in zip(XYZ, spec.start_turn_deg)})
+    row.update({f"initial_{a}_mm": v for a, v in zip(XYZ, spec.initial.position_mm, strict=True)})
+    row.update({f"initial_r{a}_deg": v for a, v in zip(XYZ, spec.initial.rotation_deg, strict=True)})
+    row.update({f"start_offset_{a}_mm": v for a, v in zip(XYZ, spec.start_offset_mm, strict=True)})
+    row.update({f"start_turn_{a}_deg": v for a, v in zip(XYZ, spec.start_turn_deg, strict=True)})
     row["start_offset_mm"] = round(float(np.linalg.norm(spec.start_offset_mm)), 6)
     row["start_turn_deg"] = round(float(np.linalg.norm(spec.start_turn_deg)), 6)
     if spec.model:
-        row.update({f"model_center_{a}_mm": v for a, v in zip(XYZ, spec.model.center_mm)})
-        row.update({f"model_semi_axis_{a}_mm": v for a, v in zip("abc", spec.model.semi_axes_mm)})
-        row.update({f"model_rotation_{a}_deg": v for a, v in zip(XYZ, spec.model.rotation_deg)})
+        row.update({f"model_center_{a}_mm": v for a, v in zip(XYZ, spec.model.center_mm, strict=True)})
+        row.update({f"model_semi_axis_{a}_mm": v for a, v in zip("abc", spec.model.semi_axes_mm, strict=True)})
+        row.update({f"model_rotation_{a}_deg": v for a, v in zip(XYZ, spec.model.rotation_deg, strict=True)})
         error = spec.model_error
         row["model_shift_mm"] = round(float(np.linalg.norm(error.shift_mm)), 6)
         row["model_axes_error_pct"] = round(100 * float(np.max(np.abs(np.subtract(error.scale, 1)))), 6)
@@ -291,7 +293,7 @@ def _input_columns(campaign: Campaign, spec: RunSpec) -> dict[str, object]:
     return row
 
 
-def _output_columns(run_dir: Path, summary: dict) -> dict[str, object]:
+def _output_columns(run_dir: Path, summary: dict[str, Any]) -> dict[str, object]:
     """Status, final errors (mm, deg, % of a*) and convergence time of a finished run."""
     e = summary["final_error"]
     area_d = summary["s_desired"][3]
@@ -312,7 +314,7 @@ def _output_columns(run_dir: Path, summary: dict) -> dict[str, object]:
     return row
 
 
-def _finished_summary(run_dir: Path) -> dict | None:
+def _finished_summary(run_dir: Path) -> dict[str, Any] | None:
     """The summary.json of a run that finished (None if absent or cut short by a kill)."""
     try:
         return read_summary(run_dir / "summary.json")
@@ -474,7 +476,7 @@ def campaign_stats(rows: list[dict[str, str]], min_dice: float = SUCCESS_DICE) -
     }
 
 
-def _plot_success(ax, magnitude: np.ndarray, ok: np.ndarray, label: str, bins: int = 6) -> None:
+def _plot_success(ax: Axes, magnitude: np.ndarray, ok: np.ndarray, label: str, bins: int = 6) -> None:
     """Success rate per bin of ``magnitude``, each bar labelled with its number of runs."""
     edges = np.linspace(0, magnitude.max() if magnitude.size else 1, bins + 1)
     which = np.clip(np.digitize(magnitude, edges) - 1, 0, bins - 1)
@@ -482,7 +484,7 @@ def _plot_success(ax, magnitude: np.ndarray, ok: np.ndarray, label: str, bins: i
     rates = np.divide(np.bincount(which, ok, minlength=bins), counts, out=np.full(bins, np.nan), where=counts > 0)
     centres, width = (edges[:-1] + edges[1:]) / 2, edges[1] - edges[0]
     ax.bar(centres, 100 * np.nan_to_num(rates), width=0.9 * width)
-    for x, rate, n in zip(centres, rates, counts):
+    for x, rate, n in zip(centres, rates, counts, strict=True):
         if n:
             ax.text(x, 100 * rate + 1, f"n={n}", ha="center", fontsize=8)
     ax.set_ylim(0, 110)
@@ -524,7 +526,7 @@ def draw_figures(rows: list[dict[str, str]], out_dir: Path, min_dice: float = SU
 # ---- setting a campaign up --------------------------------------------------------------
 
 
-def effective_config(config: Path, sets: tuple[str, ...]) -> dict:
+def effective_config(config: Path, sets: tuple[str, ...]) -> dict[str, Any]:
     """The configuration ``usvs run`` uses (defaults and overrides applied), from a one-iteration
     run; also checks the config and the overrides (UsageError with usvs's message)."""
     with tempfile.TemporaryDirectory() as tmp:
@@ -532,10 +534,11 @@ def effective_config(config: Path, sets: tuple[str, ...]) -> dict:
         r = run_usvs("run", config, "--out", tmp, "--no-plots", *args)
         if r.returncode not in (0, 1):
             raise UsageError(r.stderr.strip() or f"usvs run {config} failed with status {r.returncode}")
-        return yaml.safe_load((Path(tmp) / "config.yaml").read_text())
+        effective: dict[str, Any] = yaml.safe_load((Path(tmp) / "config.yaml").read_text())
+        return effective
 
 
-def _base_model(config: dict, ranges: Ranges) -> Ellipsoid | None:
+def _base_model(config: dict[str, Any], ranges: Ranges) -> Ellipsoid | None:
     model = config["model"]
     if model["kind"] == "ellipsoid":
         return Ellipsoid(_vec3(model["center_mm"]), _vec3(model["semi_axes_mm"]), _vec3(model["rotation_deg"]))
