@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Segmentation benchmark (issue 4): our polar Fourier contour (`usvs segment`) against
+"""Segmentation benchmark: our polar Fourier contour (`usvs segment`) against
 scikit-image's active_contour, morphological_chan_vese and
 morphological_geodesic_active_contour, and a blur + Otsu + largest-region baseline, on the
 same simulated B-scans (`usvs slice --truth`), from the same far initial circle (the

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""The performance report of usvs (issue 6), printed and written to bench/RESULTS.md:
+"""The performance report of usvs, printed and written to bench/RESULTS.md:
 
 - the machine it ran on (CPU, cores, caches, date, git commit, load before the run);
 - the machine's roofs on one core: streaming-copy memory bandwidth over a buffer the size of

@@ -1,4 +1,4 @@
-"""Bad input through the binary (issue 7): every case exits with status 2, prints one
+"""Bad input through the binary: every case exits with status 2, prints one
 message on stderr that names the file at fault and the key or what was expected, does not
 crash, and writes nothing (no output image, no run folder, so no summary.json that could
 pass for a finished run).

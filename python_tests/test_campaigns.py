@@ -1,4 +1,4 @@
-"""The model comparison tool (issues 7 and 8): its cells are sweeps of the same starts, and
+"""The model comparison tool: its cells are sweeps of the same starts, and
 its table counts successes with each scene's rule. One real cell of two short runs."""
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""Faults (issue 7): dropped frames, a shadow band, a lost object, command latency and a
+"""Faults: dropped frames, a shadow band, a lost object, command latency and a
 killed process; the loop holds or stops cleanly and never sends a wild velocity."""
 
 from __future__ import annotations

@@ -1,9 +1,9 @@
-"""The closed loop without a model (issue 8, ``model.kind: online``), end to end through the
+"""The closed loop without a model (``model.kind: online``), end to end through the
 binary: every shipped config converges from its own initial pose with the normals
 estimated online; the log says when directions are on the fallback and how far the
-estimated normals are from the true ones; and a faint start near the egg's tip, which the
-elevation dither used to lose, converges because the dither turns to the side where the
-section grows (ElevationDither.h).
+estimated normals are from the true ones; and a faint start near the egg's tip converges
+because the dither starts from rest and turns to the side where the section grows
+(ElevationDither.h).
 """
 
 from __future__ import annotations
@@ -15,14 +15,13 @@ from conftest import CONFIGS
 from usvs_tools import read_log, read_summary
 
 DICE_REQUIRED = {"egg_simulation": 0.98, "ellipsoid_exact": 0.98}
-#: Mean angle [deg] to the true normals over the last 50 iterations, measured at
-#: commit 4520c45: egg 3.7, ellipsoid 4.9, heart 5.2 (13 before the slope smoothing); the
-#: bounds leave a margin for other realisations of the speckle.
+#: Mean angle [deg] to the true normals over the last 50 iterations, bounds with a margin over
+#: the measured values (docs/online.md) for other realisations of the speckle.
 FINAL_NORMAL_ERROR_DEG = {"egg_simulation": 7.0, "ellipsoid_exact": 8.0, "heart_exvivo": 10.0}
 
 #: Start 183 of the egg's online campaign (seed 7): a 84 mm² section near the egg's tip
-#: (583 mm² at the desired pose). The dither of commit 089df97, at full speed towards +z from
-#: the first frame, lost it to low_contrast at frame 3.
+#: (583 mm² at the desired pose). A dither at full speed towards +z from the first frame loses
+#: it to low_contrast at frame 3.
 EGG_TIP_START = "{position_mm: [-6.23954, 6.86954, 6.161488], rotation_deg: [4.304253, -10.224269, -5.364375]}"
 
 

@@ -1,12 +1,12 @@
 """Seeded random starts around each config's desired pose (within ±8 mm and ±15°, the
-section inside the image) converge (issue 5): all 20 starts of every config.
+section inside the image) converge: all 20 starts of every config.
 
 The egg and the exact ellipsoid converge each to a final section that overlaps the
-desired one with Dice ≥ 0.98. The lobed heart converged 18 of 20 (seed 2026) until the
-control law's rows were put in commensurate units (FeatureMoments.h,
-commensurateWeights): starts 15 and 16 ended on nearly isotropic sections where α is
-ill-defined, cond(L) in SI rose past 1e6 and vpServo's pseudo-inverse (threshold 1e-6·σ_max)
-dropped the area's direction, leaving v = 0 with the area 9 % off. For a non-ellipsoidal
+desired one with Dice ≥ 0.98. The lobed heart needs the control law's rows in commensurate
+units (FeatureMoments.h, commensurateWeights): without them starts 15 and 16 (seed 2026) end
+on nearly isotropic sections where α is ill-defined, cond(L) in SI passes 1e6 and vpServo's
+pseudo-inverse (threshold 1e-6·σ_max) drops the area's direction, leaving v = 0 with the area
+9 % off (docs/servo.md). For a non-ellipsoidal
 object the pose left free by five features changes the section's shape, so the heart's
 Dice is reported, not required.
 """

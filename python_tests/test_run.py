@@ -1,4 +1,4 @@
-"""The closed loop (issue 5): every config converges, errors decay at the rate λ, the
+"""The closed loop: every config converges, errors decay at the rate λ, the
 outputs agree with each other, and a lost object stops the probe cleanly."""
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""The campaign tool (issue 7): one runs.csv row per run with every column, resume without
+"""The campaign tool: one runs.csv row per run with every column, resume without
 redoing finished runs, the same rows on a Dask cluster as on the local pool, figures, and
 exit status 2 on bad arguments. Short runs (max_iterations lowered, higher gains), 2 workers."""
 

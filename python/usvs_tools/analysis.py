@@ -45,7 +45,7 @@ def decay_rate(time_s: np.ndarray, error_norm: np.ndarray) -> float:
 
 def first_half_decay(log: dict[str, np.ndarray], config: dict[str, Any]) -> tuple[float, float]:
     """(slope of log‖e‖ over the first half of a run [1/s], the run's gain λ [1/s]), e the
-    normalised feature errors: the pair that issue 5 requires within 30 % of each other."""
+    normalised feature errors: the pair the closed-loop tests require within 30 % of each other."""
     e = np.linalg.norm(normalised_errors(log, tolerances_si(config)), axis=1)
     half = len(e) // 2
     return decay_rate(log["time_s"][:half], e[:half]), float(config["servo"]["gain"])

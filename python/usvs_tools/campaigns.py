@@ -1,4 +1,4 @@
-"""The model comparison (issues 7 and 8): the same seeded campaigns of ``usvs_tools.sweep``
+"""The model comparison: the same seeded campaigns of ``usvs_tools.sweep``
 for every shipped scene, each with the exact normals, the config's own model, a wrong model
 and no model.
 

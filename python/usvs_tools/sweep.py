@@ -1,4 +1,4 @@
-"""Campaigns of many ``usvs run``s from one base config (issue 7).
+"""Campaigns of many ``usvs run``s from one base config.
 
 ``python -m usvs_tools.sweep BASE_CONFIG --runs N --out DIR [options]`` draws, for every
 run index, a random initial pose around ``probe.desired`` (within ±max mm and ±max deg,
