@@ -74,7 +74,7 @@ volume:
 servo:
   gain: 0.3                   # lambda [1/s]
   interaction: current        # L^ of v = -lambda L^+ (s - s*), vpServo's types: current L(s) (the paper's law) |
-                              # desired L* (constant, learnt at probe.desired) | mean (L + L*)/2; ellipsoid model only
+                              # desired L* (constant, learnt at probe.desired) | mean (L + L*)/2; not with model.kind online
   rate_hz: 25
   max_iterations: 2000
   max_linear_speed_mm_s: 10   # velocity limits of the probe holder: the screw is scaled down to them
