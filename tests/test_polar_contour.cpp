@@ -784,8 +784,8 @@ std::pair<double, double> speckledDiscErrors(double inside, double outside, int 
 
 }  // namespace
 
-// The edge fit cuts the RMS centroid error by at least a quarter and leaves the area's pull towards the bright side
-// (the default noise floor keeps it; docs/accuracy.md).
+// The edge fit cuts the RMS centroid error by at least a quarter and adds less than 0.5 % to the mean area error (the
+// default noise floor keeps the area's pull towards the bright side; measured: docs/accuracy.md).
 TEST(PolarContour, EdgeFitCutsTheCentroidErrorOnSpeckledDiscs) {
   constexpr int kTrials = 30;
   for (const auto& [inside, outside, name] :
