@@ -3,19 +3,22 @@
 
 - the machine it ran on (CPU, cores, caches, date, git commit, load before the run);
 - the machine's roofs on one core: streaming-copy memory bandwidth over a buffer the size of
-  the B-mode volume, and the matrix-product rate (float32 and float64);
+  the B-mode volume, and the float32 matrix-product rate;
 - the cost of one loop iteration, stage by stage (`usvs bench`), against the paper's 40 ms
   (25 Hz) budget;
 - how the iteration grows with the image size (128² to 1024², same field of view), the
   harmonics h and the contour samples N;
-- what bounds each stage (memory traffic for the slice, arithmetic for the preprocessing
-  and the contour) and how close the stage runs to that bound;
+- what bounds each stage (memory traffic for the slice, arithmetic for the preprocessing,
+  the scalar chain of its image reads for the contour) and how close the stage runs to that
+  bound;
 - our segmentation against scikit-image's active_contour, morphological_chan_vese and
   morphological_geodesic_active_contour on the same B-scans (bench_segmentation.py): time
   ratio and Dice.
 
-Everything runs pinned to one core (the first this process may use), usvs included. Regenerate the report, on an idle
-machine, from the repository root:
+Everything runs pinned to one core (the first this process may use), usvs included. The list of
+stages and the C++ constants the models need (the contour's rings, the blur's taps) are read from
+`usvs bench`'s JSON; only the stages the report models are named here, and checked against it.
+Regenerate the report, on an idle machine, from the repository root:
 
     python3 -m venv /tmp/venv-bench && /tmp/venv-bench/bin/pip install -r bench/requirements.txt
     /tmp/venv-bench/bin/python bench/run_all.py --usvs build/usvs     # about 3 minutes
@@ -31,22 +34,27 @@ import os
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")  # one core: set before numpy loads its BLAS
 os.environ.setdefault("OMP_NUM_THREADS", "1")
 
-import argparse  # noqa: E402
-import datetime  # noqa: E402
-import json  # noqa: E402
-import math  # noqa: E402
-import platform  # noqa: E402
-import subprocess  # noqa: E402
-import sys  # noqa: E402
-import time  # noqa: E402
-from pathlib import Path  # noqa: E402
+import argparse
+import datetime
+import importlib.util
+import json
+import math
+import platform
+import subprocess
+import sys
+import time
+from pathlib import Path
+from typing import Any
 
-import numpy as np  # noqa: E402
-import yaml  # noqa: E402
+import numpy as np
+import yaml
 
 ROOT = Path(__file__).resolve().parents[1]
 BUDGET_MS = 40.0  # the paper's loop: 25 Hz
-STAGES = ["slice", "preprocess", "contour", "moments", "interaction", "control", "logging", "iteration"]
+#: The stages whose bound the report models, and the whole iteration; `usvs bench` names every
+#: stage, in loop order, as the keys of its "stages" object.
+MODELLED_STAGES = ("slice", "preprocess", "contour")
+ITERATION = "iteration"
 #: Reference geometry of the default config: the field of view is kept at 256 × 0.2 mm.
 REF_WIDTH_PX, REF_PIXEL_MM = 256, 0.2
 #: Contour keys in pixels, scaled with the image so that the contour sees the same physical
@@ -61,8 +69,6 @@ PIXEL_KEYS = [
     "min_radius_px",
     "init_smoothing_px",
 ]
-#: Equal-area radial samples per ray (PolarContour.cpp: kBandRings) of each band mean.
-BAND_RINGS = 2
 #: The machine counts as idle when its 1-minute load average before the run is below this.
 IDLE_LOAD = 0.3
 
@@ -197,6 +203,25 @@ def bench(args, iterations, sets=(), build=False):
     return j
 
 
+def reported(j: dict[str, Any], *keys: str) -> Any:
+    """j[keys[0]][keys[1]]...: a value `usvs bench` reports; one it does not stops the report."""
+    value: Any = j
+    for i, key in enumerate(keys):
+        if not isinstance(value, dict) or key not in value:
+            raise SystemExit("run_all: usvs bench reports no %s (this script needs it)" % ".".join(keys[: i + 1]))
+        value = value[key]
+    return value
+
+
+def stage_names(j: dict[str, Any]) -> list[str]:
+    """The stages of a `usvs bench` run in loop order (its "stages" keys), the whole iteration last."""
+    names = [s for s in reported(j, "stages") if s != ITERATION]
+    missing = [s for s in (*MODELLED_STAGES, ITERATION) if s not in j["stages"]]
+    if missing:
+        raise SystemExit("run_all: usvs bench reports no stage %s (it has %s)" % (", ".join(missing), ", ".join(names)))
+    return names + [ITERATION]
+
+
 def best_of(runs, stage, key="median_ms"):
     """The least of the runs' values of a stage [ms]: another process sharing the core slows
     some runs down, never speeds one up."""
@@ -260,23 +285,15 @@ def slice_traffic(config, width, height, pixel_mm):
     return 8 * int(inside.sum()), 64 * lines + 2 * width * height
 
 
-def gaussian_taps(sigma_px):
-    """Taps of OpenCV's Gaussian kernel for a float image: round(8σ + 1) | 1."""
-    return int(round(8 * sigma_px + 1)) | 1
+def preprocess_flops(taps: int, width: int, height: int) -> int:
+    """A separable blur with a kernel of `taps` taps: 2 passes × 2 flops (multiply, add) per tap per pixel."""
+    return 4 * taps * width * height
 
 
-def preprocess_flops(sigma_px, width, height):
-    """LUT then a separable Gaussian blur of std sigma_px: 2 passes × 2 flops per tap per pixel."""
-    return 4 * gaussian_taps(sigma_px) * width * height
-
-
-def contour_step_flops(contour):
-    """Floating-point operations of one contour step (PolarContour::step), counted from the
-    code: ρ, ρ', ρ'' and the projection Q = Φᵀ F (4 products N × (2h+1)), the fitted means
-    (4 products N × (2L+1)), and per sample the 2 × BAND_RINGS band reads and the force
-    (about 20 flops per bilinear read with its radius, 30 for the rest)."""
-    n, h, L = contour["samples"], contour["harmonics"], contour["mean_harmonics"]
-    return 8 * n * (2 * h + 1) + 8 * n * (2 * L + 1) + n * (2 * BAND_RINGS * 20 + 30)
+def tracking_reads(samples: int, band_rings: int) -> int:
+    """Bilinear reads of J in one tracking step (PolarContour::step): per sample the force's read
+    at the curve and band_rings equal-area rings in each of the inner and outer band means."""
+    return samples * (1 + 2 * band_rings)
 
 
 # --- the report ---------------------------------------------------------------------------
@@ -289,10 +306,10 @@ def machine_section(rep, args, load_before):
         ["", ""],
         [
             ["CPU", cpu_model()],
-            ["cores", "%d (%s), %.0f MHz" % (os.cpu_count(), platform.machine(), cpu_hz() / 1e6)],
+            ["cores", "%s (%s), %.0f MHz" % (os.cpu_count() or "?", platform.machine(), cpu_hz() / 1e6)],
             ["caches", caches()],
             ["memory", "%.1f GiB" % mem_total_gib()],
-            ["date", datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")],
+            ["date", datetime.datetime.now(datetime.UTC).strftime("%Y-%m-%d %H:%M UTC")],
             ["git commit", git_commit()],
             [
                 "usvs",
@@ -300,7 +317,7 @@ def machine_section(rep, args, load_before):
                 % (
                     os.path.relpath(args.usvs, ROOT) if args.usvs.startswith(str(ROOT)) else args.usvs,
                     subprocess.run([args.usvs, "--version"], capture_output=True, text=True).stdout.strip(),
-                    datetime.datetime.fromtimestamp(Path(args.usvs).stat().st_mtime, datetime.timezone.utc).strftime(
+                    datetime.datetime.fromtimestamp(Path(args.usvs).stat().st_mtime, datetime.UTC).strftime(
                         "%Y-%m-%d %H:%M UTC"
                     ),
                 ),
@@ -325,7 +342,7 @@ def roofs_section(rep, args, config):
     bw = copy_bandwidth(nbytes, 3 if args.quick else 20)
     n = 384 if args.quick else 1536
     log("matrix products %d x %d" % (n, n))
-    roofs = {"bandwidth_gb_s": bw, "sgemm_gflop_s": gemm_rate(n, np.float32), "dgemm_gflop_s": gemm_rate(n, np.float64)}
+    roofs = {"bandwidth_gb_s": bw, "sgemm_gflop_s": gemm_rate(n, np.float32)}
     rep.add("## The machine's roofs (one core)", "")
     rep.table(
         ["roof", "measured", "how"],
@@ -340,7 +357,6 @@ def roofs_section(rep, args, config):
                 "%.1f GFLOP/s" % roofs["sgemm_gflop_s"],
                 "best %d³ matrix product (BLAS, one thread)" % n,
             ],
-            ["float64 arithmetic", "%.1f GFLOP/s" % roofs["dgemm_gflop_s"], "the same in float64"],
         ],
     )
     return roofs
@@ -350,7 +366,7 @@ def stages_section(rep, args):
     iterations, repeat = (30, 1) if args.quick else (1000, 5)
     log("usvs bench: %d x %d iterations" % (repeat, iterations))
     runs = [bench(args, iterations, build=not args.quick)] + repeated(args, iterations, repeat=repeat - 1)
-    it = best_of(runs, "iteration")
+    it = best_of(runs, ITERATION)
     rep.add(
         "## One iteration, stage by stage",
         "",
@@ -371,9 +387,9 @@ def stages_section(rep, args):
                 s,
                 "%.3f" % best_of(runs, s),
                 "%.3f" % best_of(runs, s, "p95_ms"),
-                "%.0f %%" % (100 * best_of(runs, s) / it) if s != "iteration" else "",
+                "%.0f %%" % (100 * best_of(runs, s) / it) if s != ITERATION else "",
             ]
-            for s in STAGES
+            for s in stage_names(runs[0])
         ],
     )
     j = runs[0]
@@ -396,10 +412,10 @@ def stages_section(rep, args):
         "%.0f ms of the paper's 25 Hz loop (p95: %.0f times)."
         % (
             it,
-            best_of(runs, "iteration", "p95_ms"),
+            best_of(runs, ITERATION, "p95_ms"),
             BUDGET_MS / it,
             BUDGET_MS,
-            BUDGET_MS / best_of(runs, "iteration", "p95_ms"),
+            BUDGET_MS / best_of(runs, ITERATION, "p95_ms"),
         ),
         "",
     )
@@ -431,7 +447,9 @@ def scaling_section(rep, args, config):
             "N": j["contour"]["samples"],
             "steps": steps,
             "status": j["status"],
-            **{s: best_of(runs, s) for s in STAGES},
+            "band_rings": reported(j, "contour", "band_rings"),
+            "kernel_taps": reported(j, "preprocess", "kernel_taps"),
+            "ms": {s: best_of(runs, s) for s in stage_names(j)},
         }
         rows.append(row)
         table.append(
@@ -439,22 +457,23 @@ def scaling_section(rep, args, config):
                 "%d²" % row["image"],
                 row["h"],
                 row["N"],
-                "%.3f" % row["slice"],
-                "%.3f" % row["preprocess"],
-                "%.3f" % row["contour"],
+                "%.3f" % row["ms"]["slice"],
+                "%.3f" % row["ms"]["preprocess"],
+                "%.3f" % row["ms"]["contour"],
                 row["steps"],
-                "%.1f" % (1e3 * row["contour"] / max(row["steps"], 1)),
-                "%.3f" % row["iteration"],
-                "%.0f×" % (BUDGET_MS / row["iteration"]),
+                "%.1f" % (1e3 * row["ms"]["contour"] / max(row["steps"], 1)),
+                "%.3f" % row["ms"][ITERATION],
+                "%.0f×" % (BUDGET_MS / row["ms"][ITERATION]),
                 row["status"],
             ]
         )
     rep.add(
         "## Scaling",
         "",
-        "`usvs bench --iterations %d`, each time the least of %d run(s)' medians. Image sizes over the same field of view "
-        "(%.1f mm square: `image.pixel_mm` = %g × %d / width), with the contour's pixel keys (%s) scaled with "
-        "the image so that it sees the same physical scales; the harmonics at N = %d; the samples at h = %d."
+        "`usvs bench --iterations %d`, each time the least of %d run(s)' medians. Image sizes over the same "
+        "field of view (%.1f mm square: `image.pixel_mm` = %g × %d / width), with the contour's pixel keys (%s) "
+        "scaled with the image so that it sees the same physical scales; the harmonics at N = %d; the samples at "
+        "h = %d."
         % (
             iterations,
             repeat,
@@ -486,11 +505,11 @@ def scaling_section(rep, args, config):
 
     def exponent(kind, stage, per_step=False):
         rs = [r for r in rows if r["kind"] == kind]
-        y = [r[stage] / (max(r["steps"], 1) if per_step else 1) for r in rs]
+        y = [r["ms"][stage] / (max(r["steps"], 1) if per_step else 1) for r in rs]
         return growth_exponent([r["x"] for r in rs], y)
 
     ref = next(r for r in rows if r["kind"] == "image" and r["image"] == REF_WIDTH_PX)
-    big = sorted((s for s in STAGES if s != "iteration"), key=lambda s: -ref[s])[:2]
+    big = sorted((s for s in ref["ms"] if s != ITERATION), key=lambda s: -ref["ms"][s])[:2]
     rep.add(
         "**How it grows.** Fitted as cost ∝ x^p over each sweep. Against the image width the iteration grows "
         "with p = %.2f. The slice (p = %.2f) touches every pixel: p = 2 is its model, fixed costs pull it below "
@@ -504,19 +523,19 @@ def scaling_section(rep, args, config):
         "the largest stages are the %s (%.0f %%) and the %s (%.0f %%), so the image size is what the "
         "iteration's cost follows."
         % (
-            exponent("image", "iteration"),
+            exponent("image", ITERATION),
             exponent("image", "slice"),
             exponent("image", "preprocess"),
             exponent("image", "contour"),
             exponent("image", "contour", True),
             exponent("harmonics", "contour", True),
-            exponent("harmonics", "iteration"),
+            exponent("harmonics", ITERATION),
             exponent("samples", "contour", True),
-            exponent("samples", "iteration"),
+            exponent("samples", ITERATION),
             big[0],
-            100 * ref[big[0]] / ref["iteration"],
+            100 * ref["ms"][big[0]] / ref["ms"][ITERATION],
             big[1],
-            100 * ref[big[1]] / ref["iteration"],
+            100 * ref["ms"][big[1]] / ref["ms"][ITERATION],
         ),
         "",
     )
@@ -527,8 +546,8 @@ def bounds_section(rep, config, roofs, stage_runs, scaling_rows):
     rep.add(
         "## What bounds each stage",
         "",
-        "Roofs from above: %.1f GB/s streaming, %.1f GFLOP/s float32, %.1f GFLOP/s float64 (one core)."
-        % (roofs["bandwidth_gb_s"], roofs["sgemm_gflop_s"], roofs["dgemm_gflop_s"]),
+        "Roofs from above: %.1f GB/s streaming, %.1f GFLOP/s float32 (one core)."
+        % (roofs["bandwidth_gb_s"], roofs["sgemm_gflop_s"]),
         "",
     )
     images = [x for x in scaling_rows if x["kind"] == "image"]
@@ -538,8 +557,8 @@ def bounds_section(rep, config, roofs, stage_runs, scaling_rows):
         w = r["image"]
         requested, touched = slice_traffic(config, w, w, REF_PIXEL_MM * REF_WIDTH_PX / w)
         bound_ms = touched / roofs["bandwidth_gb_s"] / 1e6
-        ratios.append(bound_ms / r["slice"])
-        cycles.append(r["slice"] * 1e-3 * hz / (w * w))
+        ratios.append(bound_ms / r["ms"]["slice"])
+        cycles.append(r["ms"]["slice"] * 1e-3 * hz / (w * w))
         slice_rows.append(
             [
                 "%d²" % w,
@@ -547,9 +566,9 @@ def bounds_section(rep, config, roofs, stage_runs, scaling_rows):
                 "%.2f" % (touched / 1e6),
                 "yes" if touched < cache_bytes(2) else "no",
                 "%.3f" % bound_ms,
-                "%.3f" % r["slice"],
+                "%.3f" % r["ms"]["slice"],
                 "%.0f %%" % (100 * ratios[-1]),
-                "%.1f" % (1e6 * r["slice"] / (w * w)),
+                "%.1f" % (1e6 * r["ms"]["slice"] / (w * w)),
                 "%.0f" % cycles[-1],
             ]
         )
@@ -559,7 +578,7 @@ def bounds_section(rep, config, roofs, stage_runs, scaling_rows):
         "lines of the volume that the 8 × pixels reads fall in, plus the image written and the noise read "
         "(computed for the B-scan at `probe.desired`, replicating Slicer.cpp's geometry). At the streaming "
         "bandwidth they would take the bound below; bound / measured is how close the slice runs to it (100 %% "
-        "= at the roof). Where those lines fit in the L2 cache (%.0f MiB) most of them are still there from the "
+        "= at the roof). Where those lines fit in the L2 cache (%g MiB) most of them are still there from the "
         "previous frame (the probe moves little between frames), so the slice may beat the bound there. Cycles "
         "at the nominal %.0f MHz."
         % (
@@ -584,10 +603,10 @@ def bounds_section(rep, config, roofs, stage_runs, scaling_rows):
         ],
         slice_rows,
     )
-    near = [r["image"] for r, x in zip(images, ratios) if x >= 0.7]
-    work = [r["image"] for r, x in zip(images, ratios) if x < 0.5]
+    near = [r["image"] for r, x in zip(images, ratios, strict=True) if x >= 0.7]
+    work = [r["image"] for r, x in zip(images, ratios, strict=True) if x < 0.5]
     verdict = "Bound / measured: %s." % ", ".join(
-        "%.0f %% at %d²" % (100 * x, r["image"]) for r, x in zip(images, ratios)
+        "%.0f %% at %d²" % (100 * x, r["image"]) for r, x in zip(images, ratios, strict=True)
     )
     if near:
         verdict += " Near its memory bound (≥ 70 %%) at %s." % ", ".join("%d²" % w for w in near)
@@ -602,70 +621,77 @@ def bounds_section(rep, config, roofs, stage_runs, scaling_rows):
 
     pre_rows = []
     for r in images:
-        w = r["image"]
+        w, taps = r["image"], r["kernel_taps"]
         sigma = config["contour"]["smoothing_px"] * w / REF_WIDTH_PX
-        flops = preprocess_flops(sigma, w, w)
-        rate = flops / r["preprocess"] / 1e6
+        flops = preprocess_flops(taps, w, w)
+        rate = flops / r["ms"]["preprocess"] / 1e6
         pre_rows.append(
             [
                 "%d²" % w,
                 "%g" % sigma,
-                gaussian_taps(sigma),
+                taps,
                 "%.1f" % (flops / 1e6),
-                "%.3f" % r["preprocess"],
+                "%.3f" % r["ms"]["preprocess"],
                 "%.1f" % rate,
                 "%.0f %%" % (100 * rate / roofs["sgemm_gflop_s"]),
             ]
         )
     rep.add(
         "**Preprocessing: arithmetic.** A LUT to the linear intensity, then a separable Gaussian blur in float32 "
-        "(2 passes × 2 flops per tap per pixel; σ scales with the image, and the taps, round(8σ + 1), with it). "
-        "Its traffic, about 17 bytes a pixel (1 read, 4 written by the LUT; 4 read and 4 written by each pass), "
-        "is small next to its 4 × taps flops a pixel, so its bound is arithmetic; its rate against the float32 "
-        "roof:",
+        "(2 passes × 2 flops per tap per pixel; σ scales with the image, and the taps, as `usvs bench` reports "
+        "them, with it). Its traffic, about 17 bytes a pixel (1 read, 4 written by the LUT; 4 read and 4 written "
+        "by each pass), is small next to its 4 × taps flops a pixel, so its bound is arithmetic; its rate "
+        "against the float32 roof:",
         "",
     )
     rep.table(["image", "σ px", "taps", "MFLOP", "measured ms", "GFLOP/s", "of float32 roof"], pre_rows)
 
-    table, fractions = [], []
+    default = stage_runs[0]
+    band_rings = reported(default, "contour", "band_rings")
+    interior_rings = reported(default, "contour", "interior_rings")
+    table, per_sample_ns = [], []
     for r in scaling_rows:
         if r["kind"] == "image":
             continue
-        contour = dict(config["contour"], harmonics=r["h"], samples=r["N"])
-        per_step_ms = r["contour"] / max(r["steps"], 1)
-        rate = contour_step_flops(contour) / per_step_ms / 1e6
-        fractions.append(100 * rate / roofs["dgemm_gflop_s"])
+        per_step_ms = r["ms"]["contour"] / max(r["steps"], 1)
+        per_sample_ns.append(1e6 * per_step_ms / r["N"])
         table.append(
             [
                 r["h"],
                 r["N"],
-                contour_step_flops(contour),
+                tracking_reads(r["N"], r["band_rings"]),
                 "%.1f" % (1e3 * per_step_ms),
-                "%.2f" % rate,
-                "%.1f %%" % fractions[-1],
+                "%.0f" % per_sample_ns[-1],
+                "%.0f" % (per_sample_ns[-1] * 1e-9 * hz),
             ]
         )
     rep.add(
-        "**Contour: arithmetic.** The contour makes N × (1 + 2 × %d) bilinear reads of the smoothed image per "
-        "step, a few kB out of an image that fits in L2 at the default size, so memory does not bound it; its work is the float64 products of "
-        "the N × (2h+1) Fourier basis and the per-sample band reads (flops counted in `contour_step_flops`). "
-        "Per step (the contour stage over its median steps, so the fixed per-frame work, re-centring and "
-        "the final checks, is included):" % BAND_RINGS,
+        "**Contour: the reads' scalar chain.** A tracking step reads the smoothed image bilinearly "
+        "N × (1 + 2 × %d) times (at each sample the force's read and %d equal-area rings in each band mean; a "
+        "capture step of a cold start takes %d rings inside), a few kB out of an image that fits in L2 at the "
+        "default size, so memory does not bound it. Per step (the contour stage over its median steps, so the "
+        "fixed per-frame work, re-centring and the final checks, is included) and per sample, cycles at the "
+        "nominal %.0f MHz:" % (band_rings, band_rings, interior_rings, hz / 1e6),
         "",
     )
-    rep.table(["h", "N", "flops per step", "µs per step", "GFLOP/s", "of float64 roof"], table)
-    j = {s: best_of(stage_runs, s) for s in STAGES}
+    rep.table(["h", "N", "reads per step", "µs per step", "ns per sample", "cycles per sample"], table)
+    rest = [s for s in stage_names(default) if s not in (*MODELLED_STAGES, ITERATION)]
     rep.add(
-        "The contour runs at %.1f–%.1f %% of its arithmetic roof: its vectors are short (N = %d, 2h + 1 = %d), so the "
+        "A sample costs %.0f–%.0f ns a step over the sweeps: its vectors are short (N = %d, 2h + 1 = %d), so the "
         "time goes to the dependent scalar chain of each sample (a square root, a bilinear gather at a "
-        "data-dependent address, a division, a clamp) rather than to flops; the products with the basis are "
-        "the part that grows with h."
-        % (min(fractions), max(fractions), config["contour"]["samples"], 2 * config["contour"]["harmonics"] + 1),
+        "data-dependent address, a division, a clamp) rather than to arithmetic throughput; the products with "
+        "the basis are the part that grows with h."
+        % (
+            min(per_sample_ns),
+            max(per_sample_ns),
+            config["contour"]["samples"],
+            2 * config["contour"]["harmonics"] + 1,
+        ),
         "",
-        "**The rest** (moments %.3f ms, interaction matrix %.3f ms, control %.3f ms, logging %.3f ms at the "
-        "default): fixed costs of O(N) sums and 5 × 6 matrices (the pseudo-inverse in vpServo), bound by call "
-        "and allocation overhead, not by memory or arithmetic; logging formats one CSV row and flushes it (one "
-        "write system call per iteration)." % (j["moments"], j["interaction"], j["control"], j["logging"]),
+        "**The rest** (%s at the default): fixed costs of O(N) sums, 5 × 6 matrices (the pseudo-inverse in "
+        "vpServo) and one CSV row formatted and flushed per iteration (one write system call), bound by call, "
+        "allocation and system-call overhead, not by memory or arithmetic."
+        % ", ".join("%s %.3f ms" % (s, best_of(stage_runs, s)) for s in rest),
         "",
     )
 
@@ -682,8 +708,9 @@ def segmentation_section(rep, args):
         "",
         "`bench/bench_segmentation.py`: %d simulated 256 × 256 B-scan(s) per scene, every method from the same "
         "far initial circle (1.75 × the section's equivalent radius, offset by 20 %% of it), Dice against the "
-        "true section. Ours is `usvs segment`'s own `time_ms` (preprocessing and cold start, its buffers set up beforehand as in the loop, median of 5 runs); "
-        "scikit-image's is the best of 3 calls (1 for active_contour) in this process, same core." % args.images,
+        "true section. Ours is `usvs segment`'s own `time_ms` (preprocessing and cold start, its buffers set up "
+        "beforehand as in the loop, median of 5 runs); scikit-image's is the best of 3 calls (1 for "
+        "active_contour) in this process, same core." % args.images,
         "",
     )
     ours = bench_segmentation.METHODS[0][0]
@@ -746,14 +773,11 @@ def main():
         ap.error(
             "--config %s: volume.source must be synthetic (the slice's traffic model needs its grid)" % args.config
         )
-    if not args.no_segmentation:
-        try:
-            import skimage  # noqa: F401
-        except ImportError:
-            ap.error(
-                "scikit-image is missing: run in the bench venv (see the top of %s) or pass --no-segmentation"
-                % Path(__file__).name
-            )
+    if not args.no_segmentation and importlib.util.find_spec("skimage") is None:
+        ap.error(
+            "scikit-image is missing: run in the bench venv (see the top of %s) or pass --no-segmentation"
+            % Path(__file__).name
+        )
     load_before = os.getloadavg()
     args.cpu = min(os.sched_getaffinity(0))
     os.sched_setaffinity(0, {args.cpu})
