@@ -1,4 +1,4 @@
-// Speed of the polar contour on simulated 256 × 256 B-scans (issue 4), one JSON line per
+// Speed of the polar contour on simulated 256 × 256 B-scans, one JSON line per
 // config on stdout:
 //  - tracking: the previous frame's contour → the current frame (preprocessing + track()),
 //    along a probe path of 0.1 mm and 0.2° per frame with fresh acquisition noise;
