@@ -9,6 +9,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "commands.h"
+#include "usvs/DataPaths.h"
 #include "usvs/Error.h"
 #include "usvs/RunLog.h"
 #include "usvs/ServoLoop.h"
@@ -18,18 +19,26 @@ namespace fs = std::filesystem;
 namespace usvs::app {
 namespace {
 
-/** The Python that draws the time plots: $USVS_PYTHON, else the source tree's .venv, else python3. */
-std::string figurePython() {
+/** The Python that draws the time plots: $USVS_PYTHON, else the .venv of the data folder \p data
+ *  (a source tree's, DataPaths.h), else python3 (an installed tree: it needs python/requirements.txt). */
+std::string figurePython(const fs::path& data) {
   if (const char* env = std::getenv("USVS_PYTHON")) return env;
-  const fs::path venv = fs::path(USVS_SOURCE_DIR) / ".venv" / "bin" / "python";
+  const fs::path venv = data / ".venv" / "bin" / "python";
   return fs::exists(venv) ? venv.string() : "python3";
 }
 
-/** Runs `python -m usvs_tools.figures DIR`; returns whether it succeeded. */
+/** Runs `python -m usvs_tools.figures DIR` with the data folder's Python tools on PYTHONPATH;
+ *  returns whether it succeeded (not when no data folder is found: the run's outputs stand). */
 bool drawTimePlots(const fs::path& dir) {
-  const std::string python_path = (fs::path(USVS_SOURCE_DIR) / "python").string();
-  const std::string command =
-      "PYTHONPATH='" + python_path + "' '" + figurePython() + "' -m usvs_tools.figures '" + dir.string() + "' >&2";
+  fs::path data;
+  try {
+    data = dataDir();
+  } catch (const InputError& e) {
+    std::cerr << "usvs: " << e.what() << "\n";
+    return false;
+  }
+  const std::string command = "PYTHONPATH='" + (data / "python").string() + "' '" + figurePython(data) +
+                              "' -m usvs_tools.figures '" + dir.string() + "' >&2";
   return std::system(command.c_str()) == 0;
 }
 

@@ -16,12 +16,12 @@ using Action = std::function<int()>;
 
 /** The config positional argument and the --set option shared by every subcommand. */
 struct ConfigOptions {
-  std::string path = defaultConfigPath();
+  std::string path;  ///< empty: defaultConfigPath(), resolved by load() so that a bad data folder exits 2
   std::vector<std::string> overrides;
 
   /** Adds CONFIG.yaml (positional unless \p as_option) and --set KEY=VALUE to \p cmd. */
   void add(CLI::App& cmd, bool as_option = false);
-  Config load() const { return loadConfig(path, overrides); }
+  Config load() const { return loadConfig(path.empty() ? defaultConfigPath() : path, overrides); }
 };
 
 /** The --pose argument: empty or "desired" → probe.desired, "initial" → probe.initial,

@@ -7,7 +7,9 @@
 namespace usvs::app {
 
 void ConfigOptions::add(CLI::App& cmd, bool as_option) {
-  const std::string help = "YAML config (default: " + path + ")";
+  const std::string help =
+      "YAML config (default: config/egg_simulation.yaml of the data folder: $USVS_DATA_DIR, "
+      "else <prefix>/share/usvs of an installed usvs, else the source tree)";
   if (as_option)
     cmd.add_option("--config", path, help);
   else

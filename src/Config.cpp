@@ -9,6 +9,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include "usvs/DataPaths.h"
 #include "usvs/Error.h"
 
 namespace usvs {
@@ -458,10 +459,7 @@ void validate(const Config& c, const Reader& r) {
 
 }  // namespace
 
-std::string defaultConfigPath() {
-  const std::filesystem::path source = std::filesystem::path(USVS_SOURCE_DIR) / "config" / "egg_simulation.yaml";
-  return source.string();
-}
+std::string defaultConfigPath() { return (dataDir() / "config" / "egg_simulation.yaml").string(); }
 
 Config loadConfig(const std::string& path, const std::vector<std::string>& overrides) {
   if (!std::filesystem::is_regular_file(path)) throw InputError(path, "an existing YAML config file", "no such file");

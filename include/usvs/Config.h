@@ -182,8 +182,9 @@ struct Config {
   std::string source_file;
 };
 
-/** The default config of every command: config/egg_simulation.yaml of the source tree
- *  (or of the installed share folder). */
+/** The default config of every command: dataDir()/config/egg_simulation.yaml, i.e. that of
+ *  the installed share folder or of the source tree (DataPaths.h gives the rule).
+ *  \throws InputError when no data folder is found. */
 std::string defaultConfigPath();
 
 /** Loads a config: the built-in defaults, overlaid with the YAML file \p path, then with
