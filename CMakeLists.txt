@@ -11,13 +11,22 @@ endif()
 option(USVS_BUILD_TESTS "Build the GoogleTest unit tests" ON)
 option(USVS_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+# The data folder of an installed tree (DataPaths.h): config/ and python/usvs_tools/.
+set(USVS_INSTALL_DATADIR ${CMAKE_INSTALL_DATADIR}/usvs)
+set(USVS_INSTALL_CMAKEDIR ${CMAKE_INSTALL_LIBDIR}/cmake/usvs)
+if(BUILD_SHARED_LIBS)
+  # The installed usvs finds a shared libusvs in <prefix>/lib wherever the prefix is.
+  set(CMAKE_INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
+endif()
+
 find_package(VISP 3.5 REQUIRED COMPONENTS visp_core visp_vs visp_visual_features visp_robot)
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs videoio)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
-find_package(Threads REQUIRED)
 find_package(ZLIB REQUIRED)
 
 if(USVS_SANITIZE)
@@ -28,30 +37,49 @@ endif()
 # One library: every concept of the method lives in src/, its interface in include/usvs/.
 file(GLOB USVS_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 add_library(usvs_lib ${USVS_SOURCES})
-set_target_properties(usvs_lib PROPERTIES OUTPUT_NAME usvs POSITION_INDEPENDENT_CODE ON)
-target_include_directories(usvs_lib PUBLIC
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
-  $<INSTALL_INTERFACE:include>
-  ${VISP_INCLUDE_DIRS})
-target_link_libraries(usvs_lib PUBLIC ${VISP_LIBRARIES} ${OpenCV_LIBS} Eigen3::Eigen yaml-cpp
-  nlohmann_json::nlohmann_json Threads::Threads ZLIB::ZLIB)
+add_library(usvs::usvs ALIAS usvs_lib)
+set_target_properties(usvs_lib PROPERTIES OUTPUT_NAME usvs EXPORT_NAME usvs POSITION_INDEPENDENT_CODE ON)
+target_compile_features(usvs_lib PUBLIC cxx_std_17)
+target_include_directories(usvs_lib PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+                                           $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+# What the headers of include/usvs/ include.
+target_link_libraries(usvs_lib PUBLIC visp_core visp_vs visp_visual_features opencv_core opencv_videoio Eigen3::Eigen
+                                      nlohmann_json::nlohmann_json)
+# What only src/ uses.
+target_link_libraries(usvs_lib PRIVATE visp_robot opencv_imgproc opencv_imgcodecs yaml-cpp ZLIB::ZLIB)
 target_compile_options(usvs_lib PRIVATE -Wall -Wextra -Wpedantic)
-target_compile_definitions(usvs_lib PUBLIC USVS_VERSION="${PROJECT_VERSION}"
-  USVS_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+# Rule 3 of DataPaths.h: the source tree holds the data of a build tree.
+target_compile_definitions(usvs_lib PRIVATE USVS_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 
 # Thin command-line program: parse, wire, run.
 file(GLOB USVS_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/apps/*.cpp)
 add_executable(usvs ${USVS_APP_SOURCES})
-target_link_libraries(usvs PRIVATE usvs_lib CLI11::CLI11)
+target_link_libraries(usvs PRIVATE usvs::usvs CLI11::CLI11 opencv_imgproc opencv_imgcodecs)
 target_compile_options(usvs PRIVATE -Wall -Wextra -Wpedantic)
+target_compile_definitions(usvs PRIVATE USVS_VERSION="${PROJECT_VERSION}")
 
 if(USVS_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
 endif()
 
-include(GNUInstallDirs)
-install(TARGETS usvs usvs_lib RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
-  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+# The installed tree: bin/usvs, lib/libusvs, include/usvs/, the CMake package (find_package(usvs),
+# target usvs::usvs) and the data folder share/usvs.
+install(TARGETS usvs RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(
+  TARGETS usvs_lib
+  EXPORT usvsTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY include/usvs DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-install(DIRECTORY config/ DESTINATION ${CMAKE_INSTALL_DATADIR}/usvs/config)
+install(DIRECTORY config/ DESTINATION ${USVS_INSTALL_DATADIR}/config)
+install(DIRECTORY python/usvs_tools DESTINATION ${USVS_INSTALL_DATADIR}/python PATTERN __pycache__ EXCLUDE)
+install(EXPORT usvsTargets NAMESPACE usvs:: DESTINATION ${USVS_INSTALL_CMAKEDIR})
+get_target_property(USVS_LIBRARY_TYPE usvs_lib TYPE)
+configure_package_config_file(cmake/usvsConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/usvsConfig.cmake
+                              INSTALL_DESTINATION ${USVS_INSTALL_CMAKEDIR} PATH_VARS USVS_INSTALL_DATADIR)
+# 0.x: a minor version may break the interface.
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/usvsConfigVersion.cmake COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/usvsConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/usvsConfigVersion.cmake
+        DESTINATION ${USVS_INSTALL_CMAKEDIR})

@@ -4,13 +4,15 @@ include(GoogleTest)
 # parameters): the sanitizer build of scripts/test.sh points it at the Release build's, so
 # that the volumes are not built again under the sanitizers.
 set(USVS_TEST_VOLUMES "${CMAKE_BINARY_DIR}/test_volume_cache" CACHE PATH "volume cache of the unit tests")
-# One executable per test file; each test case is a ctest test.
+# One executable per test file; each test case is a ctest test. USVS_SOURCE_DIR: the source
+# tree's config/ (tests/scenes.h).
 file(GLOB USVS_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
 foreach(test_source ${USVS_TEST_SOURCES})
   get_filename_component(test_name ${test_source} NAME_WE)
   add_executable(${test_name} ${test_source})
-  target_link_libraries(${test_name} PRIVATE usvs_lib GTest::gtest GTest::gtest_main)
-  target_compile_definitions(${test_name} PRIVATE USVS_TEST_VOLUMES="${USVS_TEST_VOLUMES}")
-  gtest_discover_tests(${test_name} DISCOVERY_TIMEOUT 60
-    PROPERTIES ENVIRONMENT "USVS_TEST_DATA=${CMAKE_CURRENT_BINARY_DIR}")
+  target_link_libraries(${test_name} PRIVATE usvs::usvs opencv_imgproc opencv_imgcodecs GTest::gtest GTest::gtest_main)
+  target_compile_definitions(${test_name} PRIVATE USVS_TEST_VOLUMES="${USVS_TEST_VOLUMES}"
+                                                  USVS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  gtest_discover_tests(${test_name} DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT
+                                                                    "USVS_TEST_DATA=${CMAKE_CURRENT_BINARY_DIR}")
 endforeach()
