@@ -1,19 +1,40 @@
 #!/usr/bin/env bash
-# The whole test suite: installs what is missing, builds, then runs the C++ unit tests
-# (ctest), the Python regression suite that drives the binary (pytest), and the unit
-# tests again built with AddressSanitizer and UndefinedBehaviorSanitizer.
+# The whole test suite: installs what is missing, checks format and lint (scripts/lint.sh),
+# builds (release preset), then runs the C++ unit tests (ctest), the Python regression suite
+# that drives the binary (pytest), the installed package (a consumer project built against
+# `cmake --install`, and the installed usvs run outside the source tree), and the unit tests
+# again built with AddressSanitizer and UndefinedBehaviorSanitizer (sanitize preset).
 set -euo pipefail
 cd "$(dirname "$0")/.."
+root=$PWD
 scripts/install_deps.sh
-scripts/build.sh
 status=0
-(cd build && ctest --output-on-failure -j"$(nproc)") || status=1
+scripts/lint.sh || status=1
+scripts/build.sh
+ctest --preset release -j"$(nproc)" || status=1
 .venv/bin/python -m pytest python_tests -q -p no:cacheprovider -n "$(nproc)" --dist load || status=1
 
+echo "usvs: the installed package (examples/consumer, installed usvs)"
+scratch=$(mktemp -d)
+trap 'rm -rf "$scratch"' EXIT
+prefix=$scratch/prefix
+{
+  cmake --install build --prefix "$prefix" &&
+    cmake -S examples/consumer -B "$scratch/consumer" -DCMAKE_PREFIX_PATH="$prefix" &&
+    cmake --build "$scratch/consumer" -j"$(nproc)"
+} > build-install.log 2>&1 || { tail -50 build-install.log; exit 1; }
+# From outside the source tree, so that the default config and the figures' Python tools must
+# come from <prefix>/share/usvs; the volume is the one the unit tests cached.
+volumes=volume.cache_dir=$root/build/test_volume_cache
+(cd "$scratch" && "$scratch/consumer/usvs_consumer" && "$prefix/bin/usvs" --version &&
+  "$prefix/bin/usvs" features --set "$volumes" > features.json &&
+  "$root/.venv/bin/python" -c "import json, sys; json.load(open(sys.argv[1]))['s_true']" features.json &&
+  USVS_PYTHON="$root/.venv/bin/python" "$prefix/bin/usvs" run --out run --set "$volumes" > /dev/null &&
+  test -s run/figures/run.png) || status=1
+
 echo "usvs: unit tests under AddressSanitizer and UndefinedBehaviorSanitizer"
-cmake -S . -B build-sanitize -DCMAKE_BUILD_TYPE=RelWithDebInfo -DUSVS_SANITIZE=ON \
-  -DUSVS_TEST_VOLUMES="$PWD/build/test_volume_cache" > build-sanitize.log 2>&1 &&
-  cmake --build build-sanitize -j"$(nproc)" >> build-sanitize.log 2>&1 || { tail -50 build-sanitize.log; exit 1; }
-(cd build-sanitize && ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
-  ctest --output-on-failure -j"$(nproc)") || status=1
+{
+  cmake --preset sanitize && cmake --build --preset sanitize -j"$(nproc)"
+} > build-sanitize.log 2>&1 || { tail -50 build-sanitize.log; exit 1; }
+ctest --preset sanitize -j"$(nproc)" || status=1
 exit $status
