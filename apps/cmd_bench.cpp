@@ -19,10 +19,6 @@ namespace fs = std::filesystem;
 namespace usvs::app {
 namespace {
 
-/** Stages in the order a person reads them. */
-const std::vector<std::string> kStages{"slice",       "preprocess", "contour", "moments",
-                                       "interaction", "control",    "logging", "iteration"};
-
 /** Logs like `usvs run` (so that the logging stage costs what it costs there) and keeps the
  *  contour's steps of every measured frame, for the contour's cost per step. */
 class ContourStepLog : public ServoObserver {
@@ -64,9 +60,9 @@ void addBenchCommand(CLI::App& app, Action& action) {
       Config config = options->load();
       config.servo.max_iterations = *iterations;
       config.servo.convergence.hold_frames = *iterations + 1;  // time the loop, do not stop at convergence
-      nlohmann::json j;
+      nlohmann::ordered_json j;
       const fs::path scratch = fs::temp_directory_path() / ("usvs_bench_" + std::to_string(getpid()));
-      if (!*skip_build && config.volume.source == "synthetic") {
+      if (!*skip_build && config.volume.source == VolumeSource::synthetic) {
         Config fresh = config;
         fresh.volume.cache_dir = scratch.string();
         const auto object = makeObject(fresh.object);
@@ -94,21 +90,23 @@ void addBenchCommand(CLI::App& app, Action& action) {
       fs::remove(log_path);
       fs::remove_all(scratch);
       const StageTimer& timer = loop.timer();
-      for (const auto& stage : kStages)
-        j["stages"][stage] = {{"median_ms", timer.median(stage)}, {"p95_ms", timer.quantile(stage, 0.95)}};
+      for (const Stage stage : kStages)
+        if (timer.has(stage))
+          j["stages"][toString(stage)] = {{"median_ms", timer.median(stage)}, {"p95_ms", timer.quantile(stage, 0.95)}};
       j["iterations"] = result.iterations;
       j["status"] = toString(result.status);
       j["image_px"] = {config.image.width, config.image.height};
-      j["contour"] = {{"harmonics", config.contour.harmonics},
-                      {"samples", config.contour.samples},
-                      {"steps_median", steps_median},
-                      {"steps_p95", steps_p95}};
+      j["contour"] = {{"harmonics", config.contour.harmonics},  {"samples", config.contour.samples},
+                      {"steps_median", steps_median},           {"steps_p95", steps_p95},
+                      {"band_rings", PolarContour::kBandRings}, {"interior_rings", PolarContour::kInteriorRings}};
+      j["preprocess"] = {{"kernel_taps", Preprocessor(config.contour).kernelTaps()}};
       j["peak_rss_mb"] = peakRssMb();
       std::cout << j.dump(2) << std::endl;
       std::cerr << std::fixed << std::setprecision(3) << "stage          median ms    p95 ms\n";
-      for (const auto& stage : kStages)
-        std::cerr << std::left << std::setw(14) << stage << std::right << std::setw(10) << timer.median(stage)
-                  << std::setw(10) << timer.quantile(stage, 0.95) << "\n";
+      for (const Stage stage : kStages)
+        if (timer.has(stage))
+          std::cerr << std::left << std::setw(14) << toString(stage) << std::right << std::setw(10)
+                    << timer.median(stage) << std::setw(10) << timer.quantile(stage, 0.95) << "\n";
       std::cerr << "iterations " << result.iterations << " (" << toString(result.status) << "), image "
                 << config.image.width << "x" << config.image.height << ", peak RSS " << peakRssMb() << " MiB\n";
       if (result.iterations < *iterations) {

@@ -104,15 +104,17 @@ class Reader {
       fail(key, "a non-negative integer", describe(n));
     x = static_cast<std::uint64_t>(v);
   }
-  void choice(const char* key, std::string& x, const std::vector<std::string>& choices) {
+  template <class E>
+  void choice(const char* key, E& x) {
     const YAML::Node n = get(key);
     if (!n) return;
     std::string expected = "one of";
-    for (const auto& c : choices) expected += " " + c;
+    for (const char* name : ChoiceNames<E>::names) expected += std::string(" ") + name;
     if (!n.IsScalar()) fail(key, expected, describe(n));
-    for (const auto& c : choices)
-      if (n.Scalar() == c) {
-        x = c;
+    const auto& names = ChoiceNames<E>::names;
+    for (std::size_t i = 0; i < names.size(); ++i)
+      if (n.Scalar() == names[i]) {
+        x = static_cast<E>(i);
         return;
       }
     fail(key, expected, "'" + n.Scalar() + "'");
@@ -216,7 +218,11 @@ class Writer {
   }
   void integer(const char* key, int& x, int, int) { out_ << YAML::Key << key << YAML::Value << x; }
   void seed(const char* key, std::uint64_t& x) { out_ << YAML::Key << key << YAML::Value << x; }
-  void choice(const char* key, std::string& x, const std::vector<std::string>&) { text(key, x); }
+  template <class E>
+  void choice(const char* key, E& x) {
+    std::string name = toString(x);
+    text(key, name);
+  }
   void text(const char* key, std::string& x) { out_ << YAML::Key << key << YAML::Value << YAML::DoubleQuoted << x; }
   template <int N>
   void vector(const char* key, Eigen::Matrix<double, N, 1>& x, const Range&, double scale = 1.0) {
@@ -244,7 +250,7 @@ class Writer {
 
 template <class Archive>
 void describeObject(Archive& ar, ObjectConfig& c) {
-  ar.choice("shape", c.shape, {"ellipsoid", "egg", "lobed"});
+  ar.choice("shape", c.shape);
   ar.template vector<3>("center_mm", c.center_m, kAny, kMm);
   ar.template vector<3>("semi_axes_mm", c.semi_axes_m, kPositive, kMm);
   ar.template vector<3>("rotation_deg", c.rotation_rad, kAny, kDeg);
@@ -255,7 +261,7 @@ void describeObject(Archive& ar, ObjectConfig& c) {
 
 template <class Archive>
 void describeModel(Archive& ar, ModelConfig& c) {
-  ar.choice("kind", c.kind, {"ellipsoid", "online", "ground_truth"});
+  ar.choice("kind", c.kind);
   ar.template vector<3>("center_mm", c.center_m, kAny, kMm);
   ar.template vector<3>("semi_axes_mm", c.semi_axes_m, kPositive, kMm);
   ar.template vector<3>("rotation_deg", c.rotation_rad, kAny, kDeg);
@@ -294,7 +300,7 @@ void describeUltrasound(Archive& ar, UltrasoundConfig& c) {
 
 template <class Archive>
 void describeVolume(Archive& ar, VolumeConfig& c) {
-  ar.choice("source", c.source, {"synthetic", "png_stack", "mhd"});
+  ar.choice("source", c.source);
   ar.text("path", c.path);
   ar.template vector<3>("min_mm", c.min_m, kAny, kMm);
   ar.template vector<3>("max_mm", c.max_m, kAny, kMm);
@@ -317,7 +323,7 @@ template <class Archive>
 void describeFaults(Archive& ar, FaultConfig& c) {
   ar.integer("drop_period", c.drop_period, 0, 1000000);
   ar.integer("drop_burst", c.drop_burst, 1, 1000000);
-  ar.choice("drop_kind", c.drop_kind, {"black", "frozen"});
+  ar.choice("drop_kind", c.drop_kind);
   ar.number("shadow_width_mm", c.shadow_width_m, kNonNegative, kMm);
   ar.number("shadow_db", c.shadow_db, closed(0.0, 120.0));
   ar.number("shadow_speed_mm_s", c.shadow_speed_m_s, kAny, kMm);
@@ -326,7 +332,7 @@ void describeFaults(Archive& ar, FaultConfig& c) {
 template <class Archive>
 void describeServo(Archive& ar, ServoConfig& c) {
   ar.number("gain", c.gain, kPositive);
-  ar.choice("interaction", c.interaction, {"current", "desired", "mean"});
+  ar.choice("interaction", c.interaction);
   ar.number("rate_hz", c.rate_hz, closed(0.1, 10000.0));
   ar.integer("max_iterations", c.max_iterations, 1, 10000000);
   ar.number("max_linear_speed_mm_s", c.max_linear_speed_m_s, kPositive, kMm);
@@ -348,7 +354,7 @@ template <class Archive>
 void describeContour(Archive& ar, ContourConfig& c) {
   ar.integer("harmonics", c.harmonics, 1, 64);
   ar.integer("samples", c.samples, 8, 4096);
-  ar.choice("intensity", c.intensity, {"power", "envelope", "log"});
+  ar.choice("intensity", c.intensity);
   ar.number("dynamic_range_db", c.dynamic_range_db, closed(1.0, 120.0));
   ar.number("smoothing_px", c.smoothing_px, closed(0.0, 50.0));
   ar.number("psf_sigma_px", c.psf_sigma_px, closed(0.0, 50.0));
@@ -363,7 +369,7 @@ void describeContour(Archive& ar, ContourConfig& c) {
   ar.number("capture_tolerance_px", c.capture_tolerance_px, kPositive);
   ar.number("tolerance_px", c.tolerance_px, kPositive);
   ar.integer("max_iterations", c.max_iterations, 1, 1000000);
-  ar.choice("contrast", c.contrast, {"auto", "dark", "bright"});
+  ar.choice("contrast", c.contrast);
   ar.number("min_contrast_db", c.min_contrast_db, kNonNegative);
   ar.number("min_edge_support", c.min_edge_support, closed(0.0, 1.0));
   ar.number("min_radius_px", c.min_radius_px, closed(1.0, 1000.0));
@@ -433,28 +439,28 @@ std::set<std::string> applyOverrides(YAML::Node root, const std::vector<std::str
 }
 
 void validate(const Config& c, const Reader& r) {
-  if (c.model.kind == "ellipsoid")
+  if (c.model.kind == ModelKind::ellipsoid)
     for (const char* key : {"center_mm", "semi_axes_mm"})
       if (!r.had(std::string("model.") + key))
         r.fail("model." + std::string(key), "a value: model.kind ellipsoid needs the estimated ellipsoid");
   for (int i = 0; i < 3; ++i)
     if (!(c.volume.max_m(i) > c.volume.min_m(i)))
       r.fail("volume.max_mm", "each component greater than volume.min_mm's");
-  if (c.model.kind == "ground_truth" && c.volume.source != "synthetic")
+  if (c.model.kind == ModelKind::ground_truth && c.volume.source != VolumeSource::synthetic)
     r.fail("model.kind",
-           "ellipsoid or online with volume.source " + c.volume.source +
+           std::string("ellipsoid or online with volume.source ") + toString(c.volume.source) +
                " (ground_truth takes the normals of the simulated object: volume.source synthetic only)",
-           c.model.kind);
-  if (c.servo.interaction != "current" && c.model.kind == "online")
+           toString(c.model.kind));
+  if (c.servo.interaction != InteractionKind::current && c.model.kind == ModelKind::online)
     r.fail("servo.interaction",
            "current with model.kind online (L* at the desired pose is not known before the "
            "online estimate has seen the probe move)",
-           c.servo.interaction);
+           toString(c.servo.interaction));
   if (c.contour.samples < 4 * c.contour.harmonics)  // PolarContour's Fourier projection needs N ≥ 4h
     r.fail("contour.samples", "at least 4 × contour.harmonics = " + std::to_string(4 * c.contour.harmonics),
            std::to_string(c.contour.samples));
-  if (c.volume.source != "synthetic" && c.volume.path.empty())
-    r.fail("volume.path", "the file or folder to load when volume.source is " + c.volume.source);
+  if (c.volume.source != VolumeSource::synthetic && c.volume.path.empty())
+    r.fail("volume.path", std::string("the file or folder to load when volume.source is ") + toString(c.volume.source));
 }
 
 }  // namespace

@@ -122,8 +122,9 @@ std::optional<Circle> automaticInitialCircle(const BScan& image, const ContourCo
   // Step 1: the void and the frame (the image border and the rim of the void, as wide as the
   // smoothing blurs the void's edge).
   const cv::Mat1b zero_void = borderConnectedZeros(raw);
-  const bool anechoic = config.contrast == "bright" ||
-                        (config.contrast == "auto" && cv::countNonZero(zero_void) > kAnechoicShare * raw.total());
+  const bool anechoic =
+      config.contrast == ContrastKind::bright ||
+      (config.contrast == ContrastKind::automatic && cv::countNonZero(zero_void) > kAnechoicShare * raw.total());
   const int rim = 2 * int(std::ceil(config.init_smoothing_px)) + 1;
   cv::Mat1b void_rim, frame(raw.size(), uchar(0));
   cv::dilate(zero_void, void_rim, cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * rim + 1, 2 * rim + 1)));
@@ -149,7 +150,9 @@ std::optional<Circle> automaticInitialCircle(const BScan& image, const ContourCo
   const cv::Mat kernel = cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(5, 5));
   std::vector<Candidate> all;
   for (cv::Mat1b* mask : {&dark, &bright}) {
-    if ((mask == &dark && config.contrast == "bright") || (mask == &bright && config.contrast == "dark")) continue;
+    if ((mask == &dark && config.contrast == ContrastKind::bright) ||
+        (mask == &bright && config.contrast == ContrastKind::dark))
+      continue;
     cv::morphologyEx(*mask, *mask, cv::MORPH_OPEN, kernel);
     for (const Candidate& c : components(*mask, frame)) all.push_back(c);
   }

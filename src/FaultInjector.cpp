@@ -16,7 +16,7 @@ bool FaultInjector::dropped(int k) const {
 
 void FaultInjector::apply(int k, BScan& image) {
   if (dropped(k)) {
-    if (config_.drop_kind == "frozen" && !delivered_.pixels.empty())
+    if (config_.drop_kind == DropKind::frozen && !delivered_.pixels.empty())
       delivered_.pixels.copyTo(image.pixels);
     else
       image.pixels.setTo(0);

@@ -72,8 +72,8 @@ double LobedShape::Fo(const Eigen::Vector3d& oP) const {
 
 std::unique_ptr<ObjectShape> makeObject(const ObjectConfig& c) {
   const Eigen::Matrix3d wRo = rotationOf(c.rotation_rad);
-  if (c.shape == "ellipsoid") return std::make_unique<EllipsoidShape>(c.center_m, c.semi_axes_m, wRo);
-  if (c.shape == "egg") return std::make_unique<EggShape>(c.center_m, c.semi_axes_m, wRo, c.egg_k);
+  if (c.shape == ShapeKind::ellipsoid) return std::make_unique<EllipsoidShape>(c.center_m, c.semi_axes_m, wRo);
+  if (c.shape == ShapeKind::egg) return std::make_unique<EggShape>(c.center_m, c.semi_axes_m, wRo, c.egg_k);
   return std::make_unique<LobedShape>(c.center_m, c.semi_axes_m, wRo, c.lobes, c.lobe_amplitude);
 }
 

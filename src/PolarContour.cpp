@@ -15,8 +15,6 @@
 namespace usvs {
 namespace {
 
-constexpr int kInteriorRings = 4;  ///< equal-area radial samples per ray for c_in
-constexpr int kBandRings = 2;      ///< equal-area radial samples per ray for c_out
 /** The force is linear in J up to kOutlierClamp·w: clamping it near ±w would cut the bright
  *  speckle's long tail on one side of the boundary only and bias the edge towards it. */
 constexpr double kOutlierClamp = 8.0;
@@ -74,6 +72,7 @@ const char* toString(ContourStatus status) {
     case ContourStatus::low_contrast: return "low_contrast";
     case ContourStatus::weak_edge: return "weak_edge";
     case ContourStatus::not_star_shaped: return "not_star_shaped";
+    case ContourStatus::no_initial_circle: return "no_initial_circle";
   }
   return "unknown";
 }
@@ -187,8 +186,8 @@ void PolarContour::regionMeans(const FloatImage& J, Means means) const {
 }
 
 double PolarContour::polarity(double c_in, double c_out) const {
-  if (config_.contrast == "dark") return -1.0;
-  if (config_.contrast == "bright") return 1.0;
+  if (config_.contrast == ContrastKind::dark) return -1.0;
+  if (config_.contrast == ContrastKind::bright) return 1.0;
   return c_in >= c_out ? 1.0 : -1.0;
 }
 
@@ -263,8 +262,8 @@ ContourReport PolarContour::check(const FloatImage& J, int iterations, bool movi
   // A sample within 1 px of the border: the object is cut by it (the force keeps the curve in).
   int outside = 0;
   for (const Eigen::Vector2d& p : pointsPx()) outside += J.geometry.borderDistance(p) < 0.5;
-  const bool wrong_polarity =
-      (config_.contrast == "dark" && r.contrast_db > 0) || (config_.contrast == "bright" && r.contrast_db < 0);
+  const bool wrong_polarity = (config_.contrast == ContrastKind::dark && r.contrast_db > 0) ||
+                              (config_.contrast == ContrastKind::bright && r.contrast_db < 0);
   if (mean_rho < config_.min_radius_px) {
     r.status = ContourStatus::collapsed;
     msg << "contour collapsed: mean radius " << mean_rho << " px (minimum " << config_.min_radius_px << " px)";
@@ -278,7 +277,7 @@ ContourReport PolarContour::check(const FloatImage& J, int iterations, bool movi
   } else if (wrong_polarity || std::abs(r.contrast_db) < config_.min_contrast_db) {
     r.status = ContourStatus::low_contrast;
     msg << "inside/outside contrast " << r.contrast_db << " dB"
-        << (wrong_polarity ? ", opposite to contour.contrast " + config_.contrast
+        << (wrong_polarity ? ", opposite to contour.contrast " + std::string(toString(config_.contrast))
                            : ", below contour.min_contrast_db " + std::to_string(config_.min_contrast_db));
   } else if (r.edge_support < config_.min_edge_support) {
     r.status = ContourStatus::weak_edge;

@@ -6,10 +6,13 @@
 
 namespace usvs {
 
-Preprocessor::Preprocessor(const ContourConfig& config) : lut_(1, 256), sigma_px_(config.smoothing_px) {
-  const double decibels_per_decade = config.intensity == "power" ? 10.0 : 20.0;
+Preprocessor::Preprocessor(const ContourConfig& config)
+    : lut_(1, 256),
+      sigma_px_(config.smoothing_px),
+      taps_(config.smoothing_px > 0 ? (cvRound(8 * config.smoothing_px + 1) | 1) : 1) {
+  const double decibels_per_decade = config.intensity == IntensityKind::power ? 10.0 : 20.0;
   for (int g = 0; g < 256; ++g)
-    lut_(0, g) = config.intensity == "log"
+    lut_(0, g) = config.intensity == IntensityKind::log
                      ? float(g)
                      : float(std::pow(10.0, config.dynamic_range_db * (g / 255.0 - 1.0) / decibels_per_decade));
 }
@@ -18,7 +21,7 @@ const IntensityMaps& Preprocessor::intensity(const BScan& image) {
   cv::LUT(image.pixels, lut_, maps_.linear.pixels);
   maps_.linear.geometry = maps_.smoothed.geometry = image.geometry;
   if (sigma_px_ > 0)
-    cv::GaussianBlur(maps_.linear.pixels, maps_.smoothed.pixels, cv::Size(), sigma_px_, sigma_px_,
+    cv::GaussianBlur(maps_.linear.pixels, maps_.smoothed.pixels, cv::Size(taps_, taps_), sigma_px_, sigma_px_,
                      cv::BORDER_REPLICATE);
   else
     maps_.linear.pixels.copyTo(maps_.smoothed.pixels);
@@ -26,9 +29,9 @@ const IntensityMaps& Preprocessor::intensity(const BScan& image) {
 }
 
 double contrastDb(const ContourConfig& config, double a, double b) {
-  if (config.intensity == "log") return (a - b) * config.dynamic_range_db / 255.0;
+  if (config.intensity == IntensityKind::log) return (a - b) * config.dynamic_range_db / 255.0;
   if (a <= 0 || b <= 0) return a > b ? HUGE_VAL : -HUGE_VAL;
-  return (config.intensity == "power" ? 10.0 : 20.0) * std::log10(a / b);
+  return (config.intensity == IntensityKind::power ? 10.0 : 20.0) * std::log10(a / b);
 }
 
 }  // namespace usvs

@@ -98,16 +98,29 @@ nlohmann::json runSummary(const Config& config, const Teaching& teaching, const 
   j["feature_names"] = Features::names();
   // An online model has no normals at the desired pose before moving: there, the cond(L) at
   // the last frame (where s = s* once converged) stands for it.
-  j["cond_L_desired"] = number(config.model.kind == "online" ? result.cond_L_final : teaching.cond_L);
+  j["cond_L_desired"] = number(config.model.kind == ModelKind::online ? result.cond_L_final : teaching.cond_L);
   j["cond_L_final"] = number(result.cond_L_final);
-  j["model"] = config.model.kind;
+  j["model"] = toString(config.model.kind);
   j["near_singular_desired"] = teaching.near_singular;
   j["dice_final_vs_desired"] = result.dice_final_vs_desired >= 0 ? number(result.dice_final_vs_desired) : nullptr;
   nlohmann::json timing;
-  for (const auto& [stage, samples] : timer.samples()) timing[stage] = timer.median(stage);
+  for (const Stage stage : kStages)
+    if (timer.has(stage)) timing[toString(stage)] = timer.median(stage);
   j["timing_ms"] = timing;
   j["warnings"] = result.warnings;
   return j;
+}
+
+cv::Point drawPoint(const Eigen::Vector2d& p) {
+  constexpr double kScale = 1 << kDrawShift;
+  return {int(std::lround(p.x() * kScale)), int(std::lround(p.y() * kScale))};
+}
+
+std::vector<cv::Point> drawPolyline(const std::vector<Eigen::Vector2d>& p) {
+  std::vector<cv::Point> poly;
+  poly.reserve(p.size());
+  for (const Eigen::Vector2d& x : p) poly.push_back(drawPoint(x));
+  return poly;
 }
 
 cv::Mat3b drawContours(const BScan& image, const std::vector<Eigen::Vector2d>& current_px,
@@ -116,10 +129,7 @@ cv::Mat3b drawContours(const BScan& image, const std::vector<Eigen::Vector2d>& c
   cv::cvtColor(image.pixels, colour, cv::COLOR_GRAY2BGR);
   auto draw = [&](const std::vector<Eigen::Vector2d>& c, const cv::Scalar& bgr) {
     if (c.empty()) return;
-    std::vector<cv::Point> poly;
-    constexpr int kShift = 4;  // sub-pixel drawing
-    for (const auto& p : c) poly.emplace_back(int(std::lround(p.x() * 16)), int(std::lround(p.y() * 16)));
-    cv::polylines(colour, poly, true, bgr, 1, cv::LINE_AA, kShift);
+    cv::polylines(colour, drawPolyline(c), true, bgr, 1, cv::LINE_AA, kDrawShift);
   };
   draw(desired_px, cv::Scalar(0, 0, 255));
   draw(current_px, cv::Scalar(0, 255, 0));

@@ -12,33 +12,33 @@ SectionMeasurement SectionTracker::measure(const BScan& image, const vpHomogeneo
   SectionMeasurement m;
   auto t = StageTimer::Clock::now();
   const IntensityMaps& maps = preprocessor_.intensity(image);
-  if (timer) t = timer->lap("preprocess", t);
+  if (timer) t = timer->lap(Stage::preprocess, t);
   if (tracking_) {
     m.report = contour_.track(maps);
   } else {
     std::string why;
     const auto circle = automaticInitialCircle(image, config_, &why);
     if (!circle) {
-      m.report.status = ContourStatus::low_contrast;
+      m.report.status = ContourStatus::no_initial_circle;
       m.report.message = "no object to start the contour on: " + why;
-      if (timer) timer->lap("contour", t);
+      if (timer) timer->lap(Stage::contour, t);
       return m;
     }
     contour_.initCircle(circle->centre_px, circle->radius_px);
     model.reset();
     m.report = contour_.segment(maps);
   }
-  if (timer) t = timer->lap("contour", t);
+  if (timer) t = timer->lap(Stage::contour, t);
   tracking_ = m.report.ok();
   if (!m.ok()) return m;
   m.contour_px = contour_.pointsPx();
   m.contour_xy = contour_.pointsProbe(image.geometry);
   m.moments = contour_.momentsProbe(image.geometry);
   m.s = Features::of(m.moments);
-  if (timer) t = timer->lap("moments", t);
+  if (timer) t = timer->lap(Stage::moments, t);
   model.update(m.contour_xy, wMp);
   m.interaction = interactionMatrix(m.moments, m.contour_xy, wMp, model);
-  if (timer) timer->lap("interaction", t);
+  if (timer) timer->lap(Stage::interaction, t);
   return m;
 }
 

@@ -42,8 +42,8 @@ double borderDistance(const std::vector<Eigen::Vector2d>& contour_px, const Imag
 }  // namespace
 
 std::unique_ptr<SurfaceNormalModel> makeNormalModel(const ModelConfig& config, const ObjectShape* object) {
-  if (config.kind == "online") return std::make_unique<OnlineNormalModel>(config.online);
-  if (config.kind == "ground_truth") {
+  if (config.kind == ModelKind::online) return std::make_unique<OnlineNormalModel>(config.online);
+  if (config.kind == ModelKind::ground_truth) {
     if (!object)
       throw std::invalid_argument("model.kind ground_truth needs a simulated object (volume.source synthetic)");
     return std::make_unique<TrueSurfaceNormals>(*object);
@@ -71,7 +71,7 @@ const Teaching& ServoLoop::teach() {
                      "a pose whose B-scan shows the object, to learn s* from (" +
                          std::string(toString(t.measurement.report.status)) + ": " + t.measurement.report.message +
                          ")");
-  if (config_.model.kind != "online") {  // an online estimate has seen no motion yet: known at the end
+  if (config_.model.kind != ModelKind::online) {  // an online estimate has seen no motion yet: known at the end
     t.cond_L = conditionNumber(t.measurement.interaction.L);
     t.near_singular = nearSingular(t.cond_L);
   }
@@ -80,9 +80,12 @@ const Teaching& ServoLoop::teach() {
   return *teaching_;
 }
 
-vpServo::vpServoIteractionMatrixType interactionType(const std::string& name) {
-  if (name == "desired") return vpServo::DESIRED;
-  if (name == "mean") return vpServo::MEAN;
+vpServo::vpServoIteractionMatrixType interactionType(InteractionKind kind) {
+  switch (kind) {
+    case InteractionKind::desired: return vpServo::DESIRED;
+    case InteractionKind::mean: return vpServo::MEAN;
+    case InteractionKind::current: break;
+  }
   return vpServo::CURRENT;
 }
 
@@ -192,7 +195,7 @@ RunResult ServoLoop::run(ServoObserver* observer) {
     const vpHomogeneousMatrix wMp = probe.wMp();
     simulator_.slicer().acquire(wMp, image);
     faults.apply(k, image);
-    auto t = timer_.lap("slice", start);
+    auto t = timer_.lap(Stage::slice, start);
 
     IterationRecord r;
     r.iteration = k;
@@ -218,7 +221,7 @@ RunResult ServoLoop::run(ServoObserver* observer) {
       if (m.ok()) {
         r.v = control(task, s, m, r, result);
         r.fallback_points = model_->fallbackCount();
-        if (r.fallback_points > 0 && config_.model.kind == "online") {
+        if (r.fallback_points > 0 && config_.model.kind == ModelKind::online) {
           r.v(2) += dither.next(m.s.a, borderDistance(m.contour_px, image.geometry));
           r.v = saturate(r.v, r.saturated);
         }
@@ -233,7 +236,7 @@ RunResult ServoLoop::run(ServoObserver* observer) {
       probe.stop();
     else
       probe.command(r.v);
-    t = timer_.lap("control", t);
+    t = timer_.lap(Stage::control, t);
     r.pose_after = Pose::fromMatrix(probe.wMp());
 
     double truth_ms = 0;
@@ -243,13 +246,13 @@ RunResult ServoLoop::run(ServoObserver* observer) {
       if (m.ok()) r.dice_segmented = dice(tracker_.coverage(config_.image), truth->coverage);
       const auto now = StageTimer::Clock::now();
       truth_ms = std::chrono::duration<double, std::milli>(now - t).count();
-      timer_.add("truth", truth_ms);
+      timer_.add(Stage::truth, truth_ms);
       t = now;
     }
     if (observer) observer->onIteration(r);
-    t = timer_.lap("logging", t);
+    t = timer_.lap(Stage::logging, t);
     // The loop a robot would run: the simulator's ground truth is bookkeeping, not part of it.
-    timer_.add("iteration", std::chrono::duration<double, std::milli>(t - start).count() - truth_ms);
+    timer_.add(Stage::iteration, std::chrono::duration<double, std::milli>(t - start).count() - truth_ms);
 
     result.iterations = k + 1;
     result.final_pose = r.pose_after;

@@ -39,12 +39,12 @@ Volume obtainVolume(const Config& config, const ObjectShape* object, std::ostrea
   if (build_s) *build_s = 0;
   if (load_s) *load_s = 0;
   const auto start = std::chrono::steady_clock::now();
-  if (vc.source == "mhd") {
+  if (vc.source == VolumeSource::mhd) {
     Volume v = readMetaImage(vc.path, max_bytes);
     if (load_s) *load_s = secondsSince(start);
     return v;
   }
-  if (vc.source == "png_stack") {
+  if (vc.source == VolumeSource::png_stack) {
     Volume v = readPngStack(vc.path, vc.stack_pixel_m, vc.stack_spacing_m, vc.stack_origin_m, max_bytes);
     if (load_s) *load_s = secondsSince(start);
     return v;

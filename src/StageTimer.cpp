@@ -7,16 +7,15 @@
 
 namespace usvs {
 
-StageTimer::Clock::time_point StageTimer::lap(const std::string& stage, Clock::time_point start) {
+StageTimer::Clock::time_point StageTimer::lap(Stage stage, Clock::time_point start) {
   const auto now = Clock::now();
   add(stage, std::chrono::duration<double, std::milli>(now - start).count());
   return now;
 }
 
-double StageTimer::quantile(const std::string& stage, double q) const {
-  const auto it = samples_.find(stage);
-  if (it == samples_.end() || it->second.empty()) return 0.0;
-  std::vector<double> v = it->second;
+double StageTimer::quantile(Stage stage, double q) const {
+  if (!has(stage)) return 0.0;
+  std::vector<double> v = samples_[static_cast<std::size_t>(stage)];
   const std::size_t rank = std::min(v.size() - 1, std::size_t(std::ceil(q * v.size())) - (q > 0 ? 1 : 0));
   std::nth_element(v.begin(), v.begin() + rank, v.end());
   return v[rank];

@@ -37,7 +37,7 @@ const char* kModel = "model: {kind: ellipsoid, center_mm: [0, 40, 0], semi_axes_
 
 TEST(Config, DefaultConfigLoadsInSI) {
   const Config c = loadConfig(defaultConfigPath());
-  EXPECT_EQ(c.object.shape, "egg");
+  EXPECT_EQ(c.object.shape, ShapeKind::egg);
   EXPECT_NEAR(c.object.center_m.y(), 0.040, 1e-12);
   EXPECT_NEAR(c.servo.gain, 0.3, 1e-12);
   EXPECT_NEAR(c.servo.rate_hz, 25, 1e-12);
@@ -51,9 +51,28 @@ TEST(Config, SetOverridesByDottedPath) {
   EXPECT_NEAR(c.servo.gain, 0.1, 1e-12);
   EXPECT_NEAR(c.probe.initial.t_m.y(), -3e-3, 1e-15);
   EXPECT_NEAR(c.probe.desired.thetau_rad.x(), M_PI / 2, 1e-12);
-  EXPECT_EQ(c.object.shape, "lobed");
-  EXPECT_EQ(c.servo.interaction, "current");
-  EXPECT_EQ(loadConfig(defaultConfigPath(), {"servo.interaction=mean"}).servo.interaction, "mean");
+  EXPECT_EQ(c.object.shape, ShapeKind::lobed);
+  EXPECT_EQ(c.servo.interaction, InteractionKind::current);
+  EXPECT_EQ(loadConfig(defaultConfigPath(), {"servo.interaction=mean"}).servo.interaction, InteractionKind::mean);
+}
+
+/** Every name of a choice key parses to its enum value, in order, and is written back as it was spelled. */
+template <class E>
+void expectChoiceRoundTrip(const std::string& key, E (*get)(const Config&)) {
+  const auto& names = ChoiceNames<E>::names;
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    const Config c = loadConfig(defaultConfigPath(), {key + "=" + names[i]});
+    EXPECT_EQ(get(c), static_cast<E>(i)) << key << " " << names[i];
+    EXPECT_STREQ(toString(get(c)), names[i]);
+    EXPECT_NE(toYaml(c).find(std::string("\"") + names[i] + "\""), std::string::npos) << key << " " << names[i];
+  }
+}
+
+TEST(Config, ChoicesParseToTheirEnumsAndBack) {
+  expectChoiceRoundTrip<ContrastKind>("contour.contrast", [](const Config& c) { return c.contour.contrast; });
+  expectChoiceRoundTrip<IntensityKind>("contour.intensity", [](const Config& c) { return c.contour.intensity; });
+  expectChoiceRoundTrip<DropKind>("faults.drop_kind", [](const Config& c) { return c.faults.drop_kind; });
+  expectChoiceRoundTrip<ShapeKind>("object.shape", [](const Config& c) { return c.object.shape; });
 }
 
 TEST(Config, YamlOfTheConfigLoadsBackToTheSameConfig) {

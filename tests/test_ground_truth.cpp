@@ -11,7 +11,7 @@ namespace {
 
 ObjectConfig ellipsoidConfig() {
   ObjectConfig c;
-  c.shape = "ellipsoid";
+  c.shape = ShapeKind::ellipsoid;
   c.center_m = {1e-3, 30e-3, 2e-3};
   c.semi_axes_m = {14e-3, 9e-3, 7e-3};
   c.rotation_rad = {0.2, -0.3, 0.5};
@@ -68,22 +68,22 @@ TEST(GroundTruth, PlaneMissingTheObjectCutsNothing) {
 }
 
 TEST(GroundTruth, EggAndLobedSectionsAreSampledConsistently) {
-  for (const char* shape : {"egg", "lobed"}) {
+  for (const ShapeKind shape : {ShapeKind::egg, ShapeKind::lobed}) {
     ObjectConfig c;
     c.shape = shape;
     const auto object = makeObject(c);
     const vpHomogeneousMatrix wMp(0, 5e-3, 2e-3, 0.05, -0.05, 0);
     const TrueSection coarse = trueSection(*object, wMp, ImageGeometry(), 2);
     const TrueSection fine = trueSection(*object, wMp, ImageGeometry(), 8);
-    ASSERT_TRUE(fine.cuts) << shape;
-    EXPECT_NEAR(coarse.moments.m00 / fine.moments.m00, 1.0, 5e-3) << shape;
-    EXPECT_GT(dice(coarse.coverage, fine.coverage), 0.995) << shape;
+    ASSERT_TRUE(fine.cuts) << toString(shape);
+    EXPECT_NEAR(coarse.moments.m00 / fine.moments.m00, 1.0, 5e-3) << toString(shape);
+    EXPECT_GT(dice(coarse.coverage, fine.coverage), 0.995) << toString(shape);
   }
 }
 
 TEST(GroundTruth, LobedObjectIsClearlyNotAnEllipse) {
   // Its central section deviates from the equivalent ellipse by far more than an egg's.
-  auto ellipseMismatch = [](const char* shape) {
+  auto ellipseMismatch = [](ShapeKind shape) {
     ObjectConfig c;
     c.shape = shape;
     c.semi_axes_m = {15e-3, 15e-3, 10e-3};
@@ -106,7 +106,7 @@ TEST(GroundTruth, LobedObjectIsClearlyNotAnEllipse) {
       }
     return 1.0 - dice(t.coverage, e);
   };
-  const double lobed = ellipseMismatch("lobed"), egg = ellipseMismatch("egg");
+  const double lobed = ellipseMismatch(ShapeKind::lobed), egg = ellipseMismatch(ShapeKind::egg);
   EXPECT_GT(lobed, 0.08) << "egg " << egg;
   EXPECT_GT(lobed, 2.5 * egg) << "egg " << egg << ", lobed " << lobed;
 }

@@ -3,7 +3,9 @@
  *  The immutable configuration of a run, read from YAML (../shared/contract.md).
  *  Files are for people: millimetres and degrees, the unit in the key name. The
  *  structs hold SI values (m, rad, s); conversion happens here and only here. */
+#include <array>
 #include <cmath>
+#include <cstddef>
 #include <cstdint>
 #include <set>
 #include <string>
@@ -16,9 +18,59 @@
 
 namespace usvs {
 
+/** \name The config's choices
+ *  Each key with a fixed set of values is parsed once, in loadConfig(), into one of these
+ *  enums; ChoiceNames<E>::names spells the values in the enum's order, as the YAML files do.
+ *  @{ */
+enum class ShapeKind { ellipsoid, egg, lobed };            ///< object.shape
+enum class ModelKind { ellipsoid, online, ground_truth };  ///< model.kind
+enum class VolumeSource { synthetic, png_stack, mhd };     ///< volume.source
+enum class InteractionKind { current, desired, mean };     ///< servo.interaction
+enum class DropKind { black, frozen };                     ///< faults.drop_kind
+enum class IntensityKind { power, envelope, log };         ///< contour.intensity
+enum class ContrastKind { automatic, dark, bright };       ///< contour.contrast ("auto" in files)
+
+template <class E>
+struct ChoiceNames;
+template <>
+struct ChoiceNames<ShapeKind> {
+  static constexpr std::array<const char*, 3> names{"ellipsoid", "egg", "lobed"};
+};
+template <>
+struct ChoiceNames<ModelKind> {
+  static constexpr std::array<const char*, 3> names{"ellipsoid", "online", "ground_truth"};
+};
+template <>
+struct ChoiceNames<VolumeSource> {
+  static constexpr std::array<const char*, 3> names{"synthetic", "png_stack", "mhd"};
+};
+template <>
+struct ChoiceNames<InteractionKind> {
+  static constexpr std::array<const char*, 3> names{"current", "desired", "mean"};
+};
+template <>
+struct ChoiceNames<DropKind> {
+  static constexpr std::array<const char*, 2> names{"black", "frozen"};
+};
+template <>
+struct ChoiceNames<IntensityKind> {
+  static constexpr std::array<const char*, 3> names{"power", "envelope", "log"};
+};
+template <>
+struct ChoiceNames<ContrastKind> {
+  static constexpr std::array<const char*, 3> names{"auto", "dark", "bright"};
+};
+
+/** The name of a choice as config files spell it. */
+template <class E, std::size_t N = ChoiceNames<E>::names.size()>
+const char* toString(E choice) {
+  return ChoiceNames<E>::names[static_cast<std::size_t>(choice)];
+}
+/** @} */
+
 /** The true object in the simulated volume (world frame). */
 struct ObjectConfig {
-  std::string shape = "egg";                               ///< ellipsoid | egg | lobed
+  ShapeKind shape = ShapeKind::egg;                        ///< ellipsoid | egg | lobed
   Eigen::Vector3d center_m{0.0, 0.040, 0.0};               ///< key center_mm
   Eigen::Vector3d semi_axes_m{0.020, 0.012, 0.010};        ///< key semi_axes_mm: a, b, c
   Eigen::Vector3d rotation_rad = Eigen::Vector3d::Zero();  ///< key rotation_deg: θu of the object axes
@@ -48,7 +100,7 @@ struct ModelConfig {
   /** ellipsoid (the estimated ellipsoid below) | online (estimated from the loop's own contours,
    *  OnlineNormalModel.h) | ground_truth (the simulated object's true normals, TrueSurfaceNormals:
    *  the exact model, a reference for the others; volume.source synthetic only). */
-  std::string kind = "ellipsoid";
+  ModelKind kind = ModelKind::ellipsoid;
   Eigen::Vector3d center_m{0.0, 0.040, 0.0};               ///< key center_mm
   Eigen::Vector3d semi_axes_m{0.020, 0.012, 0.010};        ///< key semi_axes_mm
   Eigen::Vector3d rotation_rad = Eigen::Vector3d::Zero();  ///< key rotation_deg
@@ -80,7 +132,7 @@ struct UltrasoundConfig {
 
 /** The B-mode volume: synthetic (built and cached) or loaded from files. */
 struct VolumeConfig {
-  std::string source = "synthetic";                          ///< synthetic | png_stack | mhd
+  VolumeSource source = VolumeSource::synthetic;             ///< synthetic | png_stack | mhd
   std::string path;                                          ///< mhd: the .mhd file; png_stack: folder of PNG slices
   Eigen::Vector3d min_m{-0.035, 0.0, -0.025};                ///< key min_mm: synthetic extent, world frame
   Eigen::Vector3d max_m{0.035, 0.066, 0.025};                ///< key max_mm
@@ -108,7 +160,7 @@ struct ServoConfig {
   double gain = 0.3;  ///< λ of v = −λ L̂⁺ (s − s*) [1/s]
   /** L̂ of the law, as vpServo's interaction-matrix types: current L(s) (the paper's law) |
    *  desired L* = L(s*), constant | mean (L + L*)/2. desired and mean need model.kind ellipsoid. */
-  std::string interaction = "current";
+  InteractionKind interaction = InteractionKind::current;
   double rate_hz = 25.0;  ///< control and image rate
   int max_iterations = 2000;
   double max_linear_speed_m_s = 10e-3;               ///< key max_linear_speed_mm_s: the screw is scaled down to it
@@ -120,9 +172,9 @@ struct ServoConfig {
 
 /** Faults injected into the acquisition, for robustness tests; all off by default. */
 struct FaultConfig {
-  int drop_period = 0;              ///< every drop_period-th frame starts a drop (0: none)
-  int drop_burst = 1;               ///< consecutive frames lost per drop
-  std::string drop_kind = "black";  ///< black (no signal) | frozen (the previous frame again)
+  int drop_period = 0;                   ///< every drop_period-th frame starts a drop (0: none)
+  int drop_burst = 1;                    ///< consecutive frames lost per drop
+  DropKind drop_kind = DropKind::black;  ///< black (no signal) | frozen (the previous frame again)
   double shadow_width_m = 0;       ///< key shadow_width_mm: a shadow band sweeping laterally across the image (0: none)
   double shadow_db = 20;           ///< attenuation inside the band
   double shadow_speed_m_s = 2e-3;  ///< key shadow_speed_mm_s: lateral speed of the band, from the left edge
@@ -139,11 +191,12 @@ struct EdgeFitConfig {
 /** The polar Fourier active contour of the segmentation (paper eqs. 4–7, PolarContour.h)
  *  and its preprocessing (Preprocessing.h). Lengths in pixels of the B-scan. */
 struct ContourConfig {
-  int harmonics = 8;                ///< h: ρ(u) = q0 + Σ_{k=1..h} q_k cos ku + q_{k+h} sin ku
-  int samples = 64;                 ///< N: contour samples of the Fourier projection of the force (≥ 4h)
-  std::string intensity = "power";  ///< image the region force acts on: power | envelope | log (grey levels)
-  double dynamic_range_db = 50.0;   ///< log compression of the grey levels, undone for power and envelope [dB]
-  double smoothing_px = 2.0;        ///< σ of the Gaussian smoothing of the intensity [px]
+  int harmonics = 8;  ///< h: ρ(u) = q0 + Σ_{k=1..h} q_k cos ku + q_{k+h} sin ku
+  int samples = 64;   ///< N: contour samples of the Fourier projection of the force (≥ 4h)
+  IntensityKind intensity =
+      IntensityKind::power;        ///< image the region force acts on: power | envelope | log (grey levels)
+  double dynamic_range_db = 50.0;  ///< log compression of the grey levels, undone for power and envelope [dB]
+  double smoothing_px = 2.0;       ///< σ of the Gaussian smoothing of the intensity [px]
   double psf_sigma_px =
       0.55;  ///< σ of the image's own blur of the power, |PSF|² in-plane (RMS of lateral and axial) [px]
   double region_weight_px = 3.0;      ///< w: radial speed of the region force at full contrast [px per step]
@@ -157,11 +210,11 @@ struct ContourConfig {
   double capture_tolerance_px = 0.1;  ///< cold start: the capture phase stops below this RMS motion [px]
   double tolerance_px = 0.02;         ///< converged when the RMS radial motion of a step is below this [px]
   int max_iterations = 300;           ///< steps before giving up (status not_converged)
-  std::string contrast = "auto";      ///< object vs surroundings: auto | dark | bright
-  double min_contrast_db = 3.0;       ///< failure below this inside/outside contrast [dB]
-  double min_edge_support = 0.7;      ///< failure when fewer contour samples see a local edge of the right sign
-  double min_radius_px = 4.0;         ///< failure (collapsed) below this mean radius [px]
-  double init_smoothing_px = 4.0;     ///< σ of the smoothing before the automatic (Otsu) initialisation [px]
+  ContrastKind contrast = ContrastKind::automatic;  ///< object vs surroundings: auto | dark | bright
+  double min_contrast_db = 3.0;                     ///< failure below this inside/outside contrast [dB]
+  double min_edge_support = 0.7;   ///< failure when fewer contour samples see a local edge of the right sign
+  double min_radius_px = 4.0;      ///< failure (collapsed) below this mean radius [px]
+  double init_smoothing_px = 4.0;  ///< σ of the smoothing before the automatic (Otsu) initialisation [px]
   EdgeFitConfig edge_fit;
 };
 

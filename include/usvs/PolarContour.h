@@ -76,13 +76,14 @@ namespace usvs {
 
 /** Outcome of a segmentation: converged, or why the contour must not be used. */
 enum class ContourStatus {
-  converged,       ///< a valid contour
-  not_converged,   ///< still moving after max_iterations steps
-  collapsed,       ///< mean radius below min_radius_px, or a radius ≤ 0
-  left_image,      ///< part of the contour lies on (within 1 px of) or beyond the image border
-  low_contrast,    ///< inside/outside contrast below min_contrast_db, or of the wrong polarity
-  weak_edge,       ///< too few samples see a local edge (fraction below min_edge_support)
-  not_star_shaped  ///< the curve is not star-shaped about its centroid: cannot re-centre
+  converged,         ///< a valid contour
+  not_converged,     ///< still moving after max_iterations steps
+  collapsed,         ///< mean radius below min_radius_px, or a radius ≤ 0
+  left_image,        ///< part of the contour lies on (within 1 px of) or beyond the image border
+  low_contrast,      ///< inside/outside contrast below min_contrast_db, or of the wrong polarity
+  weak_edge,         ///< too few samples see a local edge (fraction below min_edge_support)
+  not_star_shaped,   ///< the curve crosses its own centre (ρ ≤ 0 somewhere): no polar curve to re-centre
+  no_initial_circle  ///< no object to start from: the automatic initialisation found no candidate region
 };
 
 /** Name of a status, as in messages and JSON (e.g. "not_converged"). */
@@ -101,6 +102,11 @@ struct ContourReport {
 /** The polar Fourier snake: its state (centre c, coefficients q) and its evolution. */
 class PolarContour {
  public:
+  /** Equal-area radial samples per ray of the interior mean c_in in the capture phase. */
+  static constexpr int kInteriorRings = 4;
+  /** Equal-area radial samples per ray of each band mean (c_in and c_out, local means). */
+  static constexpr int kBandRings = 2;
+
   /** \throws InputError when samples < 4·harmonics (contour.samples). */
   explicit PolarContour(const ContourConfig& config);
 
@@ -117,12 +123,12 @@ class PolarContour {
   ContourReport converge(const IntensityMaps& maps);
 
   /** Cold start: the capture phase with global means (until the RMS motion is below
-   *  capture_tolerance_px), re-centring on the centroid, then the refinement with local
-   *  means (converge). */
+   *  capture_tolerance_px), then track(). */
   ContourReport segment(const IntensityMaps& maps);
 
-  /** Tracking: re-centre the previous frame's curve on its centroid, then converge on
-   *  the new frame (local means). */
+  /** Tracking: recentre() the previous frame's curve (towards its centroid, as far as it
+   *  stays star-shaped), then converge on the new frame (local means). Status
+   *  not_star_shaped when the curve crosses its own centre. */
   ContourReport track(const IntensityMaps& maps);
 
   /** Moves c towards the centroid g of the curve and resamples ρ about the new centre

@@ -30,10 +30,15 @@ class Preprocessor {
    *  next call). */
   const IntensityMaps& intensity(const BScan& image);
 
+  /** Taps of each of the two 1-D passes of the smoothing: round(8σ + 1), made odd (the
+   *  Gaussian cut at ±4σ); 1 without smoothing. */
+  int kernelTaps() const { return taps_; }
+
  private:
   cv::Mat1f lut_;  ///< 1 × 256: grey level → linear intensity
   IntensityMaps maps_;
   double sigma_px_;
+  int taps_;
 };
 
 /** Contrast [dB] between two mean intensities \p a, \p b of a map made by a Preprocessor

@@ -57,6 +57,16 @@ class RunVideo : public ServoObserver {
 nlohmann::json runSummary(const Config& config, const Teaching& teaching, const RunResult& result,
                           const StageTimer& timer);
 
+/** Fractional bits of the sub-pixel coordinates given to OpenCV's drawing functions
+ *  (their `shift` argument): a point (u, v) [px] is drawn at (u·2^kDrawShift, v·2^kDrawShift). */
+constexpr int kDrawShift = 4;
+
+/** \p p [px] in OpenCV's fixed-point drawing coordinates, kDrawShift fractional bits. */
+cv::Point drawPoint(const Eigen::Vector2d& p);
+
+/** The points \p p [px] as a polyline in drawing coordinates (drawPoint of each). */
+std::vector<cv::Point> drawPolyline(const std::vector<Eigen::Vector2d>& p);
+
 /** The B-scan in colour with \p current (green) and \p desired (red) contours in pixels. */
 cv::Mat3b drawContours(const BScan& image, const std::vector<Eigen::Vector2d>& current_px,
                        const std::vector<Eigen::Vector2d>& desired_px);

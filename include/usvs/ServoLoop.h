@@ -127,7 +127,7 @@ bool frameDropped(const BScan& image, const BScan& previous, bool should_change)
 
 /** vpServo's interaction-matrix type for servo.interaction: current → CURRENT (L̂ = L(s),
  *  the paper), desired → DESIRED (L* from the teaching, constant), mean → MEAN ((L + L*)/2). */
-vpServo::vpServoIteractionMatrixType interactionType(const std::string& servo_interaction);
+vpServo::vpServoIteractionMatrixType interactionType(InteractionKind servo_interaction);
 
 /** The normal model that config.model describes; \p object is the simulated object, for
  *  model.kind ground_truth (Simulator::object(), null without one).

@@ -32,7 +32,9 @@ class Simulator {
 
   const Volume& volume() const { return volume_; }
   /** The true object, or null when the volume comes from files. */
-  const ObjectShape* object() const { return config_.volume.source == "synthetic" ? object_.get() : nullptr; }
+  const ObjectShape* object() const {
+    return config_.volume.source == VolumeSource::synthetic ? object_.get() : nullptr;
+  }
   Slicer& slicer() { return slicer_; }
   double volumeBuildSeconds() const { return build_s_; }
   double volumeLoadSeconds() const { return load_s_; }

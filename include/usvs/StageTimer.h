@@ -1,30 +1,50 @@
 #pragma once
 /** \file StageTimer.h
- *  Wall-clock durations of named pipeline stages (slice, contour, ...), summarised by
- *  median and 95th percentile, for `usvs bench` and the run summary. */
+ *  Wall-clock durations of the loop's stages (slice, contour, ...), summarised by median
+ *  and 95th percentile, for `usvs bench` and the run summary. */
+#include <array>
 #include <chrono>
-#include <map>
-#include <string>
+#include <cstddef>
 #include <vector>
 
 namespace usvs {
 
-/** Collects durations [ms] per stage name. */
+/** The stages of one loop iteration, in the order they run. truth (the simulated run's
+ *  ground truth, for its logs) is left out of iteration, which is the loop's own cost. */
+enum class Stage { slice, preprocess, contour, moments, interaction, control, truth, logging, iteration };
+
+/** Number of stages. */
+constexpr std::size_t kStageCount = 9;
+
+/** The stages' names as summary.json and `usvs bench` print them (../shared/contract.md),
+ *  in the enum's order. */
+constexpr std::array<const char*, kStageCount> kStageNames{
+    "slice", "preprocess", "contour", "moments", "interaction", "control", "truth", "logging", "iteration"};
+
+/** Every stage, in order. */
+constexpr std::array<Stage, kStageCount> kStages{Stage::slice,   Stage::preprocess,  Stage::contour,
+                                                 Stage::moments, Stage::interaction, Stage::control,
+                                                 Stage::truth,   Stage::logging,     Stage::iteration};
+
+inline const char* toString(Stage stage) { return kStageNames[static_cast<std::size_t>(stage)]; }
+
+/** Collects durations [ms] per stage. */
 class StageTimer {
  public:
   using Clock = std::chrono::steady_clock;
 
   /** Records the time since \p start under \p stage and returns now, to chain stages. */
-  Clock::time_point lap(const std::string& stage, Clock::time_point start);
-  void add(const std::string& stage, double ms) { samples_[stage].push_back(ms); }
+  Clock::time_point lap(Stage stage, Clock::time_point start);
+  void add(Stage stage, double ms) { samples_[static_cast<std::size_t>(stage)].push_back(ms); }
 
+  /** Whether \p stage has durations. */
+  bool has(Stage stage) const { return !samples_[static_cast<std::size_t>(stage)].empty(); }
   /** The q-quantile (0..1, nearest rank) of a stage's durations [ms]; 0 when none. */
-  double quantile(const std::string& stage, double q) const;
-  double median(const std::string& stage) const { return quantile(stage, 0.5); }
-  const std::map<std::string, std::vector<double>>& samples() const { return samples_; }
+  double quantile(Stage stage, double q) const;
+  double median(Stage stage) const { return quantile(stage, 0.5); }
 
  private:
-  std::map<std::string, std::vector<double>> samples_;
+  std::array<std::vector<double>, kStageCount> samples_;
 };
 
 /** Peak resident memory of this process [MiB] (getrusage). */
