@@ -16,6 +16,7 @@
 #include "usvs/Error.h"
 #include "usvs/PolarContour.h"
 #include "usvs/Preprocessing.h"
+#include "usvs/RunLog.h"
 #include "usvs/VolumeIO.h"
 
 namespace usvs::app {
@@ -39,26 +40,15 @@ Circle parseInitCircle(const std::string& text, const cv::Size& size) {
   return Circle{{x[0], x[1]}, x[2]};
 }
 
-std::vector<cv::Point> polyline(const std::vector<Eigen::Vector2d>& p, int shift) {
-  std::vector<cv::Point> out;
-  for (const Eigen::Vector2d& x : p)
-    out.emplace_back(int(std::lround(x.x() * (1 << shift))), int(std::lround(x.y() * (1 << shift))));
-  return out;
-}
-
 /** The B-scan in colour with the initial circle (yellow) and the contour (green, or red
  *  when the segmentation failed) and its centroid. */
 cv::Mat overlay(const BScan& image, const Circle& init, const PolarContour& contour, bool ok) {
-  constexpr int kShift = 4;
   cv::Mat colour;
   cv::cvtColor(image.pixels, colour, cv::COLOR_GRAY2BGR);
-  cv::circle(colour,
-             cv::Point(int(std::lround(init.centre_px.x() * (1 << kShift))),
-                       int(std::lround(init.centre_px.y() * (1 << kShift)))),
-             int(std::lround(init.radius_px * (1 << kShift))), cv::Scalar(0, 220, 255), 1, cv::LINE_AA, kShift);
+  cv::circle(colour, drawPoint(init.centre_px), int(std::lround(init.radius_px * (1 << kDrawShift))),
+             cv::Scalar(0, 220, 255), 1, cv::LINE_AA, kDrawShift);
   const cv::Scalar colour_contour = ok ? cv::Scalar(0, 255, 0) : cv::Scalar(0, 0, 255);
-  cv::polylines(colour, std::vector<std::vector<cv::Point>>{polyline(contour.pointsPx(), kShift)}, true, colour_contour,
-                1, cv::LINE_AA, kShift);
+  cv::polylines(colour, drawPolyline(contour.pointsPx()), true, colour_contour, 1, cv::LINE_AA, kDrawShift);
   const Moments m = contour.momentsPx();
   if (m.m00 > 0)
     cv::drawMarker(colour, cv::Point(int(std::lround(m.m10 / m.m00)), int(std::lround(m.m01 / m.m00))), colour_contour,

@@ -14,6 +14,7 @@ import yaml
 
 from conftest import CONFIGS
 from usvs_tools import binary, read_log, read_summary
+from usvs_tools.poses import rotation_from_thetau, thetau_from_rotation
 
 EGG = CONFIGS["egg_simulation"]
 VELOCITIES = ("vx", "vy", "vz", "wx", "wy", "wz")
@@ -126,11 +127,29 @@ def test_object_lost_within_one_frame(usvs, tmp_path, start, why):
     assert all(log[c][-1] == 0 for c in VELOCITIES)
 
 
+def probe_rotation_steps(log: dict[str, np.ndarray]) -> np.ndarray:
+    """θu of R_{k-1}ᵀ R_k, the probe-frame rotation of each iteration's motion [rad], k ≥ 1."""
+    rotations = [rotation_from_thetau(np.array([log["tux"][k], log["tuy"][k], log["tuz"][k]])) for k in range(len(log["iter"]))]
+    return np.array([thetau_from_rotation(a.T @ b) for a, b in zip(rotations[:-1], rotations[1:], strict=True)])
+
+
 def test_one_frame_of_latency_still_converges(usvs, tmp_path):
     out = tmp_path / "latency"
     r = usvs("run", EGG, "--out", out, "--no-plots", "--set", "servo.latency_frames=1")
     assert r.returncode == 0, read_summary(out / "summary.json")["message"]
     assert read_summary(out / "summary.json")["dice_final_vs_desired"] >= 0.98
+    # The robot executes each command one frame late: the first iteration does not move the
+    # probe, and the rotation of iteration k is exp(ω_{k-1}·Δt), the command logged one row
+    # earlier (the rotation of SE(3)'s exponential is exactly exp(ω·Δt)).
+    log = read_log(out / "log.csv")
+    initial = yaml.safe_load((out / "config.yaml").read_text())["probe"]["initial"]
+    np.testing.assert_allclose([log[c][0] * 1e3 for c in ("tx", "ty", "tz")], initial["position_mm"], atol=1e-6)
+    dt = 1.0 / yaml.safe_load((out / "config.yaml").read_text())["servo"]["rate_hz"]
+    steps = probe_rotation_steps(log)
+    omega = np.column_stack([log[c] for c in ("wx", "wy", "wz")]) * dt
+    late = np.abs(steps - omega[:-1]).max()
+    prompt = np.abs(steps - omega[1:]).max()
+    assert late < 1e-6 < 0.1 * prompt, f"motion vs the command one frame earlier {late}, vs the same frame's {prompt}"
 
 
 def test_killed_run_leaves_a_readable_log(cache_dir, tmp_path):

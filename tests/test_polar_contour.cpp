@@ -579,10 +579,10 @@ TEST(PolarContour, MomentsAreThoseOfTheCurveNotOfThePolygonOfItsSamples) {
   EXPECT_NEAR(p.mu20() / (m.mu20() * std::pow(s, 4)), 1.0, 1e-6);
 }
 
-TEST(PolarContour, NotStarShapedAboutItsCentroidIsRefused) {
+TEST(PolarContour, CrossingItsOwnCentreIsRefused) {
   ContourConfig c;
   PolarContour contour(c);
-  // ρ = 10 + 9.9 cos θ + 9 cos 2θ: its centroid lies where rays cross the curve twice.
+  // ρ = 10 + 9.9 cos θ + 9 cos 2θ < 0 about θ = 1.9 rad: the curve passes behind its centre.
   Eigen::VectorXd q = Eigen::VectorXd::Zero(2 * c.harmonics + 1);
   q(0) = 10;
   q(1) = 9.9;
@@ -591,6 +591,41 @@ TEST(PolarContour, NotStarShapedAboutItsCentroidIsRefused) {
   const Eigen::Vector2d before = contour.centre();
   EXPECT_FALSE(contour.recentre());
   EXPECT_EQ(contour.centre(), before);
+  EXPECT_EQ(contour.q(), q);
+}
+
+TEST(PolarContour, RecentresOnTheCentroidOfAStarShapedCurve) {
+  ContourConfig c;
+  PolarContour contour(c);
+  const Eigen::Vector2d c0(100, 120), d(3, -2);
+  contour.set(c0, offCentreCircle(contour, d, 30));
+  const Moments before = contour.momentsPx();
+  ASSERT_TRUE(contour.recentre());
+  EXPECT_NEAR((contour.centre() - (c0 + d)).norm(), 0.0, 1e-6);
+  EXPECT_NEAR(contour.momentsPx().m00 / before.m00, 1.0, 1e-6);
+}
+
+TEST(PolarContour, NotStarShapedAboutItsCentroidMovesPartOfTheWay) {
+  // ρ > 0 everywhere, but rays from the centroid cross the curve more than once: the centre
+  // moves towards the centroid only as far as the curve stays star-shaped about it, and the
+  // region is kept.
+  ContourConfig c;
+  PolarContour contour(c);
+  // ρ = 10 + 8 cos θ + 6 cos 2θ ≥ 2.67 px; about its centroid, 10.3 px along x, the polar
+  // angle turns back (dφ/dψ ≥ −0.06).
+  Eigen::VectorXd q = Eigen::VectorXd::Zero(2 * c.harmonics + 1);
+  q(0) = 10;
+  q(1) = 8;
+  q(2) = 6;
+  const Eigen::Vector2d c0(100, 100);
+  contour.set(c0, q);
+  const Eigen::Vector2d g = contour.centroidPx();
+  const double area = contour.momentsPx().m00;
+  ASSERT_TRUE(contour.recentre());
+  const double t = (contour.centre() - c0).dot(g - c0) / (g - c0).squaredNorm();
+  EXPECT_GT(t, 0.0);
+  EXPECT_LT(t, 1.0 - 1e-9) << "moved to " << contour.centre().transpose() << ", centroid " << g.transpose();
+  EXPECT_NEAR(contour.momentsPx().m00 / area, 1.0, 1e-3);
 }
 
 TEST(PolarContour, RejectsTooFewSamplesForTheHarmonics) {
@@ -683,7 +718,7 @@ TEST(PolarContourStatus, LowContrastWithoutAnObject) {
 
 TEST(PolarContourStatus, LowContrastWhenThePolarityIsTheWrongOne) {
   ContourConfig c;
-  c.contrast = "dark";
+  c.contrast = ContrastKind::dark;
   const ContourReport r = segmentDisc(discImage(200, 60, 40), c, 45);
   EXPECT_EQ(r.status, ContourStatus::low_contrast) << r.message;
 }
