@@ -129,7 +129,9 @@ def test_object_lost_within_one_frame(usvs, tmp_path, start, why):
 
 def probe_rotation_steps(log: dict[str, np.ndarray]) -> np.ndarray:
     """θu of R_{k-1}ᵀ R_k, the probe-frame rotation of each iteration's motion [rad], k ≥ 1."""
-    rotations = [rotation_from_thetau(np.array([log["tux"][k], log["tuy"][k], log["tuz"][k]])) for k in range(len(log["iter"]))]
+    rotations = [
+        rotation_from_thetau(np.array([log["tux"][k], log["tuy"][k], log["tuz"][k]])) for k in range(len(log["iter"]))
+    ]
     return np.array([thetau_from_rotation(a.T @ b) for a, b in zip(rotations[:-1], rotations[1:], strict=True)])
 
 
