@@ -99,7 +99,7 @@ void addBenchCommand(CLI::App& app, Action& action) {
       j["contour"] = {{"harmonics", config.contour.harmonics},  {"samples", config.contour.samples},
                       {"steps_median", steps_median},           {"steps_p95", steps_p95},
                       {"band_rings", PolarContour::kBandRings}, {"interior_rings", PolarContour::kInteriorRings}};
-      j["preprocess"] = {{"kernel_taps", Preprocessor(config.contour).kernelTaps()}};
+      j["preprocess"] = {{"kernel_taps", Preprocessor(config.contour.inPixels(config.image.pixel_m)).kernelTaps()}};
       j["peak_rss_mb"] = peakRssMb();
       std::cout << j.dump(2) << std::endl;
       std::cerr << std::fixed << std::setprecision(3) << "stage          median ms    p95 ms\n";

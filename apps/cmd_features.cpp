@@ -35,7 +35,7 @@ void addFeaturesCommand(CLI::App& app, Action& action) {
       const vpHomogeneousMatrix wMp = poseArgument(*pose, config).matrix();
       Simulator simulator(config, &std::cerr);
       const BScan image = simulator.slicer().acquire(wMp);
-      SectionTracker tracker(config.contour);
+      SectionTracker tracker(config.contour.inPixels(config.image.pixel_m));
       const auto model = makeNormalModel(config.model, simulator.object());
       const SectionMeasurement m = tracker.measure(image, wMp, *model);
       nlohmann::json j;

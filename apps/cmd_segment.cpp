@@ -6,6 +6,7 @@
 #include <iostream>
 #include <memory>
 #include <sstream>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -22,22 +23,29 @@
 namespace usvs::app {
 namespace {
 
-/** Parses --init "U,V,R" (pixels) and checks it against the image size. */
+/** Parses --init "U,V" or "U,V,R" (pixels) and checks it against the image size; a missing R
+ *  is returned as 0 (to be estimated). */
 Circle parseInitCircle(const std::string& text, const cv::Size& size) {
   const std::string where = "--init " + text;
-  const std::string expected = "U,V,R in pixels: three numbers, the centre inside the " + std::to_string(size.width) +
-                               "x" + std::to_string(size.height) + " image and a radius R > 0";
+  const std::string expected = "U,V or U,V,R in pixels: the centre inside the " + std::to_string(size.width) + "x" +
+                               std::to_string(size.height) + " image and a radius R > 0";
+  std::vector<double> x;
   std::stringstream ss(text);
-  double x[3];
-  char comma = 0;
-  if (!(ss >> x[0] >> comma) || comma != ',' || !(ss >> x[1] >> comma) || comma != ',' || !(ss >> x[2]) ||
-      !(ss >> std::ws).eof())
+  for (std::string item; std::getline(ss, item, ',');) {
+    std::size_t used = 0;
+    double v = 0;
+    try {
+      v = std::stod(item, &used);
+    } catch (const std::exception&) {
+      throw InputError(where, expected);
+    }
+    if (used != item.size() || !std::isfinite(v)) throw InputError(where, expected);
+    x.push_back(v);
+  }
+  if (x.size() < 2 || x.size() > 3 || (x.size() == 3 && x[2] <= 0) || x[0] < 0 || x[1] < 0 || x[0] > size.width - 1 ||
+      x[1] > size.height - 1)
     throw InputError(where, expected);
-  for (double v : x)
-    if (!std::isfinite(v)) throw InputError(where, expected);
-  if (x[2] <= 0 || x[0] < 0 || x[1] < 0 || x[0] > size.width - 1 || x[1] > size.height - 1)
-    throw InputError(where, expected);
-  return Circle{{x[0], x[1]}, x[2]};
+  return Circle{{x[0], x[1]}, x.size() == 3 ? x[2] : 0.0};
 }
 
 /** The B-scan in colour with the initial circle (yellow) and the contour (green, or red
@@ -87,10 +95,11 @@ void addSegmentCommand(CLI::App& app, Action& action) {
       ->type_name("IMAGE.png");
   options->add(*cmd, true);
   cmd->add_option("--init", *init,
-                  "initial circle U,V,R in pixels (default: automatic, Otsu on the smoothed "
+                  "initial circle U,V,R in pixels, or a seed point U,V whose radius is estimated from the image "
+                  "(default: automatic, Otsu on the smoothed "
                   "image flattened by depth, the largest region off the border nearest the centre; "
                   "ContourInitialisation.h)")
-      ->type_name("U,V,R");
+      ->type_name("U,V[,R]");
   cmd->add_option("--out", *out, "output folder (created)")->required()->type_name("DIR");
   cmd->callback([=, &action] {
     action = [=] {
@@ -105,15 +114,26 @@ void addSegmentCommand(CLI::App& app, Action& action) {
       geometry.width = grey.cols;
       geometry.height = grey.rows;
       const BScan image(grey, geometry);
+      const ContourParameters parameters = config.contour.inPixels(geometry.pixel_m);
 
       Circle circle;
       double init_ms = 0;
       if (!init->empty()) {
         circle = parseInitCircle(*init, grey.size());
+        if (circle.radius_px == 0) {
+          std::string why;
+          const std::optional<Circle> found = seedCircle(image, parameters, circle.centre_px, &why);
+          if (!found) {
+            std::cerr << "usvs segment: " << *image_path << ": no initial circle from the seed --init " << *init << ": "
+                      << why << std::endl;
+            return 1;
+          }
+          circle = *found;
+        }
       } else {
         const auto start = std::chrono::steady_clock::now();
         std::string why;
-        const std::optional<Circle> found = automaticInitialCircle(image, config.contour, &why);
+        const std::optional<Circle> found = automaticInitialCircle(image, parameters, &why);
         init_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
         if (!found) {
           std::cerr << "usvs segment: " << *image_path << ": no initial circle: " << why << std::endl;
@@ -125,8 +145,8 @@ void addSegmentCommand(CLI::App& app, Action& action) {
       std::filesystem::create_directories(*out, ec);
       if (ec) throw InputError("--out " + *out, "a folder that can be created", ec.message());
 
-      Preprocessor preprocessor(config.contour);
-      PolarContour contour(config.contour);
+      Preprocessor preprocessor(parameters);
+      PolarContour contour(parameters);
       // Primes the preprocessor on this image size (its buffers' allocation and first touch,
       // OpenCV's first-call set-up of the filter: about 0.3 ms, once per process), as the
       // loop's first frame does, so that time_ms is the work of one frame.

@@ -47,8 +47,9 @@ nlohmann::json bench(const std::string& path, const std::vector<std::string>& ov
   constexpr int kFrames = 500, kColdStarts = 200;
   const Config config = loadConfig(path, overrides);
   Simulator sim(config, &std::cerr);
-  Preprocessor pre(config.contour);
-  PolarContour contour(config.contour);
+  const ContourParameters parameters = config.contour.inPixels(config.image.pixel_m);
+  Preprocessor pre(parameters);
+  PolarContour contour(parameters);
   const ImageGeometry& g = config.image;
 
   std::vector<double> cold_ms, cold_steps;

@@ -57,18 +57,6 @@ MODELLED_STAGES = ("slice", "preprocess", "contour")
 ITERATION = "iteration"
 #: Reference geometry of the default config: the field of view is kept at 256 × 0.2 mm.
 REF_WIDTH_PX, REF_PIXEL_MM = 256, 0.2
-#: Contour keys in pixels, scaled with the image so that the contour sees the same physical
-#: scales (blur, bands, speeds, tolerances) at every image size.
-PIXEL_KEYS = [
-    "smoothing_px",
-    "psf_sigma_px",
-    "region_weight_px",
-    "band_px",
-    "capture_tolerance_px",
-    "tolerance_px",
-    "min_radius_px",
-    "init_smoothing_px",
-]
 #: The machine counts as idle when its 1-minute load average before the run is below this.
 IDLE_LOAD = 0.3
 
@@ -233,11 +221,10 @@ def repeated(args, iterations, sets=(), repeat=1):
 
 
 def image_sets(config, width):
-    """Overrides for a square image of width px over the default field of view, the contour's
-    pixel keys scaled with it."""
+    """Overrides for a square image of width px over the default field of view (the contour's
+    lengths are in mm, so it sees the same physical scales at every pixel size)."""
     f = width / REF_WIDTH_PX
-    sets = ["image.width_px=%d" % width, "image.height_px=%d" % width, "image.pixel_mm=%g" % (REF_PIXEL_MM / f)]
-    return sets + ["contour.%s=%g" % (k, config["contour"][k] * f) for k in PIXEL_KEYS]
+    return ["image.width_px=%d" % width, "image.height_px=%d" % width, "image.pixel_mm=%g" % (REF_PIXEL_MM / f)]
 
 
 def growth_exponent(x, y):
@@ -471,16 +458,14 @@ def scaling_section(rep, args, config):
         "## Scaling",
         "",
         "`usvs bench --iterations %d`, each time the least of %d run(s)' medians. Image sizes over the same "
-        "field of view (%.1f mm square: `image.pixel_mm` = %g × %d / width), with the contour's pixel keys (%s) "
-        "scaled with the image so that it sees the same physical scales; the harmonics at N = %d; the samples at "
-        "h = %d."
+        "field of view (%.1f mm square: `image.pixel_mm` = %g × %d / width); the contour's lengths are in mm, so "
+        "it sees the same physical scales at every size; the harmonics at N = %d; the samples at h = %d."
         % (
             iterations,
             repeat,
             REF_WIDTH_PX * REF_PIXEL_MM,
             REF_PIXEL_MM,
             REF_WIDTH_PX,
-            ", ".join("`%s`" % k for k in PIXEL_KEYS),
             n_for_h,
             config["contour"]["harmonics"],
         ),
@@ -622,7 +607,7 @@ def bounds_section(rep, config, roofs, stage_runs, scaling_rows):
     pre_rows = []
     for r in images:
         w, taps = r["image"], r["kernel_taps"]
-        sigma = config["contour"]["smoothing_px"] * w / REF_WIDTH_PX
+        sigma = config["contour"]["smoothing_mm"] / (REF_PIXEL_MM * REF_WIDTH_PX / w)
         flops = preprocess_flops(taps, w, w)
         rate = flops / r["ms"]["preprocess"] / 1e6
         pre_rows.append(

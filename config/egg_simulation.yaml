@@ -94,32 +94,36 @@ contour:                      # polar Fourier active contour (paper eqs. 4-7) th
   samples: 64                 # N: contour samples of the Fourier projection of the image force (>= 4h)
   intensity: power            # region force acts on: power (log compression undone, unbiased edge) | envelope | log (grey levels)
   dynamic_range_db: 50        # log compression of the grey levels to undo (the scanner's; here ultrasound.dynamic_range_db)
-  smoothing_px: 2.0           # sigma of the Gaussian smoothing of the intensity [px]
-  psf_sigma_px: 0.55          # sigma of the image's own blur of the power, |PSF|^2 in-plane [px]: the contour
-                              # corrects the half-way level of its curved edge, blurred by sigma_b^2 = this^2 + smoothing_px^2
-  region_weight_px: 3.0       # w: radial speed of the region force at full contrast [px per step]
+                              # Lengths in mm, whatever the B-scan's pixel size (the former _px keys still
+                              # load, converted with image.pixel_mm)
+  smoothing_mm: 0.4           # sigma of the Gaussian smoothing of the intensity
+  psf_sigma_mm: 0.11          # sigma of the image's own blur of the power, |PSF|^2 in-plane: the contour
+                              # corrects the half-way level of its curved edge, blurred by sigma_b^2 = this^2 + smoothing_mm^2
+  region_weight_mm: 0.6       # w: radial speed of the region force at full contrast [mm per step]
   length_weight: 1.0e-4       # alpha_s: length regularisation of E_int (eq. 5)
   curvature_weight: 1.0e-5    # beta_s: curvature regularisation of E_int (eq. 5)
   area_weight: 0              # lambda_a: area term (> 0 shrinks like a balloon; 0: the region force balances)
   step: 1.0                   # tau of the semi-implicit step (C/tau + K) q+ = (C/tau) q + Q(q)
-  band_px: 8                  # width of the inside and outside bands of the region means and of the local edge probe [px]
+  band_mm: 1.6                # width of the inside and outside bands of the region means and of the local edge probe
   mean_harmonics: 2           # L: the local means c_in, c_out vary along the contour as Fourier series of order L
                               # (absorbs the depth gradient that a partial TGC leaves; 0: constant means)
   capture_harmonics: 3        # cold start: the capture phase (global means, wide capture range) moves only these harmonics
-  capture_tolerance_px: 0.1   # cold start: the capture phase stops below this RMS motion [px]
-  tolerance_px: 0.02          # converged when the RMS radial motion of one step is below this [px]
+  capture_tolerance_mm: 0.02  # cold start: the capture phase stops below this RMS motion
+  tolerance_mm: 0.004         # converged when the RMS radial motion of one step is below this
   max_iterations: 300         # steps before giving up (status not_converged, exit 1)
   contrast: auto              # object vs surroundings: auto | dark (egg in tissue) | bright (heart in water)
   min_contrast_db: 3          # failure (low_contrast) below this inside/outside contrast [dB]
   min_edge_support: 0.7       # failure (weak_edge) when fewer contour samples see a local edge of the right sign
-  min_radius_px: 4            # failure (collapsed) below this mean radius [px]
-  init_smoothing_px: 4        # sigma of the smoothing before the automatic Otsu initialisation [px]
+  min_radius_mm: 0.8          # failure (collapsed) below this mean radius
+  init_smoothing_mm: 0.8      # sigma of the smoothing before the automatic Otsu initialisation
   edge_fit:                   # after each convergence, a least-squares fit of an erf edge to the unsmoothed
                               # intensity along 4N rays (PolarContour.h, eq. E): the precision the smoothing
                               # costs, and the egg's lateral bias (the speckle's pull towards the bright side)
     iterations: 3             # Gauss-Newton steps (0: no edge fit)
-    sigma_px: 0.7             # sigma_e of the erf edge profile [px]
+    sigma_mm: 0.14            # sigma_e of the erf edge profile
     noise_floor: 1.5          # weights 1/(|mu| + noise_floor * contrast)^2: the speckle's sd, floored
+  teach_seed_px: []           # the seed at probe.desired, as a click on the desired B-scan gives it: [u, v]
+                              # (radius estimated) or [u, v, r] [px]; [] for the automatic initial circle
 
 faults:                       # faults injected into the acquisition, for robustness tests (all off here)
   drop_period: 0              # every Nth frame starts a drop (0: no drops)

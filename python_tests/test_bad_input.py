@@ -189,7 +189,7 @@ CASES = {
         ("{dir}/bad.yaml", "contour.samples", "4 × contour.harmonics = 256"),
     ),
     "edge_fit_without_width": Case(
-        "run", config_args(contour__edge_fit__sigma_px=0), ("{dir}/bad.yaml", "contour.edge_fit.sigma_px", "[0.05, 20]")
+        "run", config_args(contour__edge_fit__sigma_mm=0), ("{dir}/bad.yaml", "contour.edge_fit.sigma_mm", "[0.01, 4]")
     ),
 }
 

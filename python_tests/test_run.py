@@ -104,3 +104,27 @@ def test_video_in_a_missing_folder_is_bad_input(usvs, tmp_path):
     r = usvs("run", CONFIGS["ellipsoid_exact"], "--out", tmp_path / "out", "--video", tmp_path / "no" / "run.avi")
     assert r.returncode == 2 and "--video" in r.stderr
     assert not (tmp_path / "out").exists()
+
+
+@pytest.mark.parametrize("seed", ["[100, 150]", "[117, 138, 50]"])
+def test_teaching_from_a_users_seed_learns_the_same_features(run, usvs, tmp_path, seed):
+    """contour.teach_seed_px: a click on the desired B-scan (a point, its radius estimated, or
+    a circle) learns the same s* as the automatic initial circle, and the run converges."""
+    name, _, out = run
+    if name != "egg_simulation":
+        pytest.skip("one config is enough")
+    seeded = tmp_path / "seeded"
+    r = usvs("run", CONFIGS[name], "--out", seeded, "--no-plots", "--set", f"contour.teach_seed_px={seed}")
+    assert r.returncode == 0, r.stderr
+    automatic, from_seed = read_log(out / "log.csv"), read_log(seeded / "log.csv")
+    for feature, tolerance in (("xg_d", 0.05e-3), ("yg_d", 0.05e-3), ("area_d", 0.002), ("l1_d", 0.05e-3)):
+        scale = automatic[feature][0] if feature == "area_d" else 1.0
+        assert abs(from_seed[feature][0] - automatic[feature][0]) <= tolerance * scale, feature
+    assert yaml.safe_load((seeded / "config.yaml").read_text())["contour"]["teach_seed_px"] == yaml.safe_load(seed)
+
+
+def test_a_seed_off_the_object_is_bad_input_naming_the_key(usvs, tmp_path):
+    r = usvs("run", CONFIGS["egg_simulation"], "--out", tmp_path / "x", "--set", "contour.teach_seed_px=[20, 20]")
+    assert r.returncode == 2
+    assert "contour.teach_seed_px" in r.stderr
+    assert not (tmp_path / "x").exists()

@@ -1,5 +1,6 @@
 #include "usvs/Config.h"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -143,6 +144,44 @@ class Reader {
       vector<3>("rotation_deg", p.thetau_rad, kAny, kDeg);
     });
   }
+  /** A length [m] set in mm by \p key, or by its former name \p alias_px in pixels of
+   *  \p pixel_m; \p r bounds the value in mm. Both names are an error, unless one was set by
+   *  --set: that one wins. */
+  void length(const char* key, const char* alias_px, double& x, const Range& r, double pixel_m) {
+    const YAML::Node n = get(key), alias = get(alias_px);
+    bool use_key = bool(n), use_alias = bool(alias);
+    if (use_key && use_alias) {  // --set of either name overrides the file's other name
+      use_key = overridden_.count(joinPath(path_, key)) > 0;
+      use_alias = overridden_.count(joinPath(path_, alias_px)) > 0;
+      if (use_key == use_alias)
+        fail(alias_px, std::string("only one of ") + key + " and " + alias_px + " (its former name)");
+    }
+    if (use_key) {
+      number(key, x, r, kMm);
+    } else if (use_alias) {
+      const double v_px = scalarNumber(alias_px, alias, r.text() + " in mm once converted");
+      const double v_mm = v_px * pixel_m / kMm;
+      if (!r.contains(v_mm))
+        fail(alias_px, std::string("a value whose length in mm (key ") + key + ") is " + r.text(), alias.Scalar());
+      x = v_mm * kMm;
+    }
+  }
+  /** A list of numbers, each \p r, whose size is one of \p sizes. */
+  void list(const char* key, std::vector<double>& x, const Range& r, const std::vector<std::size_t>& sizes) {
+    const YAML::Node n = get(key);
+    if (!n) return;
+    std::string expected = "a list of";
+    for (std::size_t i = 0; i < sizes.size(); ++i) expected += (i ? " or " : " ") + std::to_string(sizes[i]);
+    expected += " numbers, each " + r.text();
+    if (!n.IsSequence() || std::find(sizes.begin(), sizes.end(), n.size()) == sizes.end())
+      fail(key, expected, describe(n));
+    x.clear();
+    for (std::size_t i = 0; i < n.size(); ++i) {
+      const double v = scalarNumber(key, n[i], expected);
+      if (!r.contains(v)) fail(key, expected, n[i].Scalar());
+      x.push_back(v);
+    }
+  }
 
   /** Whether the dotted key was given (in the file or by --set). */
   bool had(const std::string& dotted) const { return given_.count(dotted) > 0; }
@@ -235,6 +274,12 @@ class Writer {
       vector<3>("position_mm", p.t_m, kAny, kMm);
       vector<3>("rotation_deg", p.thetau_rad, kAny, kDeg);
     });
+  }
+  void length(const char* key, const char*, double& x, const Range& r, double) { number(key, x, r, kMm); }
+  void list(const char* key, std::vector<double>& x, const Range&, const std::vector<std::size_t>&) {
+    out_ << YAML::Key << key << YAML::Value << YAML::Flow << YAML::BeginSeq;
+    for (double v : x) out_ << clean(v);
+    out_ << YAML::EndSeq;
   }
 
  private:
@@ -351,34 +396,35 @@ void describeServo(Archive& ar, ServoConfig& c) {
 }
 
 template <class Archive>
-void describeContour(Archive& ar, ContourConfig& c) {
+void describeContour(Archive& ar, ContourConfig& c, double pixel_m) {
   ar.integer("harmonics", c.harmonics, 1, 64);
   ar.integer("samples", c.samples, 8, 4096);
   ar.choice("intensity", c.intensity);
   ar.number("dynamic_range_db", c.dynamic_range_db, closed(1.0, 120.0));
-  ar.number("smoothing_px", c.smoothing_px, closed(0.0, 50.0));
-  ar.number("psf_sigma_px", c.psf_sigma_px, closed(0.0, 50.0));
-  ar.number("region_weight_px", c.region_weight_px, closed(0.01, 100.0));
+  ar.length("smoothing_mm", "smoothing_px", c.smoothing_m, closed(0.0, 10.0), pixel_m);
+  ar.length("psf_sigma_mm", "psf_sigma_px", c.psf_sigma_m, closed(0.0, 10.0), pixel_m);
+  ar.length("region_weight_mm", "region_weight_px", c.region_weight_m, closed(1e-3, 20.0), pixel_m);
   ar.number("length_weight", c.length_weight, kNonNegative);
   ar.number("curvature_weight", c.curvature_weight, kNonNegative);
   ar.number("area_weight", c.area_weight, kAny);
   ar.number("step", c.step, closed(1e-3, 100.0));
-  ar.number("band_px", c.band_px, closed(1.0, 100.0));
+  ar.length("band_mm", "band_px", c.band_m, closed(0.05, 20.0), pixel_m);
   ar.integer("mean_harmonics", c.mean_harmonics, 0, 16);
   ar.integer("capture_harmonics", c.capture_harmonics, 0, 64);
-  ar.number("capture_tolerance_px", c.capture_tolerance_px, kPositive);
-  ar.number("tolerance_px", c.tolerance_px, kPositive);
+  ar.length("capture_tolerance_mm", "capture_tolerance_px", c.capture_tolerance_m, kPositive, pixel_m);
+  ar.length("tolerance_mm", "tolerance_px", c.tolerance_m, kPositive, pixel_m);
   ar.integer("max_iterations", c.max_iterations, 1, 1000000);
   ar.choice("contrast", c.contrast);
   ar.number("min_contrast_db", c.min_contrast_db, kNonNegative);
   ar.number("min_edge_support", c.min_edge_support, closed(0.0, 1.0));
-  ar.number("min_radius_px", c.min_radius_px, closed(1.0, 1000.0));
-  ar.number("init_smoothing_px", c.init_smoothing_px, closed(0.0, 50.0));
+  ar.length("min_radius_mm", "min_radius_px", c.min_radius_m, closed(0.05, 200.0), pixel_m);
+  ar.length("init_smoothing_mm", "init_smoothing_px", c.init_smoothing_m, closed(0.0, 10.0), pixel_m);
   ar.section("edge_fit", [&] {
     ar.integer("iterations", c.edge_fit.iterations, 0, 100);
-    ar.number("sigma_px", c.edge_fit.sigma_px, closed(0.05, 20.0));
+    ar.length("sigma_mm", "sigma_px", c.edge_fit.sigma_m, closed(0.01, 4.0), pixel_m);
     ar.number("noise_floor", c.edge_fit.noise_floor, closed(0.0, 100.0));
   });
+  ar.list("teach_seed_px", c.teach_seed_px, kNonNegative, {0, 2, 3});
 }
 
 template <class Archive>
@@ -395,7 +441,7 @@ void describe(Archive& ar, Config& c) {
   ar.section("volume", [&] { describeVolume(ar, c.volume); });
   ar.section("servo", [&] { describeServo(ar, c.servo); });
   ar.section("faults", [&] { describeFaults(ar, c.faults); });
-  ar.section("contour", [&] { describeContour(ar, c.contour); });
+  ar.section("contour", [&] { describeContour(ar, c.contour, c.image.pixel_m); });
 }
 
 /** Sets root[k1][k2]...[kn] = value, creating mappings on the way. */
@@ -456,6 +502,9 @@ void validate(const Config& c, const Reader& r) {
            "current with model.kind online (L* at the desired pose is not known before the "
            "online estimate has seen the probe move)",
            toString(c.servo.interaction));
+  if (c.contour.teach_seed_px.size() == 3 && !(c.contour.teach_seed_px[2] > 0))
+    r.fail("contour.teach_seed_px", "[u, v] or [u, v, r] with a radius r > 0 px",
+           std::to_string(c.contour.teach_seed_px[2]));
   if (c.contour.samples < 4 * c.contour.harmonics)  // PolarContour's Fourier projection needs N ≥ 4h
     r.fail("contour.samples", "at least 4 × contour.harmonics = " + std::to_string(4 * c.contour.harmonics),
            std::to_string(c.contour.samples));
@@ -464,6 +513,36 @@ void validate(const Config& c, const Reader& r) {
 }
 
 }  // namespace
+
+ContourParameters ContourConfig::inPixels(double pixel_m) const {
+  ContourParameters p;
+  p.harmonics = harmonics;
+  p.samples = samples;
+  p.intensity = intensity;
+  p.dynamic_range_db = dynamic_range_db;
+  p.smoothing_px = smoothing_m / pixel_m;
+  p.psf_sigma_px = psf_sigma_m / pixel_m;
+  p.region_weight_px = region_weight_m / pixel_m;
+  p.length_weight = length_weight;
+  p.curvature_weight = curvature_weight;
+  p.area_weight = area_weight;
+  p.step = step;
+  p.band_px = band_m / pixel_m;
+  p.mean_harmonics = mean_harmonics;
+  p.capture_harmonics = capture_harmonics;
+  p.capture_tolerance_px = capture_tolerance_m / pixel_m;
+  p.tolerance_px = tolerance_m / pixel_m;
+  p.max_iterations = max_iterations;
+  p.contrast = contrast;
+  p.min_contrast_db = min_contrast_db;
+  p.min_edge_support = min_edge_support;
+  p.min_radius_px = min_radius_m / pixel_m;
+  p.init_smoothing_px = init_smoothing_m / pixel_m;
+  p.edge_fit.iterations = edge_fit.iterations;
+  p.edge_fit.sigma_px = edge_fit.sigma_m / pixel_m;
+  p.edge_fit.noise_floor = edge_fit.noise_floor;
+  return p;
+}
 
 std::string defaultConfigPath() { return (dataDir() / "config" / "egg_simulation.yaml").string(); }
 

@@ -111,7 +111,7 @@ std::vector<Candidate> components(const cv::Mat1b& mask, const cv::Mat1b& frame)
 
 }  // namespace
 
-std::optional<Circle> automaticInitialCircle(const BScan& image, const ContourConfig& config, std::string* why) {
+std::optional<Circle> automaticInitialCircle(const BScan& image, const ContourParameters& config, std::string* why) {
   const cv::Mat1b& raw = image.pixels;
   cv::Mat1b smooth;
   if (config.init_smoothing_px > 0)
@@ -183,6 +183,65 @@ std::optional<Circle> automaticInitialCircle(const BScan& image, const ContourCo
     return std::nullopt;
   }
   return Circle{best->centroid, std::sqrt(best->area / M_PI)};
+}
+
+std::optional<Circle> seedCircle(const BScan& image, const ContourParameters& config, const Eigen::Vector2d& seed_px,
+                                 std::string* why) {
+  const cv::Mat1b& raw = image.pixels;
+  auto inScan = [&](double u, double v) {
+    const int iu = int(std::lround(u)), iv = int(std::lround(v));
+    if (iu < 0 || iv < 0 || iu >= raw.cols || iv >= raw.rows) return false;
+    return image.scan.empty() || image.scan(iv, iu) != 0;
+  };
+  auto fail = [&](const std::string& text) -> std::optional<Circle> {
+    if (why) *why = text;
+    return std::nullopt;
+  };
+  if (!inScan(seed_px.x(), seed_px.y())) return fail("the seed lies outside the image or its scan region");
+  cv::Mat1f smooth;
+  raw.convertTo(smooth, CV_32F);
+  if (config.init_smoothing_px > 0)
+    cv::GaussianBlur(smooth, smooth, cv::Size(), config.init_smoothing_px, config.init_smoothing_px,
+                     cv::BORDER_REPLICATE);
+  constexpr int kRays = 32;
+  const double w = std::max(2.0, config.band_px), r_min = std::max(1.0, config.min_radius_px);
+  std::vector<double> radius[2];  // edges of a dark object (rising profile), of a bright one (falling)
+  std::vector<double> strength[2];
+  for (int k = 0; k < kRays; ++k) {
+    const double theta = 2 * M_PI * k / kRays;
+    const Eigen::Vector2d e(std::cos(theta), std::sin(theta));
+    std::vector<float> profile;  // grey levels at 1 px steps from the seed, while in the scan
+    for (double r = 0;; r += 1) {
+      const Eigen::Vector2d p = seed_px + r * e;
+      if (!inScan(p.x(), p.y())) break;
+      profile.push_back(smooth(int(std::lround(p.y())), int(std::lround(p.x()))));
+    }
+    const int n = int(profile.size()), win = int(std::lround(w));
+    if (n < int(r_min) + win + 1) continue;
+    std::vector<double> prefix(n + 1, 0.0);
+    for (int i = 0; i < n; ++i) prefix[i + 1] = prefix[i] + profile[i];
+    double best[2] = {0, 0}, best_r[2] = {0, 0};
+    for (int r = int(std::ceil(r_min)); r + win <= n; ++r) {
+      const double m_in = prefix[r] / r, m_out = (prefix[r + win] - prefix[r]) / win;
+      const double t = (m_out - m_in) * std::sqrt(double(r) * win) / (r + win);
+      if (t > best[0]) best[0] = t, best_r[0] = r;
+      if (-t > best[1]) best[1] = -t, best_r[1] = r;
+    }
+    for (int i = 0; i < 2; ++i)
+      if (best[i] > 0) radius[i].push_back(best_r[i]), strength[i].push_back(best[i]);
+  }
+  int polarity = config.contrast == ContrastKind::dark ? 0 : config.contrast == ContrastKind::bright ? 1 : -1;
+  if (polarity < 0) {
+    double sum[2] = {0, 0};
+    for (int i = 0; i < 2; ++i)
+      for (double t : strength[i]) sum[i] += t;
+    polarity = sum[0] >= sum[1] ? 0 : 1;
+  }
+  std::vector<double>& r = radius[polarity];
+  if (r.empty()) return fail("no ray from the seed sees an edge inside the image");
+  std::nth_element(r.begin(), r.begin() + std::ptrdiff_t(r.size() / 2), r.end());
+  constexpr double kInside = 0.8;
+  return Circle{seed_px, std::max(config.min_radius_px, kInside * r[r.size() / 2])};
 }
 
 }  // namespace usvs

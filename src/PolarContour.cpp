@@ -77,7 +77,8 @@ const char* toString(ContourStatus status) {
   return "unknown";
 }
 
-PolarContour::PolarContour(const ContourConfig& config) : config_(config), h_(config.harmonics), n_(config.samples) {
+PolarContour::PolarContour(const ContourParameters& config)
+    : config_(config), h_(config.harmonics), n_(config.samples) {
   if (n_ < 4 * h_)
     throw InputError("contour.samples", "at least 4 × contour.harmonics = " + std::to_string(4 * h_),
                      std::to_string(n_));

@@ -6,7 +6,7 @@
 
 namespace usvs {
 
-Preprocessor::Preprocessor(const ContourConfig& config)
+Preprocessor::Preprocessor(const ContourParameters& config)
     : lut_(1, 256),
       sigma_px_(config.smoothing_px),
       taps_(config.smoothing_px > 0 ? (cvRound(8 * config.smoothing_px + 1) | 1) : 1) {
@@ -28,7 +28,7 @@ const IntensityMaps& Preprocessor::intensity(const BScan& image) {
   return maps_;
 }
 
-double contrastDb(const ContourConfig& config, double a, double b) {
+double contrastDb(const ContourParameters& config, double a, double b) {
   if (config.intensity == IntensityKind::log) return (a - b) * config.dynamic_range_db / 255.0;
   if (a <= 0 || b <= 0) return a > b ? HUGE_VAL : -HUGE_VAL;
   return (config.intensity == IntensityKind::power ? 10.0 : 20.0) * std::log10(a / b);

@@ -1,10 +1,8 @@
 #include "usvs/SectionTracker.h"
 
-#include "usvs/ContourInitialisation.h"
-
 namespace usvs {
 
-SectionTracker::SectionTracker(const ContourConfig& config)
+SectionTracker::SectionTracker(const ContourParameters& config)
     : config_(config), preprocessor_(config), contour_(config) {}
 
 SectionMeasurement SectionTracker::measure(const BScan& image, const vpHomogeneousMatrix& wMp,
@@ -17,7 +15,8 @@ SectionMeasurement SectionTracker::measure(const BScan& image, const vpHomogeneo
     m.report = contour_.track(maps);
   } else {
     std::string why;
-    const auto circle = automaticInitialCircle(image, config_, &why);
+    const std::optional<Circle> circle = start_ ? start_ : automaticInitialCircle(image, config_, &why);
+    start_.reset();
     if (!circle) {
       m.report.status = ContourStatus::no_initial_circle;
       m.report.message = "no object to start the contour on: " + why;

@@ -55,8 +55,19 @@ ServoLoop::ServoLoop(const Config& config, Simulator& simulator, bool record_tru
     : config_(config),
       simulator_(simulator),
       model_(makeNormalModel(config.model, simulator.object())),
-      tracker_(config.contour),
+      tracker_(config.contour.inPixels(config.image.pixel_m)),
       record_truth_(record_truth) {}
+
+Circle ServoLoop::teachCircle(const BScan& image, const std::vector<double>& seed_px) const {
+  if (seed_px.size() == 3) return Circle{{seed_px[0], seed_px[1]}, seed_px[2]};
+  std::string why;
+  const std::optional<Circle> circle =
+      seedCircle(image, config_.contour.inPixels(image.geometry.pixel_m), {seed_px[0], seed_px[1]}, &why);
+  if (!circle)
+    throw InputError(config_.source_file + ": contour.teach_seed_px",
+                     "a point inside the object of the B-scan at probe.desired (" + why + ")");
+  return *circle;
+}
 
 const Teaching& ServoLoop::teach() {
   Teaching t;
@@ -64,13 +75,15 @@ const Teaching& ServoLoop::teach() {
   const vpHomogeneousMatrix wMp = t.pose.matrix();
   simulator_.slicer().acquire(wMp, t.image);
   tracker_.reset();
+  if (const std::vector<double>& seed = config_.contour.teach_seed_px; !seed.empty())
+    tracker_.startFrom(teachCircle(t.image, seed));
   t.measurement = tracker_.measure(t.image, wMp, *model_);
   tracker_.reset();
   if (!t.measurement.ok())
-    throw InputError(config_.source_file + ": probe.desired",
-                     "a pose whose B-scan shows the object, to learn s* from (" +
-                         std::string(toString(t.measurement.report.status)) + ": " + t.measurement.report.message +
-                         ")");
+    throw InputError(
+        config_.source_file + (config_.contour.teach_seed_px.empty() ? ": probe.desired" : ": contour.teach_seed_px"),
+        "a pose whose B-scan shows the object, to learn s* from (" +
+            std::string(toString(t.measurement.report.status)) + ": " + t.measurement.report.message + ")");
   if (config_.model.kind != ModelKind::online) {  // an online estimate has seen no motion yet: known at the end
     t.cond_L = conditionNumber(t.measurement.interaction.L);
     t.near_singular = nearSingular(t.cond_L);

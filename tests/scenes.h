@@ -15,6 +15,8 @@ namespace usvs::test {
 struct Scene {
   Config config;
   std::unique_ptr<Simulator> simulator;
+  /** The config's contour in pixels of its B-scans. */
+  ContourParameters contour() const { return config.contour.inPixels(config.image.pixel_m); }
 };
 
 /** The scene of config/\p file, its volume in the cache USVS_TEST_VOLUMES (tests/CMakeLists.txt). */

@@ -75,6 +75,39 @@ TEST(Config, ChoicesParseToTheirEnumsAndBack) {
   expectChoiceRoundTrip<ShapeKind>("object.shape", [](const Config& c) { return c.object.shape; });
 }
 
+TEST(Config, ContourLengthsAreInMillimetresAndTheFormerPixelKeysAreAliases) {
+  const Config c = loadConfig(defaultConfigPath());
+  EXPECT_NEAR(c.contour.smoothing_m, 0.4e-3, 1e-15);
+  // At 0.2 mm the defaults are the contour's defaults in pixels.
+  const ContourParameters p = c.contour.inPixels(0.2e-3), d;
+  EXPECT_NEAR(p.smoothing_px, d.smoothing_px, 1e-12);
+  EXPECT_NEAR(p.psf_sigma_px, d.psf_sigma_px, 1e-12);
+  EXPECT_NEAR(p.region_weight_px, d.region_weight_px, 1e-12);
+  EXPECT_NEAR(p.band_px, d.band_px, 1e-12);
+  EXPECT_NEAR(p.capture_tolerance_px, d.capture_tolerance_px, 1e-12);
+  EXPECT_NEAR(p.tolerance_px, d.tolerance_px, 1e-12);
+  EXPECT_NEAR(p.min_radius_px, d.min_radius_px, 1e-12);
+  EXPECT_NEAR(p.init_smoothing_px, d.init_smoothing_px, 1e-12);
+  EXPECT_NEAR(p.edge_fit.sigma_px, d.edge_fit.sigma_px, 1e-12);
+  // One config, two pixel sizes: the same lengths in mm.
+  EXPECT_NEAR(c.contour.inPixels(0.05e-3).band_px, 32, 1e-9);
+  // A former key in pixels, converted with image.pixel_mm.
+  const Config a = loadConfig(defaultConfigPath(), {"image.pixel_mm=0.1", "contour.band_px=10"});
+  EXPECT_NEAR(a.contour.band_m, 1.0e-3, 1e-15);
+  EXPECT_NE(toYaml(a).find("band_mm: 1"), std::string::npos);
+  EXPECT_EQ(toYaml(a).find("band_px"), std::string::npos);
+  const Config e = loadConfig(defaultConfigPath(), {"contour.edge_fit.sigma_px=1"});
+  EXPECT_NEAR(e.contour.edge_fit.sigma_m, 0.2e-3, 1e-15);
+}
+
+TEST(Config, TeachSeedIsEmptyAPointOrACircle) {
+  EXPECT_TRUE(loadConfig(defaultConfigPath()).contour.teach_seed_px.empty());
+  EXPECT_EQ(loadConfig(defaultConfigPath(), {"contour.teach_seed_px=[10, 20]"}).contour.teach_seed_px,
+            (std::vector<double>{10, 20}));
+  EXPECT_EQ(loadConfig(defaultConfigPath(), {"contour.teach_seed_px=[10, 20, 5]"}).contour.teach_seed_px,
+            (std::vector<double>{10, 20, 5}));
+}
+
 TEST(Config, YamlOfTheConfigLoadsBackToTheSameConfig) {
   const Config a = loadConfig(defaultConfigPath(), {"servo.gain=0.123", "seed=42"});
   const Config b = loadConfig(writeTemp("roundtrip.yaml", toYaml(a)));
@@ -149,6 +182,22 @@ INSTANTIATE_TEST_SUITE_P(
                 std::string(kModel) + "contour: {harmonics: 8, samples: 31}\n",
                 {},
                 {"bad_config.yaml: contour.samples", "4 × contour.harmonics = 32", "31"}},
+        BadCase{"length_and_its_former_key",
+                std::string(kModel) + "contour: {band_mm: 1.6, band_px: 8}\n",
+                {},
+                {"contour.band_px", "only one of band_mm and band_px"}},
+        BadCase{"former_key_out_of_range",
+                std::string(kModel) + "contour: {smoothing_px: 100}\n",
+                {},
+                {"contour.smoothing_px", "smoothing_mm", "[0, 10]", "100"}},
+        BadCase{"teach_seed_of_one_number",
+                std::string(kModel) + "contour: {teach_seed_px: [10]}\n",
+                {},
+                {"contour.teach_seed_px", "0 or 2 or 3 numbers"}},
+        BadCase{"teach_seed_without_radius",
+                std::string(kModel) + "contour: {teach_seed_px: [10, 20, 0]}\n",
+                {},
+                {"contour.teach_seed_px", "radius r > 0"}},
         BadCase{"file_source_without_path", std::string(kModel) + "volume: {source: mhd}\n", {}, {"volume.path"}},
         BadCase{"set_unknown_key", kModel, {"servo.speed=1"}, {"--set servo.speed", "unknown key"}},
         BadCase{"set_bad_value", kModel, {"servo.gain=-1"}, {"--set servo.gain", "> 0"}},

@@ -60,7 +60,7 @@ int goodInitialCircles(const std::string& file) {
     ++starts;
     const BScan image = s.simulator->slicer().acquire(wMp);
     std::string why;
-    const std::optional<Circle> circle = automaticInitialCircle(image, s.config.contour, &why);
+    const std::optional<Circle> circle = automaticInitialCircle(image, s.contour(), &why);
     const double area = cv::sum(truth.coverage.pixels)[0], radius = std::sqrt(area / M_PI);
     std::ostringstream miss;
     if (!circle) {
@@ -97,4 +97,59 @@ TEST(AutomaticInitialCircle, FindsTheEllipsoidAtEveryStartOfTheCampaigns) {
 
 TEST(AutomaticInitialCircle, FindsTheHeartInWaterAtEveryStartOfTheCampaigns) {
   EXPECT_EQ(goodInitialCircles("heart_exvivo.yaml"), kStarts);
+}
+
+namespace {
+
+/** A disc of grey \p inside and radius \p radius_px centred at (128, 128) in grey \p outside,
+ *  with seeded white noise of 8 grey levels. */
+BScan discScan(int inside, int outside, double radius_px) {
+  const ImageGeometry g;
+  cv::Mat1b img(g.height, g.width, uchar(outside));
+  cv::circle(img, cv::Point(128, 128), int(std::lround(radius_px)), cv::Scalar(inside), cv::FILLED);
+  cv::Mat1f noise(img.size());
+  cv::RNG rng(5);
+  rng.fill(noise, cv::RNG::NORMAL, 0, 8);
+  cv::Mat1f f;
+  img.convertTo(f, CV_32F);
+  f += noise;
+  f.convertTo(img, CV_8U);
+  return BScan(img, g);
+}
+
+}  // namespace
+
+TEST(SeedCircle, EstimatesTheRadiusFromAPointOffCentre) {
+  // From a click 12 px off the centre of a disc of radius 40, the median edge distance over
+  // the rays is close to the radius; the circle takes 0.8 of it, inside the object.
+  for (const auto& [inside, outside] : {std::pair{30, 170}, std::pair{190, 60}}) {
+    const BScan image = discScan(inside, outside, 40);
+    std::string why;
+    const std::optional<Circle> c = seedCircle(image, ContourParameters{}, {140, 124}, &why);
+    ASSERT_TRUE(c) << why;
+    EXPECT_EQ(c->centre_px, Eigen::Vector2d(140, 124));
+    EXPECT_NEAR(c->radius_px, 0.8 * 40, 0.1 * 40) << inside << " in " << outside;
+  }
+}
+
+TEST(SeedCircle, RaysStopWhereTheScanEnds) {
+  // The same disc, the scan region cut 20 px beyond its right edge: the rays that leave
+  // the scan do not see the black outside as an edge.
+  BScan image = discScan(30, 170, 40);
+  image.scan = cv::Mat1b(image.pixels.size(), uchar(255));
+  image.scan.colRange(188, image.pixels.cols).setTo(0);
+  image.pixels.colRange(188, image.pixels.cols).setTo(0);
+  std::string why;
+  const std::optional<Circle> c = seedCircle(image, ContourParameters{}, {128, 128}, &why);
+  ASSERT_TRUE(c) << why;
+  EXPECT_NEAR(c->radius_px, 0.8 * 40, 0.1 * 40);
+}
+
+TEST(SeedCircle, RefusesASeedOutsideTheScan) {
+  BScan image = discScan(30, 170, 40);
+  image.scan = cv::Mat1b(image.pixels.size(), uchar(0));
+  std::string why;
+  EXPECT_FALSE(seedCircle(image, ContourParameters{}, {128, 128}, &why));
+  EXPECT_NE(why.find("outside the image or its scan region"), std::string::npos) << why;
+  EXPECT_FALSE(seedCircle(discScan(30, 170, 40), ContourParameters{}, {-3, 128}, &why));
 }

@@ -225,8 +225,8 @@ Circle farCircle(const Scene& s, const Pose& pose, std::mt19937& rng) {
 
 void coldStartAtRandomPoses(const std::string& name, bool far_init, const Bounds& required = kTargets) {
   Scene& s = scene(name);
-  Preprocessor pre(s.config.contour);
-  PolarContour contour(s.config.contour);
+  Preprocessor pre(s.contour());
+  PolarContour contour(s.contour());
   Worst worst(name + (far_init ? " from a far circle" : " from the automatic initial circle"));
   for (int seed = 1; seed <= kPoses; ++seed) {
     std::mt19937 rng(seed);
@@ -239,7 +239,7 @@ void coldStartAtRandomPoses(const std::string& name, bool far_init, const Bounds
       init = farCircle(s, pose, rng);
     } else {
       std::string why;
-      const auto found = automaticInitialCircle(image, s.config.contour, &why);
+      const auto found = automaticInitialCircle(image, s.contour(), &why);
       if (!found) {
         worst.fail(context.str() + ": no initial circle: " + why);
         continue;
@@ -294,7 +294,7 @@ IntensityMaps meanPowerImage(const Scene& s, const Pose& pose) {
           (p_in * inside(v, u) + p_out * (1 - inside(v, u))) * std::pow(10.0, -residual_db_per_m * depth / 10);
       J.pixels(v, u) = float(std::max(p, floor));
     }
-  const double sigma = s.config.contour.smoothing_px;
+  const double sigma = s.contour().smoothing_px;
   IntensityMaps maps{J, FloatImage(g)};
   cv::GaussianBlur(J.pixels, maps.smoothed.pixels, cv::Size(), sigma, sigma, cv::BORDER_REPLICATE);
   return maps;
@@ -304,7 +304,7 @@ IntensityMaps meanPowerImage(const Scene& s, const Pose& pose) {
  *  circle, at the poses of coldStartAtRandomPoses(). */
 void withoutSpeckleAtRandomPoses(const std::string& name, const Bounds& required) {
   Scene& s = scene(name);
-  PolarContour contour(s.config.contour);
+  PolarContour contour(s.contour());
   Worst worst(name + " without speckle (mean power image), from a far circle");
   for (int seed = 1; seed <= kPoses; ++seed) {
     std::mt19937 rng(seed);
@@ -422,8 +422,8 @@ struct Spread {
  *  \p max_centroid_ratio and \p max_area_ratio times the (uniformly weighted) bound's. */
 void againstTheKnownShapeBound(const std::string& name, double max_centroid_ratio, double max_area_ratio) {
   Scene& s = scene(name);
-  Preprocessor pre(s.config.contour);
-  PolarContour contour(s.config.contour);
+  Preprocessor pre(s.contour());
+  PolarContour contour(s.contour());
   std::vector<double> ours[3], bound[3], weighted[3];  // centroid x, y [px]; area (relative)
   for (int seed = 1; seed <= kPoses; ++seed) {
     std::mt19937 rng(seed);
@@ -490,8 +490,8 @@ void trackAlongAPath(const std::string& name, const Bounds& required = kTargets)
     dr = Eigen::Vector3d(N01(rng), N01(rng), N01(rng)).normalized();
     inside = insideImage(s, pathPose(s.config, dt, dr, 25)) && insideImage(s, pathPose(s.config, dt, dr, 75));
   }
-  Preprocessor pre(s.config.contour);
-  PolarContour contour(s.config.contour);
+  Preprocessor pre(s.contour());
+  PolarContour contour(s.contour());
   Worst worst(name + " tracked over " + std::to_string(kFrames) + " frames");
   int max_steps = 0;
   for (int k = 0; k < kFrames; ++k) {
@@ -501,7 +501,7 @@ void trackAlongAPath(const std::string& name, const Bounds& required = kTargets)
     ContourReport report;
     if (k == 0) {
       std::string why;
-      const auto init = automaticInitialCircle(image, s.config.contour, &why);
+      const auto init = automaticInitialCircle(image, s.contour(), &why);
       ASSERT_TRUE(init.has_value()) << context << ": " << why;
       contour.initCircle(init->centre_px, init->radius_px);
       report = contour.segment(pre.intensity(image));
@@ -538,7 +538,7 @@ Eigen::VectorXd offCentreCircle(const PolarContour& contour, const Eigen::Vector
 }  // namespace
 
 TEST(PolarContour, RecentringAnOffCentreCircleGivesTheCircleAboutItsCentre) {
-  ContourConfig c;
+  ContourParameters c;
   PolarContour contour(c);
   // A circle of radius R about c + d, written about c: ρ(θ) = d·e + √(R² − |d × e|²).
   const Eigen::Vector2d c0(100, 120), d(3, -2);
@@ -555,7 +555,7 @@ TEST(PolarContour, MomentsAreThoseOfTheCurveNotOfThePolygonOfItsSamples) {
   // A circle of radius R about c + d, written about c (as above): exact moments πR², the
   // centroid c + d, μ20 = μ02 = πR⁴/4, μ11 = 0; the N-gon of the samples would lose
   // (2π/N)²/6 = 0.16 % of the area.
-  ContourConfig c;
+  ContourParameters c;
   PolarContour contour(c);
   const Eigen::Vector2d c0(100, 120), d(3, -2);
   const double R = 30;
@@ -580,7 +580,7 @@ TEST(PolarContour, MomentsAreThoseOfTheCurveNotOfThePolygonOfItsSamples) {
 }
 
 TEST(PolarContour, CrossingItsOwnCentreIsRefused) {
-  ContourConfig c;
+  ContourParameters c;
   PolarContour contour(c);
   // ρ = 10 + 9.9 cos θ + 9 cos 2θ < 0 about θ = 1.9 rad: the curve passes behind its centre.
   Eigen::VectorXd q = Eigen::VectorXd::Zero(2 * c.harmonics + 1);
@@ -595,7 +595,7 @@ TEST(PolarContour, CrossingItsOwnCentreIsRefused) {
 }
 
 TEST(PolarContour, RecentresOnTheCentroidOfAStarShapedCurve) {
-  ContourConfig c;
+  ContourParameters c;
   PolarContour contour(c);
   const Eigen::Vector2d c0(100, 120), d(3, -2);
   contour.set(c0, offCentreCircle(contour, d, 30));
@@ -609,7 +609,7 @@ TEST(PolarContour, NotStarShapedAboutItsCentroidMovesPartOfTheWay) {
   // ρ > 0 everywhere, but rays from the centroid cross the curve more than once: the centre
   // moves towards the centroid only as far as the curve stays star-shaped about it, and the
   // region is kept.
-  ContourConfig c;
+  ContourParameters c;
   PolarContour contour(c);
   // ρ = 10 + 8 cos θ + 6 cos 2θ ≥ 2.67 px; about its centroid, 10.3 px along x, the polar
   // angle turns back (dφ/dψ ≥ −0.06).
@@ -629,7 +629,7 @@ TEST(PolarContour, NotStarShapedAboutItsCentroidMovesPartOfTheWay) {
 }
 
 TEST(PolarContour, RejectsTooFewSamplesForTheHarmonics) {
-  ContourConfig c;
+  ContourParameters c;
   c.harmonics = 8;
   c.samples = 16;
   EXPECT_THROW(PolarContour{c}, InputError);
@@ -674,7 +674,7 @@ BScan discImage(int inside, int outside, double radius_px) {
   return BScan(img, g);
 }
 
-ContourReport segmentDisc(const BScan& image, ContourConfig c, double init_radius_px,
+ContourReport segmentDisc(const BScan& image, ContourParameters c, double init_radius_px,
                           Eigen::Vector2d centre = {128, 128}) {
   Preprocessor pre(c);
   PolarContour contour(c);
@@ -686,13 +686,13 @@ ContourReport segmentDisc(const BScan& image, ContourConfig c, double init_radiu
 
 TEST(PolarContourStatus, ConvergedOnADarkAndOnABrightDisc) {
   for (const auto& [inside, outside] : {std::pair{60, 160}, std::pair{180, 20}}) {
-    const ContourReport r = segmentDisc(discImage(inside, outside, 40), ContourConfig{}, 55, {133, 124});
+    const ContourReport r = segmentDisc(discImage(inside, outside, 40), ContourParameters{}, 55, {133, 124});
     EXPECT_EQ(r.status, ContourStatus::converged) << inside << " in " << outside << ": " << r.message;
   }
 }
 
 TEST(PolarContourStatus, CollapsedOnADiscSmallerThanTheMinimumRadius) {
-  ContourConfig c;
+  ContourParameters c;
   c.min_radius_px = 10;
   const ContourReport r = segmentDisc(discImage(20, 200, 6), c, 14);
   EXPECT_EQ(r.status, ContourStatus::collapsed) << r.message;
@@ -703,7 +703,7 @@ TEST(PolarContourStatus, LeftTheImageOnADiscCutByTheBorder) {
   const ImageGeometry g;
   cv::Mat1b img(g.height, g.width, uchar(180));
   cv::circle(img, cv::Point(240, 128), 40, cv::Scalar(40), cv::FILLED);
-  ContourConfig c;
+  ContourParameters c;
   Preprocessor pre(c);
   PolarContour contour(c);
   contour.initCircle({225, 128}, 15);
@@ -712,12 +712,12 @@ TEST(PolarContourStatus, LeftTheImageOnADiscCutByTheBorder) {
 }
 
 TEST(PolarContourStatus, LowContrastWithoutAnObject) {
-  const ContourReport r = segmentDisc(discImage(120, 120, 40), ContourConfig{}, 40);
+  const ContourReport r = segmentDisc(discImage(120, 120, 40), ContourParameters{}, 40);
   EXPECT_EQ(r.status, ContourStatus::low_contrast) << r.message;
 }
 
 TEST(PolarContourStatus, LowContrastWhenThePolarityIsTheWrongOne) {
-  ContourConfig c;
+  ContourParameters c;
   c.contrast = ContrastKind::dark;
   const ContourReport r = segmentDisc(discImage(200, 60, 40), c, 45);
   EXPECT_EQ(r.status, ContourStatus::low_contrast) << r.message;
@@ -726,21 +726,21 @@ TEST(PolarContourStatus, LowContrastWhenThePolarityIsTheWrongOne) {
 TEST(PolarContourStatus, WeakEdgeWhenTheCurveSitsInsideUniformTissue) {
   // One step from a circle well outside a dark disc: the interior holds the disc (contrast),
   // but the curve itself sees no edge.
-  ContourConfig c;
+  ContourParameters c;
   c.max_iterations = 1;
   const ContourReport r = segmentDisc(discImage(20, 180, 50), c, 65);
   EXPECT_EQ(r.status, ContourStatus::weak_edge) << r.message;
 }
 
 TEST(PolarContourStatus, NotConvergedWhenStoppedEarly) {
-  ContourConfig c;
+  ContourParameters c;
   c.max_iterations = 1;
   const ContourReport r = segmentDisc(discImage(20, 180, 50), c, 56);
   EXPECT_EQ(r.status, ContourStatus::not_converged) << r.message;
 }
 
 TEST(PolarContourStatus, NotStarShapedWhenTheCurveCrossesItsCentre) {
-  ContourConfig c;
+  ContourParameters c;
   PolarContour contour(c);
   Eigen::VectorXd q = Eigen::VectorXd::Zero(2 * c.harmonics + 1);
   q(0) = 10;
@@ -753,7 +753,7 @@ TEST(PolarContourStatus, NotStarShapedWhenTheCurveCrossesItsCentre) {
 }
 
 TEST(PolarContour, RecentringACurveNotStarShapedAboutItsCentroidMovesPartWayAndKeepsTheCurve) {
-  ContourConfig c;
+  ContourParameters c;
   PolarContour contour(c);
   // A strongly lobed curve about (100, 100) whose centroid is far off its centre.
   Eigen::VectorXd q = Eigen::VectorXd::Zero(2 * c.harmonics + 1);
@@ -786,7 +786,7 @@ std::pair<double, double> speckledDiscErrors(double inside, double outside, int 
   constexpr double R = 24;
   const Eigen::Vector2d c(128.3, 127.6);
   const ImageGeometry g;
-  ContourConfig config;
+  ContourParameters config;
   config.edge_fit.iterations = edge_fit_iterations;
   cv::Mat1f mean(g.height, g.width);
   for (int v = 0; v < g.height; ++v)
@@ -854,7 +854,7 @@ TEST(PolarContour, HalfWayLevelOfABlurredDiscIsCorrectedForItsCurvature) {
     }
   IntensityMaps maps{J, FloatImage(g)};
   cv::GaussianBlur(J.pixels, maps.smoothed.pixels, cv::Size(), kSigma, kSigma, cv::BORDER_REPLICATE);
-  ContourConfig config;
+  ContourParameters config;
   config.smoothing_px = kSigma;
   config.psf_sigma_px = 0;
   config.min_radius_px = 2;

@@ -36,7 +36,7 @@ TEST(SectionTracker, AnImageWithoutAnObjectReportsNoInitialCircle) {
   // a contour that failed on low contrast: no contour was started at all.
   const ImageGeometry g;
   const BScan uniform(cv::Mat1b(g.height, g.width, uchar(120)), g);
-  SectionTracker tracker{ContourConfig{}};
+  SectionTracker tracker{ContourParameters{}};
   EllipsoidNormalModel model = sphereModel();
   const SectionMeasurement m = tracker.measure(uniform, vpHomogeneousMatrix(), model);
   EXPECT_EQ(m.report.status, ContourStatus::no_initial_circle) << m.report.message;
@@ -47,7 +47,7 @@ TEST(SectionTracker, AnImageWithoutAnObjectReportsNoInitialCircle) {
 
 TEST(SectionTracker, SegmentsColdThenTracks) {
   const BScan image = discScan(40, 180, 30);
-  SectionTracker tracker{ContourConfig{}};
+  SectionTracker tracker{ContourParameters{}};
   EllipsoidNormalModel model = sphereModel();
   const SectionMeasurement first = tracker.measure(image, vpHomogeneousMatrix(), model);
   ASSERT_TRUE(first.ok()) << first.report.message;

@@ -8,10 +8,13 @@
 namespace usvs {
 
 /** A B-mode image: 8-bit log-compressed echo amplitude, height × width, with the
- *  geometry that maps its pixels to the probe plane. */
+ *  geometry that maps its pixels to the probe plane, and which of its pixels are scan. */
 struct BScan {
   cv::Mat1b pixels;
   ImageGeometry geometry;
+  /** Empty: every pixel is scan. Else the size of pixels, 255 where the pixel is part of the scan
+   *  (inside the ultrasound region and sector), 0 outside it (black surroundings, overlays, text). */
+  cv::Mat1b scan;
 
   BScan() = default;
   explicit BScan(const ImageGeometry& g) : pixels(g.height, g.width, uchar(0)), geometry(g) {}

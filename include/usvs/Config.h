@@ -181,16 +181,18 @@ struct FaultConfig {
 };
 
 /** The least-squares edge fit that refines the converged contour on the unsmoothed
- *  intensity (PolarContour.h, eq. E). */
-struct EdgeFitConfig {
+ *  intensity (PolarContour.h, eq. E), in pixels of the B-scan it runs on. */
+struct EdgeFitParameters {
   int iterations = 3;        ///< Gauss–Newton iterations after each convergence (0: no edge fit)
   double sigma_px = 0.7;     ///< σ_e of the erf edge profile the fit matches [px]
   double noise_floor = 1.5;  ///< ε: weights 1/(|μ| + ε|c_out − c_in|)², in units of the contrast
 };
 
-/** The polar Fourier active contour of the segmentation (paper eqs. 4–7, PolarContour.h)
- *  and its preprocessing (Preprocessing.h). Lengths in pixels of the B-scan. */
-struct ContourConfig {
+/** The polar Fourier active contour (paper eqs. 4–7, PolarContour.h) and its preprocessing
+ *  (Preprocessing.h) for B-scans of one pixel size: every length in pixels. Made from the
+ *  config by ContourConfig::inPixels(); the defaults are those of ContourConfig at 0.2 mm
+ *  pixels. The weights of E_int multiply the Fourier coefficients per step: no unit. */
+struct ContourParameters {
   int harmonics = 8;  ///< h: ρ(u) = q0 + Σ_{k=1..h} q_k cos ku + q_{k+h} sin ku
   int samples = 64;   ///< N: contour samples of the Fourier projection of the force (≥ 4h)
   IntensityKind intensity =
@@ -200,9 +202,9 @@ struct ContourConfig {
   double psf_sigma_px =
       0.55;  ///< σ of the image's own blur of the power, |PSF|² in-plane (RMS of lateral and axial) [px]
   double region_weight_px = 3.0;      ///< w: radial speed of the region force at full contrast [px per step]
-  double length_weight = 1e-4;        ///< α_s of E_int (length, eq. 5) [1/px per step]
-  double curvature_weight = 1e-5;     ///< β_s of E_int (curvature, eq. 5) [px per step]
-  double area_weight = 0.0;           ///< λ_a of the area term λ_a·S (> 0 shrinks, a balloon) [1/px per step]
+  double length_weight = 1e-4;        ///< α_s of E_int (length, eq. 5) [per step]
+  double curvature_weight = 1e-5;     ///< β_s of E_int (curvature, eq. 5) [per step]
+  double area_weight = 0.0;           ///< λ_a of the area term λ_a·S (> 0 shrinks, a balloon) [per step]
   double step = 1.0;                  ///< τ of the semi-implicit step (C/τ + K) q⁺ = (C/τ) q + Q(q)
   double band_px = 8.0;               ///< width of the bands of the region means, and of the edge probe [px]
   int mean_harmonics = 2;             ///< L: harmonics of the angular fit of the local means c_in(θ), c_out(θ)
@@ -215,7 +217,50 @@ struct ContourConfig {
   double min_edge_support = 0.7;   ///< failure when fewer contour samples see a local edge of the right sign
   double min_radius_px = 4.0;      ///< failure (collapsed) below this mean radius [px]
   double init_smoothing_px = 4.0;  ///< σ of the smoothing before the automatic (Otsu) initialisation [px]
+  EdgeFitParameters edge_fit;
+};
+
+/** The config's edge fit (key contour.edge_fit), its length in metres. */
+struct EdgeFitConfig {
+  int iterations = 3;            ///< Gauss–Newton iterations after each convergence (0: no edge fit)
+  double sigma_m = 0.14 * 1e-3;  ///< key sigma_mm: σ_e of the erf edge profile the fit matches
+  double noise_floor = 1.5;      ///< ε: weights 1/(|μ| + ε|c_out − c_in|)², in units of the contrast
+};
+
+/** The config's contour (key contour): ContourParameters with every length in metres (keys
+ *  `_mm`; the former `_px` keys load as aliases, converted with image.pixel_mm), so that one
+ *  config serves B-scans of any pixel size. Defaults are written as the reader computes them
+ *  (mm × 1e-3), so that config.yaml repeats a run bit for bit. */
+struct ContourConfig {
+  int harmonics = 8;                                ///< h
+  int samples = 64;                                 ///< N (≥ 4h)
+  IntensityKind intensity = IntensityKind::power;   ///< power | envelope | log
+  double dynamic_range_db = 50.0;                   ///< of the grey levels' log compression [dB]
+  double smoothing_m = 0.4 * 1e-3;                  ///< key smoothing_mm
+  double psf_sigma_m = 0.11 * 1e-3;                 ///< key psf_sigma_mm
+  double region_weight_m = 0.6 * 1e-3;              ///< key region_weight_mm [per step]
+  double length_weight = 1e-4;                      ///< α_s [per step]
+  double curvature_weight = 1e-5;                   ///< β_s [per step]
+  double area_weight = 0.0;                         ///< λ_a [per step]
+  double step = 1.0;                                ///< τ
+  double band_m = 1.6 * 1e-3;                       ///< key band_mm
+  int mean_harmonics = 2;                           ///< L
+  int capture_harmonics = 3;                        ///< of the capture phase
+  double capture_tolerance_m = 0.02 * 1e-3;         ///< key capture_tolerance_mm
+  double tolerance_m = 0.004 * 1e-3;                ///< key tolerance_mm
+  int max_iterations = 300;                         ///< steps before not_converged
+  ContrastKind contrast = ContrastKind::automatic;  ///< auto | dark | bright
+  double min_contrast_db = 3.0;                     ///< [dB]
+  double min_edge_support = 0.7;                    ///< fraction of the samples
+  double min_radius_m = 0.8 * 1e-3;                 ///< key min_radius_mm
+  double init_smoothing_m = 0.8 * 1e-3;             ///< key init_smoothing_mm
   EdgeFitConfig edge_fit;
+  /** Key teach_seed_px: the seed at probe.desired as a click gives it, [u, v] or [u, v, r]
+   *  [px of the desired B-scan]; empty: the automatic initial circle. */
+  std::vector<double> teach_seed_px;
+
+  /** The contour's parameters for B-scans of \p pixel_m [m] square pixels. */
+  ContourParameters inPixels(double pixel_m) const;
 };
 
 /** The whole configuration of one run. */

@@ -42,6 +42,19 @@ struct Circle {
  *     distance of the centroid to the image centre, R half the smaller image side;
  *  5. the circle at its centroid with its equivalent radius √(area/π).
  *  \return nothing when no component qualifies; \p why then says so. */
-std::optional<Circle> automaticInitialCircle(const BScan& image, const ContourConfig& config, std::string* why);
+std::optional<Circle> automaticInitialCircle(const BScan& image, const ContourParameters& config, std::string* why);
+
+/** The initial circle about a user's click \p seed_px (a point inside the object) in
+ *  \p image: its radius is the median over 32 rays from the seed of the radius of each
+ *  ray's edge. Along a ray, on the grey levels smoothed by σ = init_smoothing_px, the edge is
+ *  at the radius r that best splits the profile in two (the largest |m_out − m_in|·√(r·w)/(r + w),
+ *  the standardised step between the mean m_in over [0, r] and m_out over [r, r + w], w =
+ *  band_px), of the polarity of contour.contrast (auto: the one of most rays). Rays stop at the
+ *  image border and where the scan ends (BScan::scan). The circle's radius is 0.8 of that
+ *  median, so that it starts inside the object, and at least min_radius_px.
+ *  \return nothing when the seed lies outside the image or the scan, or no ray sees an edge;
+ *  \p why then says so. */
+std::optional<Circle> seedCircle(const BScan& image, const ContourParameters& config, const Eigen::Vector2d& seed_px,
+                                 std::string* why);
 
 }  // namespace usvs

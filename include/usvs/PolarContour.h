@@ -108,7 +108,7 @@ class PolarContour {
   static constexpr int kBandRings = 2;
 
   /** \throws InputError when samples < 4·harmonics (contour.samples). */
-  explicit PolarContour(const ContourConfig& config);
+  explicit PolarContour(const ContourParameters& config);
 
   /** Sets the curve to the circle of centre \p centre_px and radius \p radius_px [px]. */
   void initCircle(const Eigen::Vector2d& centre_px, double radius_px);
@@ -203,7 +203,7 @@ class PolarContour {
    *  centre placed at \p origin (pixels: 1, c; probe plane: pixel_m, c in metres). */
   Moments momentsAbout(const Eigen::Vector2d& origin, double scale) const;
 
-  ContourConfig config_;
+  ContourParameters config_;
   int h_, n_;
   Eigen::VectorXd theta_;            ///< θ_n, N
   Eigen::MatrixXd basis_;            ///< N × (2h+1): φ_j(θ_n)

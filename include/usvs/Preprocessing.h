@@ -24,7 +24,7 @@ struct IntensityMaps {
  *  then J is P smoothed by a Gaussian of σ = smoothing_px. */
 class Preprocessor {
  public:
-  explicit Preprocessor(const ContourConfig& config);
+  explicit Preprocessor(const ContourParameters& config);
 
   /** The intensity maps of \p image (a reference to the internal buffers, valid until the
    *  next call). */
@@ -44,6 +44,6 @@ class Preprocessor {
 /** Contrast [dB] between two mean intensities \p a, \p b of a map made by a Preprocessor
  *  of \p config (> 0 when a > b): 10 log10(a/b) for power, 20 log10(a/b) for envelope,
  *  (a − b)·D/255 for grey levels. */
-double contrastDb(const ContourConfig& config, double a, double b);
+double contrastDb(const ContourParameters& config, double a, double b);
 
 }  // namespace usvs

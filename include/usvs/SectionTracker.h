@@ -3,6 +3,7 @@
  *  The visual measurement of each frame: the cross-section segmented by the polar
  *  contour (a cold start on the first frame, tracking afterwards), its moments, the
  *  features s and their interaction matrix L from the normal model. */
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -10,6 +11,7 @@
 
 #include "usvs/BScan.h"
 #include "usvs/Config.h"
+#include "usvs/ContourInitialisation.h"
 #include "usvs/InteractionMatrix.h"
 #include "usvs/Moments.h"
 #include "usvs/PolarContour.h"
@@ -33,10 +35,11 @@ struct SectionMeasurement {
 /** Segments the object's section frame after frame and measures s and L. */
 class SectionTracker {
  public:
-  explicit SectionTracker(const ContourConfig& config);
+  explicit SectionTracker(const ContourParameters& config);
 
   /** Measures the section in \p image taken at probe pose \p wMp. The first call (and the
-   *  first after reset()) starts cold from the automatic initial circle, and resets the
+   *  first after reset()) starts cold from the automatic initial circle (or the circle of
+   *  startFrom()), and resets the
    *  model; later calls track from the previous contour. The model is updated with each
    *  contour before L is computed from it. Stage durations go to \p timer when given
    *  (preprocess, contour, moments, interaction). */
@@ -45,13 +48,23 @@ class SectionTracker {
   /** Fraction of each pixel inside the last contour (for overlaps with the truth). */
   FloatImage coverage(const ImageGeometry& geometry) const { return contour_.coverage(geometry); }
   /** Forgets the previous contour: the next frame starts cold. */
-  void reset() { tracking_ = false; }
+  void reset() {
+    tracking_ = false;
+    start_.reset();
+  }
+  /** The next cold start begins from \p circle instead of the automatic initial circle
+   *  (a user's seed); once only. */
+  void startFrom(const Circle& circle) {
+    tracking_ = false;
+    start_ = circle;
+  }
 
  private:
-  ContourConfig config_;
+  ContourParameters config_;
   Preprocessor preprocessor_;
   PolarContour contour_;
   bool tracking_ = false;
+  std::optional<Circle> start_;  ///< the seed of the next cold start, when given
 };
 
 }  // namespace usvs

@@ -94,8 +94,11 @@ class ServoLoop {
    *  simulator's bookkeeping, not part of the loop a robot would run: bench turns it off) */
   ServoLoop(const Config& config, Simulator& simulator, bool record_truth = true);
 
-  /** Learns s* at probe.desired.
-   *  \throws InputError naming probe.desired when the section cannot be segmented there. */
+  /** Learns s* at probe.desired: the contour starts from contour.teach_seed_px when given
+   *  (the user's click), else from the automatic initial circle; the servo's first frame
+   *  starts from the automatic circle in both cases.
+   *  \throws InputError naming probe.desired when the section cannot be segmented there, or
+   *  contour.teach_seed_px when no circle can be grown from that seed. */
   const Teaching& teach();
   /** Servos from probe.initial until a stop condition; teach() first. */
   RunResult run(ServoObserver* observer);
@@ -103,6 +106,9 @@ class ServoLoop {
 
  private:
   class Probe;
+  /** The initial circle of the seed [u, v, r] as given, or of [u, v] with its radius
+   *  estimated in \p image (seedCircle()). */
+  Circle teachCircle(const BScan& image, const std::vector<double>& seed_px) const;
   bool withinTolerance(const Eigen::Matrix<double, 5, 1>& e) const;
   /** v = −λ L⁺ (s − s*) through vpServo (rows weighted to metres), saturated; zero (and result's status set) when
    *  not finite. Fills r.error, r.cond_L, r.saturated. */
