@@ -30,7 +30,10 @@ volumes=volume.cache_dir=$root/build/test_volume_cache
   "$prefix/bin/usvs" features --set "$volumes" > features.json &&
   "$root/.venv/bin/python" -c "import json, sys; json.load(open(sys.argv[1]))['s_true']" features.json &&
   USVS_PYTHON="$root/.venv/bin/python" "$prefix/bin/usvs" run --out run --set "$volumes" > /dev/null &&
-  test -s run/figures/run.png) || status=1
+  test -s run/figures/run.png &&
+  PYTHONPATH="$prefix/share/usvs/python" "$root/.venv/bin/python" -c \
+    "import sys; from usvs_tools.cli import binary; sys.exit(binary().samefile(sys.argv[1]) is False)" \
+    "$prefix/bin/usvs") || status=1
 
 echo "usvs: unit tests under AddressSanitizer and UndefinedBehaviorSanitizer"
 {

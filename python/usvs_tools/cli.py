@@ -12,12 +12,25 @@ SOURCE_ROOT = Path(__file__).resolve().parents[2]
 StrPath = str | os.PathLike[str]
 
 
+#: Where the program lies relative to SOURCE_ROOT: ``build/usvs`` of a source tree, and
+#: ``PREFIX/bin/usvs`` of an installed one, whose Python tools are in ``PREFIX/share/usvs/python``.
+CANDIDATES = (Path("build") / "usvs", Path("..") / ".." / "bin" / "usvs")
+
+
 def binary() -> Path:
-    """Path of the usvs program: ``$USVS_BIN``, else ``build/usvs`` of the source tree."""
-    path = Path(os.environ.get("USVS_BIN", SOURCE_ROOT / "build" / "usvs"))
-    if not path.is_file():
-        raise FileNotFoundError(f"usvs binary not found at {path}: build it with scripts/build.sh or set USVS_BIN")
-    return path
+    """Path of the usvs program: ``$USVS_BIN``, else the source tree's ``build/usvs``, else the
+    installed tree's ``bin/usvs``."""
+    if "USVS_BIN" in os.environ:
+        path = Path(os.environ["USVS_BIN"])
+        if not path.is_file():
+            raise FileNotFoundError(f"usvs binary not found at {path} ($USVS_BIN)")
+        return path
+    for candidate in CANDIDATES:
+        path = (SOURCE_ROOT / candidate).resolve()
+        if path.is_file():
+            return path
+    tried = ", ".join(str(SOURCE_ROOT / c) for c in CANDIDATES)
+    raise FileNotFoundError(f"usvs binary not found at {tried}: build it with scripts/build.sh or set USVS_BIN")
 
 
 @dataclass
