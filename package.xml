@@ -12,6 +12,7 @@
   <depend>libopencv-dev</depend>
   <depend>eigen</depend>
   <depend>nlohmann-json-dev</depend>
+  <depend>libgdcm-dev</depend>
   <build_depend>yaml-cpp</build_depend>
   <build_depend>zlib</build_depend>
   <build_depend>libcli11-dev</build_depend>
