@@ -13,12 +13,12 @@
 #include <opencv2/imgproc.hpp>
 
 #include "commands.h"
+#include "usvs/BModeImage.h"
 #include "usvs/ContourInitialisation.h"
 #include "usvs/Error.h"
 #include "usvs/PolarContour.h"
 #include "usvs/Preprocessing.h"
 #include "usvs/RunLog.h"
-#include "usvs/VolumeIO.h"
 
 namespace usvs::app {
 namespace {
@@ -81,18 +81,24 @@ void addSegmentCommand(CLI::App& app, Action& action) {
       "segment the object in a B-mode image with the polar Fourier active contour (paper eqs. 4-7).\n"
       "Writes DIR/contour.csv (u,v per sample, pixels), DIR/features.json (features_px, moments_px,\n"
       "iterations, time_ms = preprocessing + convergence from the initial circle, the preprocessor's\n"
-      "buffers set up beforehand; status, message) and DIR/overlay.png (initial circle yellow,\n"
+      "buffers set up beforehand; status, message; pixel_mm and pixel_mm_source, image_size_px,\n"
+      "frame, frame_count, scan_region_px, scan_fraction) and DIR/overlay.png (initial circle yellow,\n"
       "contour green). Exit status: 0 segmented; 1 the\n"
       "segmentation failed (collapsed, left the image, low contrast, weak edge, not converged, not\n"
       "star-shaped: the message says which; only features.json and a red overlay.png are written);\n"
-      "2 bad input (unreadable image, bad --init, bad config).");
+      "2 bad input (unreadable image, bad --frame, bad --init, bad config).");
   auto options = std::make_shared<ConfigOptions>();
   auto image_path = std::make_shared<std::string>();
   auto init = std::make_shared<std::string>();
   auto out = std::make_shared<std::string>();
-  cmd->add_option("image", *image_path, "8-bit B-mode image (PNG; colour is converted to grey)")
+  auto frame = std::make_shared<int>(0);
+  auto write_image = std::make_shared<bool>(false);
+  cmd->add_option("image", *image_path,
+                  "B-mode image: PNG (its pixel size is the config's image.pixel_mm), or DICOM (told by its content;\n"
+                  "grey, RGB, YBR or palette, converted to grey; the pixel size and the scan part from its ultrasound\n"
+                  "region; BModeImage.h)")
       ->required()
-      ->type_name("IMAGE.png");
+      ->type_name("IMAGE");
   options->add(*cmd, true);
   cmd->add_option("--init", *init,
                   "initial circle U,V,R in pixels, or a seed point U,V whose radius is estimated from the image "
@@ -100,20 +106,17 @@ void addSegmentCommand(CLI::App& app, Action& action) {
                   "image flattened by depth, the largest region off the border nearest the centre; "
                   "ContourInitialisation.h)")
       ->type_name("U,V[,R]");
+  cmd->add_option("--frame", *frame, "frame of a multi-frame DICOM, 0-based (default 0)")->type_name("N");
+  cmd->add_flag("--write-image", *write_image,
+                "also write DIR/image.png (the grey frame the contour saw) and DIR/scan.png (its scan mask, 255 scan)");
   cmd->add_option("--out", *out, "output folder (created)")->required()->type_name("DIR");
   cmd->callback([=, &action] {
     action = [=] {
       const Config config = options->load();
-      const cv::Mat1b grey = std::filesystem::path(*image_path).extension() == ".png"
-                                 ? cv::imdecode(readPngFile(*image_path), cv::IMREAD_GRAYSCALE)
-                                 : cv::imread(*image_path, cv::IMREAD_GRAYSCALE);
-      if (grey.empty()) throw InputError("IMAGE " + *image_path, "a readable 8-bit image file (PNG)");
-      if (grey.cols < 16 || grey.rows < 16)
-        throw InputError("IMAGE " + *image_path, "an image of at least 16x16 pixels");
-      ImageGeometry geometry = config.image;
-      geometry.width = grey.cols;
-      geometry.height = grey.rows;
-      const BScan image(grey, geometry);
+      const BModeImage read = readBModeImage(*image_path, *frame, config.image.pixel_m);
+      const BScan& image = read.bscan;
+      const ImageGeometry& geometry = image.geometry;
+      const cv::Mat1b& grey = image.pixels;
       const ContourParameters parameters = config.contour.inPixels(geometry.pixel_m);
 
       Circle circle;
@@ -168,6 +171,14 @@ void addSegmentCommand(CLI::App& app, Action& action) {
       j["message"] = report.message;
       j["contrast_db"] = report.contrast_db;
       j["edge_support"] = report.edge_support;
+      j["pixel_mm"] = geometry.pixel_m * 1e3;
+      j["pixel_mm_source"] = toString(read.pixel_source);
+      j["image_size_px"] = {geometry.width, geometry.height};
+      j["frame"] = *frame;
+      j["frame_count"] = read.frame_count;
+      j["scan_region_px"] = {read.region.x, read.region.y, read.region.x + read.region.width - 1,
+                             read.region.y + read.region.height - 1};
+      j["scan_fraction"] = image.scan.empty() ? 1.0 : cv::countNonZero(image.scan) / double(image.scan.total());
       std::ofstream(dir / "features.json") << j.dump(2) << "\n";
       if (report.ok()) {
         std::ofstream csv(dir / "contour.csv");
@@ -177,6 +188,11 @@ void addSegmentCommand(CLI::App& app, Action& action) {
       }
       if (!cv::imwrite((dir / "overlay.png").string(), overlay(image, circle, contour, report.ok())))
         throw InputError("--out " + *out, "a writable folder");
+      if (*write_image) {
+        const cv::Mat1b scan = image.scan.empty() ? cv::Mat1b(grey.size(), uchar(255)) : image.scan;
+        if (!cv::imwrite((dir / "image.png").string(), grey) || !cv::imwrite((dir / "scan.png").string(), scan))
+          throw InputError("--out " + *out, "a writable folder");
+      }
       if (!report.ok()) {
         std::cerr << "usvs segment: " << *image_path << ": segmentation failed (" << toString(report.status)
                   << "): " << report.message << std::endl;
