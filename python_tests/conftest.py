@@ -34,3 +34,25 @@ def usvs(cache_dir: Path) -> Callable[..., cli.UsvsResult]:
         return cli.run_usvs(*argv, **kwargs)
 
     return run
+
+
+def pytest_terminal_summary(terminalreporter: Any) -> None:
+    """Prints the tables that tests fill with record_property("summary_row", {"table": TITLE, "row":
+    {COLUMN: TEXT}}), one row per test (under pytest-xdist too: user properties travel with the reports)."""
+    tables: dict[str, list[dict[str, str]]] = {}
+    for status in ("passed", "failed"):
+        for report in terminalreporter.stats.get(status, []):
+            if getattr(report, "when", None) != "call":
+                continue
+            for name, value in getattr(report, "user_properties", []):
+                if name == "summary_row":
+                    tables.setdefault(value["table"], []).append(value["row"])
+    for title, rows in tables.items():
+        columns = list(rows[0])
+        widths = [max(len(c), *(len(r.get(c, "")) for r in rows)) for c in columns]
+        terminalreporter.write_sep("-", title)
+        terminalreporter.write_line("  ".join(c.ljust(w) for c, w in zip(columns, widths, strict=True)))
+        for row in sorted(rows, key=lambda r: r[columns[0]]):
+            terminalreporter.write_line(
+                "  ".join(row.get(c, "").ljust(w) for c, w in zip(columns, widths, strict=True))
+            )
