@@ -277,6 +277,27 @@ GreyFrame dicomFrame(const gdcm::Image& image, int frame, const std::string& pat
   return out;
 }
 
+/** Refuses a file that ends inside its Pixel Data, which GDCM reads with a warning only (and a
+ *  JPEG decoder may decode in part): the file must hold its preamble, meta information and every
+ *  data element up to the end of the Pixel Data value or of its last fragment (lengths as read). */
+void checkComplete(const gdcm::File& file, const std::string& path) {
+  const gdcm::Tag pixel_data(0x7fe0, 0x0010);
+  const gdcm::DataSet& ds = file.GetDataSet();
+  const gdcm::FileMetaInformation& header = file.GetHeader();
+  std::uintmax_t end = header.GetLength<gdcm::ExplicitDataElement>();
+  if (!header.GetPreamble().IsEmpty()) end += header.GetPreamble().GetLength();
+  const bool is_explicit = header.GetDataSetTransferSyntax().IsExplicit();
+  for (const gdcm::DataElement& de : ds.GetDES()) {
+    if (pixel_data < de.GetTag()) break;
+    end += is_explicit ? de.GetLength<gdcm::ExplicitDataElement>() : de.GetLength<gdcm::ImplicitDataElement>();
+  }
+  std::error_code ec;
+  const std::uintmax_t size = fs::file_size(path, ec);
+  if (!ec && size < end)
+    throw InputError(path, "a complete DICOM file (" + std::to_string(end) + " bytes up to the end of its Pixel Data)",
+                     std::to_string(size) + " bytes: it is truncated");
+}
+
 BModeImage readDicom(const std::string& path, int frame, double default_pixel_m) {
   gdcm::Trace::SetStream(gdcmMessages());
   gdcm::Trace::WarningOff();
@@ -290,6 +311,7 @@ BModeImage readDicom(const std::string& path, int frame, double default_pixel_m)
       throw InputError(path, "a DICOM image", "no Pixel Data (7FE0,0010)");
     throw InputError(path, "a readable DICOM image", "GDCM cannot parse it (damaged or truncated file?)");
   }
+  checkComplete(reader.GetFile(), path);
   const gdcm::DataSet& ds = reader.GetFile().GetDataSet();
   const gdcm::Image& stored = reader.GetImage();
   const unsigned* dims = stored.GetDimensions();
@@ -341,8 +363,11 @@ BModeImage readDicom(const std::string& path, int frame, double default_pixel_m)
       if (spacing.GetNumberOfValues() != 2)
         throw InputError(where, "two values (row and column spacing, mm)",
                          std::to_string(spacing.GetNumberOfValues()) + " value(s)");
-      pixel_m = squarePixel(spacing.GetValue(0), spacing.GetValue(1), 1e-3, where, "row and column spacing [mm]");
-      result.pixel_source = PixelSizeSource::pixel_spacing;
+      // 0\0 is how some writers say "unknown": the default applies then.
+      if (spacing.GetValue(0) != 0 || spacing.GetValue(1) != 0) {
+        pixel_m = squarePixel(spacing.GetValue(0), spacing.GetValue(1), 1e-3, where, "row and column spacing [mm]");
+        result.pixel_source = PixelSizeSource::pixel_spacing;
+      }
     }
   }
   ImageGeometry geometry;

@@ -14,8 +14,8 @@
  *  - PNG: 8-bit grey as it is; 16-bit samples scaled as above (b = 16); alpha ignored.
  *
  *  Pixel size, first found of: the chosen ultrasound region's PhysicalDeltaX/Y (0018,602C/602E),
- *  when both PhysicalUnitsX/YDirection (0018,6024/6026) are 3 (cm); the Pixel Spacing (0028,0030);
- *  the caller's default (the config's image.pixel_mm, always for a PNG). Pixels must be square:
+ *  when both PhysicalUnitsX/YDirection (0018,6024/6026) are 3 (cm); the Pixel Spacing (0028,0030),
+ *  unless 0\0 (unknown); the caller's default (the config's image.pixel_mm, always for a PNG). Pixels must be square:
  *  X and Y differing by more than 1 % is refused (no resampling).
  *
  *  The image keeps its full size (pixel coordinates are those of the file); the scan mask
