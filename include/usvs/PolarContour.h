@@ -1,12 +1,11 @@
 #pragma once
 /** \file PolarContour.h
- *  The polar Fourier active contour of the paper (Mebarki, Krupa, Collewet, MICCAI 2008,
- *  eqs. 4–7; ../shared/method.md, "Polar active contour") that segments the cross-section
- *  in each B-scan.
- *
- *  The curve, in pixel coordinates (u, v) of the B-scan (eq. 4):
+ *  The snake of the paper (Mebarki, Krupa, Collewet, MICCAI 2008, eqs. 4–7;
+ *  ../shared/method.md, "Polar active contour") that segments the cross-section in each
+ *  B-scan: the evolution of a polar Fourier curve (FourierCurve.h, eq. 4)
  *    x(θ) = c + ρ(θ)(cos θ, sin θ),  ρ(θ) = q0 + Σ_{k=1..h} q_k cos kθ + q_{k+h} sin kθ,
- *  with the centre c fixed during an evolution and q ∈ R^(2h+1) [px].
+ *  in pixel coordinates, the centre c fixed during an evolution, q ∈ R^(2h+1) [px], sampled
+ *  at N angles θ_n.
  *  It evolves by C q̇ + K q = Q(q) (eq. 7), integrated semi-implicitly with step τ:
  *    (C/τ + K) q⁺ = (C/τ) q + Q(q), elementwise,
  *  - C_j = ∫φ_j² dθ (2π for q0, π otherwise): unit viscosity, so Q_j/C_j is the Fourier
@@ -41,34 +40,17 @@
  *    a partial time-gain compensation leaves), which would otherwise move the half-way
  *    level off the boundary where the trend is strong: a centroid bias in depth, and a
  *    capture of the darker deep tissue by a dark object's contour.
- *
- *  The edge fit (eq. E), after each convergence (edge_fit.iterations Gauss–Newton steps):
- *  the region force above reads J, smoothed over σ_b, at one point per sample, so the
- *  speckle's variance, larger on the bright side of the edge, pulls the crossing towards it,
- *  and the smoothing spreads the edge, which costs precision. The fit matches an erf edge of
- *  width σ_e to the unsmoothed intensity P along M = 4N rays ψ_m = πm/(2N) (about one per
- *  pixel of the boundary):
- *    μ_m(t) = c_in + (c_out − c_in) Φ((t − δ_m)/σ_e),  t the distance along the ray from ρ(ψ_m),
- *    Δq = argmin Σ_m Σ_k w_mk (P(x(ψ_m) + t_k e_m) − μ_m(t_k))²  linearised in δ_m = Σ_j φ_j(ψ_m) Δq_j,
- *    w_mk = 1/(|μ_m(t_k)| + ε |c_out − c_in|)²                                            (eq. E)
- *  on t_k ∈ [−2σ_e, 2σ_e] by 0.5 px, with c_in, c_out the local means of the converged curve
- *  (ε = noise_floor).
- *  The weights follow the speckle's standard deviation (proportional to the mean power),
- *  floored by ε: ε → 0 (the weights of exponential speckle) is unbiased only for an edge that
- *  is exactly an erf, and weighs its dark tail most; ε = 1.5 (the default) keeps most of the
- *  gain in spread and little of the tail's weight (docs/accuracy.md).
- *
- *  Between frames the centre is moved to the curve's centroid and ρ resampled there
- *  (recentre). A curve star-shaped about its current centre (ρ > 0) is always usable: if it
- *  is not star-shaped about the centroid, the centre moves only part of the way. */
+ *  After each convergence the edge fit (EdgeFit.h, eq. E) refines the curve on the
+ *  unsmoothed intensity, with the local means of the converged curve. */
 #include <string>
 #include <vector>
 
-#include <Eigen/Cholesky>
 #include <Eigen/Core>
 
 #include "usvs/BScan.h"
 #include "usvs/Config.h"
+#include "usvs/EdgeFit.h"
+#include "usvs/FourierCurve.h"
 #include "usvs/Moments.h"
 #include "usvs/Preprocessing.h"
 
@@ -99,7 +81,7 @@ struct ContourReport {
   bool ok() const { return status == ContourStatus::converged; }
 };
 
-/** The polar Fourier snake: its state (centre c, coefficients q) and its evolution. */
+/** The polar Fourier snake: its curve (centre c, coefficients q) and its evolution. */
 class PolarContour {
  public:
   /** Equal-area radial samples per ray of the interior mean c_in in the capture phase. */
@@ -107,14 +89,22 @@ class PolarContour {
   /** Equal-area radial samples per ray of each band mean (c_in and c_out, local means). */
   static constexpr int kBandRings = 2;
 
+  /** The work buffers of a step, on the N samples θ_n (Q on the 2h + 1 coefficients). */
+  struct Workspace {
+    Eigen::VectorXd rho, drho, ddrho;  ///< ρ, dρ/dθ, d²ρ/dθ² [px, px/rad, px/rad²]
+    Eigen::VectorXd offset;            ///< b, the half-level offset inside the curve (eq. B) [px]
+    Eigen::VectorXd cin, cout;         ///< the region means c_in, c_out [intensity of J]
+    Eigen::VectorXd force;             ///< F, the region force along the ray [px per step]
+    Eigen::VectorXd Q;                 ///< Q_j, its Fourier projection
+  };
+
   /** \throws InputError when samples < 4·harmonics (contour.samples). */
   explicit PolarContour(const ContourParameters& config);
 
   /** Sets the curve to the circle of centre \p centre_px and radius \p radius_px [px]. */
-  void initCircle(const Eigen::Vector2d& centre_px, double radius_px);
-
+  void initCircle(const Eigen::Vector2d& centre_px, double radius_px) { curve_.initCircle(centre_px, radius_px); }
   /** Sets the curve to centre \p centre_px and coefficients \p q (size 2h + 1) [px]. */
-  void set(const Eigen::Vector2d& centre_px, const Eigen::VectorXd& q);
+  void set(const Eigen::Vector2d& centre_px, const Eigen::VectorXd& q) { curve_.set(centre_px, q); }
 
   /** Steps (eq. 7, local means, on the smoothed J of \p maps) until the RMS radial motion
    *  √(mean_θ Δρ²) is below tolerance_px, fits the edge (eq. E, on the unsmoothed P), then
@@ -131,40 +121,26 @@ class PolarContour {
    *  not_star_shaped when the curve crosses its own centre. */
   ContourReport track(const IntensityMaps& maps);
 
-  /** Moves c towards the centroid g of the curve and resamples ρ about the new centre
-   *  (exact ray crossings by Newton, projected on the h harmonics). The new centre is
-   *  c + t(g − c) for the largest t ∈ {1, ½, ¼, 0} about which the curve is star-shaped
-   *  with margin: dφ/dψ ≥ 0.1 for the polar angle φ about the new centre along the curve
-   *  parameter ψ, checked on 4N samples. Returns false, leaving the curve as it was, only
-   *  when the curve is unusable: ρ ≤ 0 somewhere (it crosses its own centre). */
-  bool recentre();
+  /** FourierCurve::recentre(): false when the curve crosses its own centre. */
+  bool recentre() { return curve_.recentre(); }
 
-  /** ρ(θ) [px]. */
-  double rho(double theta) const;
-  const Eigen::Vector2d& centre() const { return centre_; }
-  const Eigen::VectorXd& q() const { return q_; }
-  int harmonics() const { return h_; }
-  /** Angles θ_n = 2πn/N of the contour samples [rad]. */
-  const Eigen::VectorXd& angles() const { return theta_; }
-
-  /** The N contour samples x(θ_n) in pixels (u, v). */
-  std::vector<Eigen::Vector2d> pointsPx() const;
-  /** The N contour samples in the probe plane (x, y) [m]. */
-  std::vector<Eigen::Vector2d> pointsProbe(const ImageGeometry& geometry) const;
-  /** Centroid of the curve itself (exact quadrature of the polar area integrals) [px]. */
-  Eigen::Vector2d centroidPx() const;
-  /** Moments of the region the curve encloses, exact (polar integrals of the Fourier
-   *  curve, not of the N-gon of its samples, which is ~(2π/N)²/6 smaller: −0.16 % of the
-   *  area at N = 64), in pixel coordinates [px^(2+i+j)]. */
-  Moments momentsPx() const;
-  /** The same moments in the probe plane [m^(2+i+j)]. */
-  Moments momentsProbe(const ImageGeometry& geometry) const;
-  /** Fraction of each pixel inside the curve (its 4N-gon, 4 × 4 supersampled), for overlaps. */
-  FloatImage coverage(const ImageGeometry& geometry) const;
+  /** The curve (FourierCurve.h); the accessors below are its own. */
+  const FourierCurve& curve() const { return curve_; }
+  double rho(double theta) const { return curve_.rho(theta); }
+  const Eigen::Vector2d& centre() const { return curve_.centre(); }
+  const Eigen::VectorXd& q() const { return curve_.q(); }
+  int harmonics() const { return curve_.harmonics(); }
+  const Eigen::VectorXd& angles() const { return curve_.angles(); }
+  std::vector<Eigen::Vector2d> pointsPx() const { return curve_.pointsPx(); }
+  std::vector<Eigen::Vector2d> pointsProbe(const ImageGeometry& geometry) const { return curve_.pointsProbe(geometry); }
+  Eigen::Vector2d centroidPx() const { return curve_.centroidPx(); }
+  Moments momentsPx() const { return curve_.momentsPx(); }
+  Moments momentsProbe(const ImageGeometry& geometry) const { return curve_.momentsProbe(geometry); }
+  FloatImage coverage(const ImageGeometry& geometry) const { return curve_.coverage(geometry); }
 
  private:
-  /** Which region means the force balances: c_in over the interior (capture) or in a band (local); see the file
-   * comment. */
+  /** Which region means the force balances: c_in over the interior (capture) or in a band
+   *  (local); see the file comment. */
   enum class Means { capture, local };
 
   /** Steps until the RMS radial motion is below \p tolerance_px or max_iterations;
@@ -172,64 +148,42 @@ class PolarContour {
   int evolve(const FloatImage& J, Means means, double tolerance_px, bool& moving);
   /** One semi-implicit step with the given means; returns the RMS radial motion [px]. */
   double step(const FloatImage& J, Means means);
-  /** edge_fit.iterations Gauss–Newton steps of the edge fit (eq. E) on \p maps. */
+  /** ρ(θ_n) into work.rho [px]. */
+  void sampleRho(Workspace& work) const;
+  /** The radial offsets b(θ_n) of the half-way level inside the curve (eq. B) into
+   *  work.offset, for work.rho [px]: b = ½σ_b²κ/cos γ, κ the curvature of the curve, γ the
+   *  angle between its normal and the ray; clamped to [−σ_b, σ_b]. */
+  void halfLevelOffsets(Workspace& work) const;
+  /** The means c_in(θ_n), c_out(θ_n) into work.cin, work.cout, for work.rho. */
+  void regionMeans(const FloatImage& J, Means means, Workspace& work) const;
+  /** The region force F(θ_n) into work.force, from work.rho, offset, cin, cout. */
+  void regionForce(const FloatImage& J, Workspace& work) const;
+  /** Q_j = Σ_n F(θ_n) φ_j(θ_n) 2π/N into work.Q; in the capture phase only q0 and the first
+   *  capture_harmonics keep their Q. */
+  void projectForce(Means means, Workspace& work) const;
+  /** q ← q⁺ of (C/τ + K) q⁺ = (C/τ) q + Q, the motion limited to w RMS; returns the RMS
+   *  radial motion [px]. */
+  double semiImplicitStep(const Eigen::VectorXd& Q);
+  /** Fits the edge (eq. E) on the unsmoothed P with the local means of the curve. */
   void fitEdge(const IntensityMaps& maps);
-  /** A = Σ_m w_m φ(ψ_m) φ(ψ_m)ᵀ over the 4N dense angles ((2h+1)², from the 4h+1
-   *  trigonometric sums of \p w rather than the 4N × (2h+1)² products). */
-  void gramOfWeights(const Eigen::VectorXd& w, Eigen::MatrixXd& A) const;
-  /** The radial offsets b(θ_n) of the half-way level inside the curve (eq. B) into offset_,
-   *  for rho_ [px]: b = ½σ_b²κ/cos γ, κ the curvature of the curve, γ the angle between
-   *  its normal and the ray; clamped to [−σ_b, σ_b]. */
-  void halfLevelOffsets() const;
-  /** The means c_in(θ_n), c_out(θ_n) into cin_, cout_ (N each), for rho_. */
-  void regionMeans(const FloatImage& J, Means means) const;
   /** Fraction of samples where J one half-band inside and outside differ with the sign
-   *  of c_in − c_out. */
-  double edgeSupport(const FloatImage& J, double polarity) const;
+   *  of c_in − c_out, for work.rho. */
+  double edgeSupport(const FloatImage& J, double polarity, const Workspace& work) const;
   /** The polarity sign(c_in − c_out) the force uses: measured, or fixed by contrast. */
   double polarity(double c_in, double c_out) const;
-  /** ρ(ψ) and dρ/dψ [px, px/rad] at any angle (complex recurrence of e^(ikψ)). */
-  void evaluate(double psi, double& rho, double& drho) const;
-  /** Distance from \p c along the unit ray \p e to the curve, the crossing refined by
-   *  Newton from the curve parameter \p psi [px]. */
-  double rayToCurve(const Eigen::Vector2d& c, const Eigen::Vector2d& e, double psi) const;
-  /** Whether the curve is star-shaped about \p c with margin (recentre()), from the dense
-   *  samples rho_dense_, drho_dense_. */
-  bool starShapedAbout(const Eigen::Vector2d& c) const;
-  /** ρ about the new centre \p c on the N rays θ_n, the curve being star-shaped about it. */
-  Eigen::VectorXd resampleAbout(const Eigen::Vector2d& c) const;
-  ContourReport check(const FloatImage& J, int iterations, bool moving) const;
-  /** Moments of the enclosed region, the curve scaled by \p scale about its centre and the
-   *  centre placed at \p origin (pixels: 1, c; probe plane: pixel_m, c in metres). */
-  Moments momentsAbout(const Eigen::Vector2d& origin, double scale) const;
+  /** The status of the curve reached after \p iterations steps (\p moving: the last one
+   *  above tolerance). */
+  ContourReport check(const FloatImage& J, int iterations, bool moving, Workspace& work) const;
 
   ContourParameters config_;
-  int h_, n_;
-  Eigen::VectorXd theta_;            ///< θ_n, N
-  Eigen::MatrixXd basis_;            ///< N × (2h+1): φ_j(θ_n)
-  Eigen::MatrixXd dense_;            ///< 4N × (2h+1): φ_j(ψ_m), ψ_m = 2πm/(4N)
-  Eigen::MatrixXd dense_d_;          ///< 4N × (2h+1): dφ_j/dψ (ψ_m)
-  Eigen::MatrixXd basis_d_;          ///< N × (2h+1): dφ_j/dθ (θ_n)
-  Eigen::MatrixXd basis_dd_;         ///< N × (2h+1): d²φ_j/dθ² (θ_n)
+  FourierCurve curve_;
+  EdgeFit edge_fit_;
   Eigen::MatrixXd mean_basis_;       ///< N × (2L+1): the Fourier basis of order L of the local means
   Eigen::MatrixXd mean_projection_;  ///< (2L+1) × N: least-squares coefficients of N values in mean_basis_
   double blur_variance_;             ///< σ_b² = psf_sigma_px² + smoothing_px² [px²] (eq. B)
-  Eigen::VectorXd edge_t_;           ///< t_k: the edge fit's offsets along a ray [px]
-  Eigen::VectorXd edge_Phi_;         ///< Φ(t_k/σ_e)
-  Eigen::VectorXd edge_dPhi_;        ///< dΦ(t/σ_e)/dt at t_k [1/px]
   Eigen::VectorXd c_over_tau_;       ///< C_j/τ
   Eigen::VectorXd lhs_;              ///< C_j/τ + K_j
-  Eigen::Vector2d centre_{0, 0};
-  Eigen::VectorXd q_;
-  // Work buffers (no allocation per step).
-  mutable Eigen::VectorXd rho_, drho_, ddrho_, offset_, force_, Q_, cin_, cout_, rho_dense_, drho_dense_;
-  // The edge fit's rays are the dense angles ψ_m of dense_ (4N).
-  Eigen::VectorXd edge_num_, edge_den_;  ///< per ray: Σ_k w r ∂μ/∂δ, Σ_k w (∂μ/∂δ)²
-  Eigen::MatrixXd dense_2h_;             ///< 4N × (4h+1): the Fourier basis of order 2h on the same angles
-  mutable Eigen::VectorXd edge_sums_;    ///< 4h+1 trigonometric sums of gramOfWeights()
-  Eigen::MatrixXd edge_normal_;          ///< dense_ᵀ diag(den) dense_ + ridge
-  Eigen::VectorXd edge_rhs_;             ///< dense_ᵀ num
-  Eigen::LLT<Eigen::MatrixXd> edge_llt_;
+  Workspace work_;
 };
 
 }  // namespace usvs

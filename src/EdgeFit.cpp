@@ -1,0 +1,107 @@
+#include "usvs/EdgeFit.h"
+
+#include <cmath>
+#include <cstdlib>
+
+#include "Bilinear.h"
+
+namespace usvs {
+namespace {
+
+constexpr double kEdgeStepPx = 0.5;  ///< spacing of the samples t_k along a ray [px]
+/** Ridge of the normal equations, relative to their mean diagonal: keeps the step defined
+ *  when some rays see no data (off the image). */
+constexpr double kEdgeRidge = 1e-4;
+
+}  // namespace
+
+EdgeFit::EdgeFit(const EdgeFitParameters& parameters, int harmonics, int samples)
+    : parameters_(parameters), h_(harmonics) {
+  const double sigma_e = parameters.sigma_px;
+  const int reach = int(std::ceil(2 * sigma_e / kEdgeStepPx));
+  t_ = Eigen::VectorXd::LinSpaced(2 * reach + 1, -reach * kEdgeStepPx, reach * kEdgeStepPx);
+  Phi_ = t_.unaryExpr([&](double t) { return 0.5 * std::erfc(-t / (sigma_e * std::sqrt(2.0))); });
+  dPhi_ = t_.unaryExpr(
+      [&](double t) { return std::exp(-0.5 * t * t / (sigma_e * sigma_e)) / (sigma_e * std::sqrt(2 * M_PI)); });
+  dense_2h_ = fourierBasis(4 * samples, 2 * h_, false);
+  for (Eigen::VectorXd* v : {&data_.num, &data_.den}) v->resize(4 * samples);
+}
+
+void EdgeFit::linearise(const cv::Mat1f& P, const Eigen::VectorXd& c_in, const Eigen::VectorXd& c_out,
+                        const FourierCurve& curve, EdgeFitData& data) const {
+  const double W = P.cols - 1.0, H = P.rows - 1.0;
+  const Eigen::MatrixXd& dense = curve.dense();
+  const Eigen::Vector2d& centre = curve.centre();
+  const int M = int(dense.rows()), K = int(t_.size()), N = curve.samples();
+  for (int m = 0; m < M; ++m) {
+    const int n = ((m + 2) / 4) % N;  // the contour sample nearest to the ray: its local means
+    const double ci = c_in(n), d = c_out(n) - c_in(n), floor = parameters_.noise_floor * std::abs(d);
+    const double cu = dense(m, 1), su = dense(m, h_ + 1), r = data.rho(m);
+    const double u0 = centre.x() + r * cu, v0 = centre.y() + r * su;
+    // Whether the whole ray segment lies on the image (then no test per sample).
+    auto inside = [&](double t) {
+      const double u = u0 + t * cu, v = v0 + t * su;
+      return r + t > 0 && u >= 0 && v >= 0 && u < W && v < H;
+    };
+    const bool all_inside = inside(t_(0)) && inside(t_(K - 1));
+    double num = 0, den = 0;
+    for (int k = 0; k < K; ++k) {
+      if (!all_inside && !inside(t_(k))) continue;
+      const double mu = ci + d * Phi_(k), dmu = -d * dPhi_(k);  // μ and ∂μ/∂δ at δ = 0
+      const double sd = 1.0 / (std::abs(mu) + floor), w = sd * sd;
+      num += w * (interiorBilinear(P, u0 + t_(k) * cu, v0 + t_(k) * su) - mu) * dmu;
+      den += w * dmu * dmu;
+    }
+    data.num(m) = num;
+    data.den(m) = den;
+  }
+}
+
+void EdgeFit::gramOfWeights(EdgeFitData& data) const {
+  // Σ_m w_m φ_i φ_j (w = den) from the trigonometric sums C_j = Σ w cos jψ, S_j = Σ w sin jψ (j ≤ 2h):
+  // cos kψ cos lψ = ½(cos (k−l)ψ + cos (k+l)ψ), sin kψ sin lψ = ½(cos (k−l)ψ − cos (k+l)ψ),
+  // cos kψ sin lψ = ½(sin (l+k)ψ + sin (l−k)ψ).
+  data.sums.noalias() = dense_2h_.transpose() * data.den;
+  const Eigen::VectorXd& sums = data.sums;
+  const int h2 = 2 * h_;
+  auto C = [&](int j) { return sums(std::abs(j)); };
+  auto S = [&](int j) { return j == 0 ? 0.0 : j > 0 ? sums(h2 + j) : -sums(h2 - j); };
+  Eigen::MatrixXd& A = data.normal;
+  A.resize(2 * h_ + 1, 2 * h_ + 1);
+  A(0, 0) = C(0);
+  for (int k = 1; k <= h_; ++k) {
+    A(0, k) = A(k, 0) = C(k);
+    A(0, k + h_) = A(k + h_, 0) = S(k);
+    for (int l = 1; l <= h_; ++l) {
+      A(k, l) = 0.5 * (C(k - l) + C(k + l));
+      A(k + h_, l + h_) = 0.5 * (C(k - l) - C(k + l));
+      A(k, l + h_) = A(l + h_, k) = 0.5 * (S(l + k) + S(l - k));
+    }
+  }
+}
+
+bool EdgeFit::gaussNewtonStep(const cv::Mat1f& P, const Eigen::VectorXd& c_in, const Eigen::VectorXd& c_out,
+                              const FourierCurve& curve, EdgeFitData& data) const {
+  data.rho.noalias() = curve.dense() * curve.q();
+  linearise(P, c_in, c_out, curve, data);
+  gramOfWeights(data);
+  const double trace = data.normal.trace();
+  if (!(trace > 0)) return false;  // no contrast, or no ray on the image: nothing to fit
+  data.normal.diagonal().array() += kEdgeRidge * trace / data.normal.rows();
+  data.rhs.noalias() = curve.dense().transpose() * data.num;
+  data.llt.compute(data.normal);
+  data.dq = data.llt.solve(data.rhs);
+  return data.llt.info() == Eigen::Success && data.dq.allFinite();
+}
+
+void EdgeFit::fit(const cv::Mat1f& P, const Eigen::VectorXd& c_in, const Eigen::VectorXd& c_out, FourierCurve& curve) {
+  for (int it = 0; it < parameters_.iterations; ++it) {
+    if (!gaussNewtonStep(P, c_in, c_out, curve, data_)) return;
+    // At most 1 px RMS of radial motion per step.
+    const double rms = FourierCurve::rmsRadial(data_.dq);
+    if (rms > 1.0) data_.dq /= rms;
+    curve.displace(data_.dq);
+  }
+}
+
+}  // namespace usvs
