@@ -3,6 +3,7 @@
  *  Bilinear interpolation of a float image at continuous pixel coordinates (u, v) [px], pixel
  *  centres at integers (private to src/: the contour and the edge fit). */
 #include <algorithm>
+#include <cmath>
 
 #include <opencv2/core.hpp>
 
@@ -27,6 +28,15 @@ inline double sampleBilinear(const cv::Mat1f& J, double u, double v) {
 inline double interiorBilinear(const cv::Mat1f& J, double u, double v) {
   const int u0 = int(u), v0 = int(v);
   return bilinear(J, u0, v0, u - u0, v - v0);
+}
+
+/** Whether (u, v) lies in the scan region \p scan (BScan::scan: empty means every pixel; else
+ *  the pixel nearest to (u, v), clamped to the image, is non-zero). */
+inline bool inScan(const cv::Mat1b& scan, double u, double v) {
+  if (scan.empty()) return true;
+  const int iu = std::clamp(int(std::lround(u)), 0, scan.cols - 1),
+            iv = std::clamp(int(std::lround(v)), 0, scan.rows - 1);
+  return scan(iv, iu) != 0;
 }
 
 }  // namespace usvs

@@ -27,8 +27,8 @@ EdgeFit::EdgeFit(const EdgeFitParameters& parameters, int harmonics, int samples
   for (Eigen::VectorXd* v : {&data_.num, &data_.den}) v->resize(4 * samples);
 }
 
-void EdgeFit::linearise(const cv::Mat1f& P, const Eigen::VectorXd& c_in, const Eigen::VectorXd& c_out,
-                        const FourierCurve& curve, EdgeFitData& data) const {
+void EdgeFit::linearise(const cv::Mat1f& P, const cv::Mat1b& scan, const Eigen::VectorXd& c_in,
+                        const Eigen::VectorXd& c_out, const FourierCurve& curve, EdgeFitData& data) const {
   const double W = P.cols - 1.0, H = P.rows - 1.0;
   const Eigen::MatrixXd& dense = curve.dense();
   const Eigen::Vector2d& centre = curve.centre();
@@ -41,9 +41,9 @@ void EdgeFit::linearise(const cv::Mat1f& P, const Eigen::VectorXd& c_in, const E
     // Whether the whole ray segment lies on the image (then no test per sample).
     auto inside = [&](double t) {
       const double u = u0 + t * cu, v = v0 + t * su;
-      return r + t > 0 && u >= 0 && v >= 0 && u < W && v < H;
+      return r + t > 0 && u >= 0 && v >= 0 && u < W && v < H && inScan(scan, u, v);
     };
-    const bool all_inside = inside(t_(0)) && inside(t_(K - 1));
+    const bool all_inside = scan.empty() && inside(t_(0)) && inside(t_(K - 1));
     double num = 0, den = 0;
     for (int k = 0; k < K; ++k) {
       if (!all_inside && !inside(t_(k))) continue;
@@ -80,10 +80,10 @@ void EdgeFit::gramOfWeights(EdgeFitData& data) const {
   }
 }
 
-bool EdgeFit::gaussNewtonStep(const cv::Mat1f& P, const Eigen::VectorXd& c_in, const Eigen::VectorXd& c_out,
-                              const FourierCurve& curve, EdgeFitData& data) const {
+bool EdgeFit::gaussNewtonStep(const cv::Mat1f& P, const cv::Mat1b& scan, const Eigen::VectorXd& c_in,
+                              const Eigen::VectorXd& c_out, const FourierCurve& curve, EdgeFitData& data) const {
   data.rho.noalias() = curve.dense() * curve.q();
-  linearise(P, c_in, c_out, curve, data);
+  linearise(P, scan, c_in, c_out, curve, data);
   gramOfWeights(data);
   const double trace = data.normal.trace();
   if (!(trace > 0)) return false;  // no contrast, or no ray on the image: nothing to fit
@@ -94,9 +94,10 @@ bool EdgeFit::gaussNewtonStep(const cv::Mat1f& P, const Eigen::VectorXd& c_in, c
   return data.llt.info() == Eigen::Success && data.dq.allFinite();
 }
 
-void EdgeFit::fit(const cv::Mat1f& P, const Eigen::VectorXd& c_in, const Eigen::VectorXd& c_out, FourierCurve& curve) {
+void EdgeFit::fit(const cv::Mat1f& P, const cv::Mat1b& scan, const Eigen::VectorXd& c_in, const Eigen::VectorXd& c_out,
+                  FourierCurve& curve) {
   for (int it = 0; it < parameters_.iterations; ++it) {
-    if (!gaussNewtonStep(P, c_in, c_out, curve, data_)) return;
+    if (!gaussNewtonStep(P, scan, c_in, c_out, curve, data_)) return;
     // At most 1 px RMS of radial motion per step.
     const double rms = FourierCurve::rmsRadial(data_.dq);
     if (rms > 1.0) data_.dq /= rms;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <sstream>
 
 #include <Eigen/Cholesky>
@@ -26,14 +27,30 @@ const ContourParameters& checkedSamples(const ContourParameters& config) {
 
 /** Mean of J over \p rings equal-area radial samples of [r0, r1] along the ray from \p c in
  *  the direction (\p cu, \p su). */
-double annulusMean(const FloatImage& J, const Eigen::Vector2d& c, double cu, double su, double r0, double r1,
+double annulusMean(const IntensityMaps& maps, const Eigen::Vector2d& c, double cu, double su, double r0, double r1,
                    int rings) {
   double s = 0;
+  int in_scan = 0;
   for (int m = 0; m < rings; ++m) {
     const double rm = std::sqrt(r0 * r0 + (m + 0.5) / rings * (r1 * r1 - r0 * r0));
-    s += sampleBilinear(J.pixels, c.x() + rm * cu, c.y() + rm * su);
+    const double u = c.x() + rm * cu, v = c.y() + rm * su;
+    if (!inScan(maps.scan, u, v)) continue;
+    s += sampleBilinear(maps.smoothed.pixels, u, v);
+    ++in_scan;
   }
-  return s / rings;
+  return in_scan > 0 ? s / in_scan : std::numeric_limits<double>::quiet_NaN();
+}
+
+/** Replaces the NaN of \p x (samples whose band lies outside the scan) by the mean of the
+ *  others; all NaN: zero. */
+void fillOutsideScan(Eigen::VectorXd& x) {
+  double sum = 0;
+  int n = 0;
+  for (double v : x)
+    if (!std::isnan(v)) sum += v, ++n;
+  const double mean = n > 0 ? sum / n : 0.0;
+  for (double& v : x)
+    if (std::isnan(v)) v = mean;
 }
 
 }  // namespace
@@ -81,7 +98,7 @@ PolarContour::PolarContour(const ContourParameters& config)
 
 void PolarContour::sampleRho(Workspace& work) const { work.rho.noalias() = curve_.basis() * curve_.q(); }
 
-void PolarContour::regionMeans(const FloatImage& J, Means means, Workspace& work) const {
+void PolarContour::regionMeans(const IntensityMaps& maps, Means means, Workspace& work) const {
   // The means skip a gap of 2σ + 1 px on each side of the curve: the blurred transition
   // would pull both means towards each other, and the half-way level off the boundary.
   const double gap = 2 * config_.smoothing_px + 1, band = config_.band_px;
@@ -94,12 +111,15 @@ void PolarContour::regionMeans(const FloatImage& J, Means means, Workspace& work
     const double r_in1 = std::max(work.rho(n) - gap, 0.0);
     const double r_in0 = means == Means::capture ? 0.0 : std::max(r_in1 - band, 0.0);
     const double r_out0 = std::max(work.rho(n), 0.0) + gap, r_out1 = r_out0 + band;
-    work.cin(n) = annulusMean(J, c, cu, su, r_in0, r_in1, means == Means::capture ? kInteriorRings : kBandRings);
-    work.cout(n) = annulusMean(J, c, cu, su, r_out0, r_out1, kBandRings);
+    work.cin(n) = annulusMean(maps, c, cu, su, r_in0, r_in1, means == Means::capture ? kInteriorRings : kBandRings);
+    work.cout(n) = annulusMean(maps, c, cu, su, r_out0, r_out1, kBandRings);
+    if (std::isnan(work.cin(n))) continue;
     const double a_in = r_in1 * r_in1 - r_in0 * r_in0;
     sum_in += a_in * work.cin(n);
     w_in += a_in;
   }
+  fillOutsideScan(work.cin);
+  fillOutsideScan(work.cout);
   if (means == Means::capture)
     work.cin.setConstant(w_in > 0 ? sum_in / w_in : 0.0);
   else
@@ -125,7 +145,8 @@ void PolarContour::halfLevelOffsets(Workspace& work) const {
   }
 }
 
-void PolarContour::regionForce(const FloatImage& J, Workspace& work) const {
+void PolarContour::regionForce(const IntensityMaps& maps, Workspace& work) const {
+  const FloatImage& J = maps.smoothed;
   const double s = polarity(work.cin.mean(), work.cout.mean()), contrast = s * (work.cin.mean() - work.cout.mean());
   const double w = config_.region_weight_px, W = J.pixels.cols - 0.5, H = J.pixels.rows - 0.5;
   const Eigen::MatrixXd& basis = curve_.basis();
@@ -134,7 +155,7 @@ void PolarContour::regionForce(const FloatImage& J, Workspace& work) const {
   for (int n = 0; n < curve_.samples(); ++n) {
     const double r = work.rho(n) - work.offset(n);
     const double u = c.x() + r * basis(n, 1), v = c.y() + r * basis(n, h + 1);
-    const bool in_image = u >= -0.5 && v >= -0.5 && u <= W && v <= H;
+    const bool in_image = u >= -0.5 && v >= -0.5 && u <= W && v <= H && inScan(maps.scan, u, v);
     const double delta = std::max(s * (work.cin(n) - work.cout(n)), 0.5 * contrast);
     const double F =
         in_image ? w * s * (sampleBilinear(J.pixels, u, v) - 0.5 * (work.cin(n) + work.cout(n))) / delta : -w;
@@ -166,16 +187,17 @@ double PolarContour::semiImplicitStep(const Eigen::VectorXd& Q) {
   return std::min(rms, w);
 }
 
-double PolarContour::step(const FloatImage& J, Means means) {
+double PolarContour::step(const IntensityMaps& maps, Means means) {
   sampleRho(work_);
   halfLevelOffsets(work_);
-  regionMeans(J, means, work_);
-  regionForce(J, work_);
+  regionMeans(maps, means, work_);
+  regionForce(maps, work_);
   projectForce(means, work_);
   return semiImplicitStep(work_.Q);
 }
 
-double PolarContour::edgeSupport(const FloatImage& J, double polarity, const Workspace& work) const {
+double PolarContour::edgeSupport(const IntensityMaps& maps, double polarity, const Workspace& work) const {
+  const cv::Mat1f& J = maps.smoothed.pixels;
   const double half = 0.5 * config_.band_px;
   const Eigen::MatrixXd& basis = curve_.basis();
   const Eigen::Vector2d& c = curve_.centre();
@@ -184,27 +206,32 @@ double PolarContour::edgeSupport(const FloatImage& J, double polarity, const Wor
   for (int n = 0; n < N; ++n) {
     const double cu = basis(n, 1), su = basis(n, h + 1);
     const double r_in = std::max(work.rho(n) - half, 0.0), r_out = work.rho(n) + half;
-    const double j_in = sampleBilinear(J.pixels, c.x() + r_in * cu, c.y() + r_in * su);
-    const double j_out = sampleBilinear(J.pixels, c.x() + r_out * cu, c.y() + r_out * su);
+    const double j_in = sampleBilinear(J, c.x() + r_in * cu, c.y() + r_in * su);
+    const double j_out = sampleBilinear(J, c.x() + r_out * cu, c.y() + r_out * su);
     support += polarity * (j_in - j_out) > 0;
   }
   return double(support) / N;
 }
 
-ContourReport PolarContour::check(const FloatImage& J, int iterations, bool moving, Workspace& work) const {
+ContourReport PolarContour::check(const IntensityMaps& maps, int iterations, bool moving, Workspace& work) const {
+  const FloatImage& J = maps.smoothed;
   ContourReport r;
   r.iterations = iterations;
   sampleRho(work);
-  regionMeans(J, Means::capture, work);
+  regionMeans(maps, Means::capture, work);
   const double c_in = work.cin(0), c_out = work.cout.mean();
   r.contrast_db = contrastDb(config_, c_in, c_out);
-  r.edge_support = edgeSupport(J, polarity(c_in, c_out), work);
+  r.edge_support = edgeSupport(maps, polarity(c_in, c_out), work);
   std::ostringstream msg;
   msg.precision(3);
   const double mean_rho = curve_.q()(0), min_rho = work.rho.minCoeff();
   // A sample within 1 px of the border: the object is cut by it (the force keeps the curve in).
-  int outside = 0;
-  for (const Eigen::Vector2d& p : curve_.pointsPx()) outside += J.geometry.borderDistance(p) < 0.5;
+  // A sample outside the scan region: the object is cut by the scan's edge.
+  int outside = 0, outside_scan = 0;
+  for (const Eigen::Vector2d& p : curve_.pointsPx()) {
+    outside += J.geometry.borderDistance(p) < 0.5;
+    outside_scan += !inScan(maps.scan, p.x(), p.y());
+  }
   const bool wrong_polarity = (config_.contrast == ContrastKind::dark && r.contrast_db > 0) ||
                               (config_.contrast == ContrastKind::bright && r.contrast_db < 0);
   if (mean_rho < config_.min_radius_px) {
@@ -214,6 +241,9 @@ ContourReport PolarContour::check(const FloatImage& J, int iterations, bool movi
     r.status = ContourStatus::left_image;
     msg << outside << " of " << curve_.samples() << " contour samples lie on or outside the border of the "
         << J.pixels.cols << "x" << J.pixels.rows << " image";
+  } else if (outside_scan > 0) {
+    r.status = ContourStatus::left_image;
+    msg << outside_scan << " of " << curve_.samples() << " contour samples lie outside the scan region of the image";
   } else if (min_rho <= 0) {
     r.status = ContourStatus::collapsed;
     msg << "contour collapsed: it crosses its centre (smallest radius " << min_rho << " px)";
@@ -238,11 +268,11 @@ ContourReport PolarContour::check(const FloatImage& J, int iterations, bool movi
   return r;
 }
 
-int PolarContour::evolve(const FloatImage& J, Means means, double tolerance_px, bool& moving) {
+int PolarContour::evolve(const IntensityMaps& maps, Means means, double tolerance_px, bool& moving) {
   int it = 0;
   moving = true;
   while (moving && it < config_.max_iterations && curve_.q()(0) >= config_.min_radius_px) {
-    moving = step(J, means) >= tolerance_px;
+    moving = step(maps, means) >= tolerance_px;
     ++it;
   }
   return it;
@@ -252,20 +282,20 @@ void PolarContour::fitEdge(const IntensityMaps& maps) {
   // The local means of the converged curve: the fit moves it by a fraction of a pixel, far
   // less than the gap of the bands from the curve.
   sampleRho(work_);
-  regionMeans(maps.smoothed, Means::local, work_);
-  edge_fit_.fit(maps.linear.pixels, work_.cin, work_.cout, curve_);
+  regionMeans(maps, Means::local, work_);
+  edge_fit_.fit(maps.linear.pixels, maps.scan, work_.cin, work_.cout, curve_);
 }
 
 ContourReport PolarContour::converge(const IntensityMaps& maps) {
   bool moving = true;
-  const int it = evolve(maps.smoothed, Means::local, config_.tolerance_px, moving);
+  const int it = evolve(maps, Means::local, config_.tolerance_px, moving);
   if (!moving) fitEdge(maps);
-  return check(maps.smoothed, it, moving, work_);
+  return check(maps, it, moving, work_);
 }
 
 ContourReport PolarContour::segment(const IntensityMaps& maps) {
   bool moving = true;
-  const int capture = evolve(maps.smoothed, Means::capture, config_.capture_tolerance_px, moving);
+  const int capture = evolve(maps, Means::capture, config_.capture_tolerance_px, moving);
   ContourReport r = track(maps);
   r.iterations += capture;
   return r;

@@ -20,11 +20,19 @@ Preprocessor::Preprocessor(const ContourParameters& config)
 const IntensityMaps& Preprocessor::intensity(const BScan& image) {
   cv::LUT(image.pixels, lut_, maps_.linear.pixels);
   maps_.linear.geometry = maps_.smoothed.geometry = image.geometry;
+  maps_.scan = image.scan;
+  if (!image.scan.empty()) maps_.linear.pixels.setTo(0, image.scan == 0);
   if (sigma_px_ > 0)
     cv::GaussianBlur(maps_.linear.pixels, maps_.smoothed.pixels, cv::Size(taps_, taps_), sigma_px_, sigma_px_,
                      cv::BORDER_REPLICATE);
   else
     maps_.linear.pixels.copyTo(maps_.smoothed.pixels);
+  if (!image.scan.empty() && sigma_px_ > 0) {
+    image.scan.convertTo(mask_, CV_32F, 1.0 / 255);
+    cv::GaussianBlur(mask_, mask_smoothed_, cv::Size(taps_, taps_), sigma_px_, sigma_px_, cv::BORDER_REPLICATE);
+    cv::divide(maps_.smoothed.pixels, cv::max(mask_smoothed_, 1e-6f), maps_.smoothed.pixels);
+    maps_.smoothed.pixels.setTo(0, image.scan == 0);
+  }
   return maps_;
 }
 

@@ -871,3 +871,53 @@ TEST(PolarContour, HalfWayLevelOfABlurredDiscIsCorrectedForItsCurvature) {
   EXPECT_LT(std::abs(area_error), 0.005);
   EXPECT_LT((centroid - c).norm(), 0.02);
 }
+
+namespace {
+
+/** The area [px²] of the contour segmented in \p image from a circle of radius 40 at the
+ *  image centre, or −1 when it fails. */
+double segmentedArea(const BScan& image) {
+  const ContourParameters c;
+  Preprocessor pre(c);
+  PolarContour contour(c);
+  contour.initCircle({128, 128}, 40);
+  return contour.segment(pre.intensity(image)).ok() ? contour.momentsPx().m00 : -1;
+}
+
+}  // namespace
+
+TEST(PolarContourScan, PixelsOutsideTheScanDoNotActOnTheCurve) {
+  // A dark disc of radius 30; 6 px beyond its right edge the scan ends, and outside it lies an
+  // overlay of saturated white (text, a colour bar). Marked as outside the scan, the overlay
+  // leaves the curve where the disc alone puts it; unmarked, it pulls the outside means up.
+  const BScan clean = discImage(40, 140, 30);
+  const double reference = segmentedArea(clean);
+  ASSERT_GT(reference, 0);
+  BScan overlaid = clean;
+  overlaid.pixels = clean.pixels.clone();
+  overlaid.pixels.colRange(164, overlaid.pixels.cols).setTo(255);
+  BScan masked = overlaid;
+  masked.scan = cv::Mat1b(clean.pixels.size(), uchar(255));
+  masked.scan.colRange(164, masked.scan.cols).setTo(0);
+  const double with_mask = segmentedArea(masked), without_mask = segmentedArea(overlaid);
+  ASSERT_GT(with_mask, 0);
+  EXPECT_NEAR(with_mask / reference, 1.0, 0.01) << "with the scan mask";
+  EXPECT_GT(std::abs(without_mask / reference - 1.0), 2 * std::abs(with_mask / reference - 1.0))
+      << "the overlay should disturb the curve when it is not marked outside the scan: " << without_mask << " vs "
+      << reference;
+}
+
+TEST(PolarContourScan, ACurveReachingOutsideTheScanHasLeftTheImage) {
+  // The scan ends inside the disc: the object is cut by the scan's edge, as by the image's.
+  BScan image = discImage(40, 140, 30);
+  image.scan = cv::Mat1b(image.pixels.size(), uchar(255));
+  image.scan.colRange(150, image.scan.cols).setTo(0);
+  image.pixels.colRange(150, image.pixels.cols).setTo(0);
+  const ContourParameters c;
+  Preprocessor pre(c);
+  PolarContour contour(c);
+  contour.initCircle({128, 128}, 20);
+  const ContourReport r = contour.segment(pre.intensity(image));
+  EXPECT_EQ(r.status, ContourStatus::left_image) << r.message;
+  EXPECT_NE(r.message.find("outside the scan region"), std::string::npos) << r.message;
+}

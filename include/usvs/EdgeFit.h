@@ -43,21 +43,23 @@ class EdgeFit {
   EdgeFit(const EdgeFitParameters& parameters, int harmonics, int samples);
 
   /** edge_fit.iterations Gauss–Newton steps moving \p curve towards the edges of \p P, with
-   *  the local means \p c_in, \p c_out at the curve's N samples. Stops early when no ray
+   *  the local means \p c_in, \p c_out at the curve's N samples; samples outside the scan
+   *  region \p scan (BScan::scan, empty: all) are left out. Stops early when no ray
    *  sees a contrast on the image or the normal equations are singular. */
-  void fit(const cv::Mat1f& P, const Eigen::VectorXd& c_in, const Eigen::VectorXd& c_out, FourierCurve& curve);
+  void fit(const cv::Mat1f& P, const cv::Mat1b& scan, const Eigen::VectorXd& c_in, const Eigen::VectorXd& c_out,
+           FourierCurve& curve);
 
  private:
   /** The linearised residuals of ray m into data.num(m), data.den(m), from the dense
    *  samples data.rho. */
-  void linearise(const cv::Mat1f& P, const Eigen::VectorXd& c_in, const Eigen::VectorXd& c_out,
+  void linearise(const cv::Mat1f& P, const cv::Mat1b& scan, const Eigen::VectorXd& c_in, const Eigen::VectorXd& c_out,
                  const FourierCurve& curve, EdgeFitData& data) const;
   /** A = Σ_m den_m φ(ψ_m) φ(ψ_m)ᵀ over the 4N dense angles into data.normal ((2h+1)², from
    *  the 4h+1 trigonometric sums of data.den rather than the 4N × (2h+1)² products). */
   void gramOfWeights(EdgeFitData& data) const;
   /** One Gauss–Newton step into data.dq; false when there is nothing to fit. */
-  bool gaussNewtonStep(const cv::Mat1f& P, const Eigen::VectorXd& c_in, const Eigen::VectorXd& c_out,
-                       const FourierCurve& curve, EdgeFitData& data) const;
+  bool gaussNewtonStep(const cv::Mat1f& P, const cv::Mat1b& scan, const Eigen::VectorXd& c_in,
+                       const Eigen::VectorXd& c_out, const FourierCurve& curve, EdgeFitData& data) const;
 
   EdgeFitParameters parameters_;
   int h_;

@@ -145,9 +145,9 @@ class PolarContour {
 
   /** Steps until the RMS radial motion is below \p tolerance_px or max_iterations;
    *  returns the steps taken, \p moving whether the last one was above tolerance. */
-  int evolve(const FloatImage& J, Means means, double tolerance_px, bool& moving);
+  int evolve(const IntensityMaps& maps, Means means, double tolerance_px, bool& moving);
   /** One semi-implicit step with the given means; returns the RMS radial motion [px]. */
-  double step(const FloatImage& J, Means means);
+  double step(const IntensityMaps& maps, Means means);
   /** ρ(θ_n) into work.rho [px]. */
   void sampleRho(Workspace& work) const;
   /** The radial offsets b(θ_n) of the half-way level inside the curve (eq. B) into
@@ -155,9 +155,9 @@ class PolarContour {
    *  angle between its normal and the ray; clamped to [−σ_b, σ_b]. */
   void halfLevelOffsets(Workspace& work) const;
   /** The means c_in(θ_n), c_out(θ_n) into work.cin, work.cout, for work.rho. */
-  void regionMeans(const FloatImage& J, Means means, Workspace& work) const;
+  void regionMeans(const IntensityMaps& maps, Means means, Workspace& work) const;
   /** The region force F(θ_n) into work.force, from work.rho, offset, cin, cout. */
-  void regionForce(const FloatImage& J, Workspace& work) const;
+  void regionForce(const IntensityMaps& maps, Workspace& work) const;
   /** Q_j = Σ_n F(θ_n) φ_j(θ_n) 2π/N into work.Q; in the capture phase only q0 and the first
    *  capture_harmonics keep their Q. */
   void projectForce(Means means, Workspace& work) const;
@@ -168,12 +168,12 @@ class PolarContour {
   void fitEdge(const IntensityMaps& maps);
   /** Fraction of samples where J one half-band inside and outside differ with the sign
    *  of c_in − c_out, for work.rho. */
-  double edgeSupport(const FloatImage& J, double polarity, const Workspace& work) const;
+  double edgeSupport(const IntensityMaps& maps, double polarity, const Workspace& work) const;
   /** The polarity sign(c_in − c_out) the force uses: measured, or fixed by contrast. */
   double polarity(double c_in, double c_out) const;
   /** The status of the curve reached after \p iterations steps (\p moving: the last one
    *  above tolerance). */
-  ContourReport check(const FloatImage& J, int iterations, bool moving, Workspace& work) const;
+  ContourReport check(const IntensityMaps& maps, int iterations, bool moving, Workspace& work) const;
 
   ContourParameters config_;
   FourierCurve curve_;

@@ -14,6 +14,7 @@ namespace usvs {
 struct IntensityMaps {
   FloatImage linear;    ///< P: the grey levels mapped to intensity, unsmoothed (the edge fit's data)
   FloatImage smoothed;  ///< J: P smoothed by a Gaussian of σ = smoothing_px (the region force's)
+  cv::Mat1b scan;       ///< the B-scan's scan region (BScan::scan; empty: every pixel): nothing outside acts
 };
 
 /** Turns B-scans into intensity maps, reusing its buffers (no allocation per frame of
@@ -21,7 +22,9 @@ struct IntensityMaps {
  *    power:    P = 10^(D·(g/255 − 1)/10)  (D = dynamic_range_db; P = 1 at white)
  *    envelope: P = 10^(D·(g/255 − 1)/20)
  *    log:      P = g
- *  then J is P smoothed by a Gaussian of σ = smoothing_px. */
+ *  then J is P smoothed by a Gaussian of σ = smoothing_px. With a scan region M, the
+ *  smoothing is normalised to it, J = G∗(M·P) / G∗M on M, so that no pixel outside the scan
+ *  reaches J; J = 0 outside. */
 class Preprocessor {
  public:
   explicit Preprocessor(const ContourParameters& config);
@@ -39,6 +42,7 @@ class Preprocessor {
   IntensityMaps maps_;
   double sigma_px_;
   int taps_;
+  cv::Mat1f mask_, mask_smoothed_;  ///< M and G∗M, with a scan region only
 };
 
 /** Contrast [dB] between two mean intensities \p a, \p b of a map made by a Preprocessor
