@@ -1,4 +1,4 @@
-"""Accuracy of `usvs segment` on B-scans we did not make (issue 16, point 5).
+"""Accuracy of `usvs segment` on B-scans we did not make.
 
 The images come from usvs_tools.bmode_generator, which shares no code and no model with
 src/SpeckleSimulator.cpp (its docstring compares the two): point scatterers, a 5 MHz Hann burst, a

@@ -176,8 +176,8 @@ class Worst {
                          area_.value <= kTargets.area, centroid_.value <= kTargets.centroid_px};
     const Case* cases[4] = {&dice_, &distance_, &area_, &centroid_};
     for (int i = 0; i < 4; ++i)
-      std::cout << "  " << cases[i]->name << " " << cases[i]->value << (met[i] ? "" : "  (issue 4 target NOT met)")
-                << " at " << cases[i]->context << "\n    " << cases[i]->accuracy.text() << "\n";
+      std::cout << "  " << cases[i]->name << " " << cases[i]->value << (met[i] ? "" : "  (target NOT met)") << " at "
+                << cases[i]->context << "\n    " << cases[i]->accuracy.text() << "\n";
     for (const std::string& f : failures_) std::cout << "  FAILED " << f << "\n";
     std::cout << std::flush;
     EXPECT_TRUE(failures_.empty()) << failures_.size() << " segmentations failed, first: " << failures_.front();
