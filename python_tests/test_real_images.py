@@ -15,7 +15,7 @@ from targets import fractions, passes, region_mask
 from usvs_tools import cli
 
 REAL = cli.SOURCE_ROOT.parent / "shared" / "data" / "real"
-CONFIG = cli.SOURCE_ROOT / "config" / "real_bmode.yaml"
+CONFIG = cli.SOURCE_ROOT / "config" / "segment" / "real_bmode.yaml"
 
 
 def targets() -> dict[str, dict[str, Any]]:

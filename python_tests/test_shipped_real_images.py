@@ -1,6 +1,6 @@
 """The contour on real ultrasound DICOMs the project can ship: the files of the PyPI package
 pydicom-data. Every object of real_objects.yaml (cardiac chambers of a cine, bounds placed by eye)
-is segmented with config/real_bmode.yaml from the seed a user's click gives, as a circle and as a
+is segmented with config/segment/real_bmode.yaml from the seed a user's click gives, as a circle and as a
 point alone, and judged by the criterion of targets.py. Where real_objects.yaml expects a seed to
 fail, the failure must stay honest: exit 1 with a failure status and no contour, or a converged
 region that the criterion rejects; either is reported as an expected failure with what was
@@ -21,7 +21,7 @@ from targets import fractions, passes, region_mask
 from usvs_tools import cli
 
 OBJECTS = Path(__file__).with_name("real_objects.yaml")
-CONFIG = cli.SOURCE_ROOT / "config" / "real_bmode.yaml"
+CONFIG = cli.SOURCE_ROOT / "config" / "segment" / "real_bmode.yaml"
 SEEDS = ("circle", "point")
 
 
