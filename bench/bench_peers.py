@@ -248,7 +248,7 @@ PEERS = [
 ]
 #: Ours with each shipped config that applies: the default (contour.intensity power) and the one for
 #: B-scans of other scanners (intensity log), the reference of the time ratios.
-OURS = {"ours, default config": None, "ours, real_bmode.yaml": ROOT / "config" / "real_bmode.yaml"}
+OURS = {"ours, default config": None, "ours, real_bmode.yaml": ROOT / "config" / "segment" / "real_bmode.yaml"}
 REFERENCE = "ours, real_bmode.yaml"
 
 
@@ -268,7 +268,8 @@ def synthetic(indices: tuple[int, ...], pixels: tuple[float, ...]) -> list[Synth
     out = []
     for contrast, shape, pixel_mm, index in itertools.product(gen.CONTRASTS_DB, gen.SHAPES, pixels, indices):
         image = gen.case_image(shape, contrast, pixel_mm, index)
-        rng = np.random.default_rng(np.random.SeedSequence([16, 7, index, round(pixel_mm * 1000)]))
+        key = [list(gen.CONTRASTS_DB).index(contrast), gen.SHAPES.index(shape), index, round(pixel_mm * 1000)]
+        rng = np.random.default_rng(np.random.SeedSequence([16, 7, *key]))  # a seed circle of its own per image
         r = image.mean_radius_px
         phi, offset = rng.uniform(0, 2 * math.pi), rng.uniform(0.3, 0.4) * r
         seed = (
@@ -509,7 +510,7 @@ def write_report(
         " morphological snakes until at most max(%d px, %.1f %% of the area) of the level set changes over %d"
         " iterations (cap %d), active_contour until its own test (%.1f px over 10 iterations, cap %d)."
         " Ours runs untuned with the shipped configs: the default (`contour.intensity: power`) and"
-        " `config/real_bmode.yaml` (`log`, the config for other scanners' images), `contrast: auto`; the peers"
+        " `config/segment/real_bmode.yaml` (`log`, the config for other scanners' images), `contrast: auto`; the peers"
         " are told the object's polarity where they need it (OpenCV's threshold side, active_contour's"
         " w_line sign) from the mean inside the seed against the ring around it."
         % (
