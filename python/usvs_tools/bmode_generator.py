@@ -10,10 +10,12 @@ scatterers                    point scatterers at continuous uniform         com
                               positions, Poisson count (``density`` per      voxel of a grid (fully developed
                               resolution cell), real Gaussian amplitudes     speckle)
 pulse                         Hann-windowed tone burst, 5 MHz, 3 cycles      Gaussian envelope, 7.5 MHz, 60 %
-                              (-6 dB fractional bandwidth 0.48)              fractional bandwidth
-lateral beam (two-way)        sinc², width growing away from a 22 mm focus   Gaussian, FWHM 0.5 mm at every depth
-                              as in a focused beam, cut at its 2nd zero;
-                              peak amplitude ∝ 1 / width (focal gain)
+                              (-6 dB fractional bandwidth 0.67, side lobes;  fractional bandwidth (axial FWHM
+                              envelope FWHM 0.23 mm)                         0.15 mm)
+lateral beam (two-way)        sinc² with its side lobes, first zero 0.75 mm  Gaussian, FWHM 0.5 mm at every depth
+                              at the 22 mm focus, growing away from it as
+                              in a focused beam; peak ∝ 1 / width (focal
+                              gain)
 elevation                     none (2D)                                      Gaussian slice thickness 1 mm
 RF, envelope                  real RF line per image column, envelope by     complex (analytic) field convolved
                               Hilbert transform along depth (numpy FFT),     directly, power per voxel
