@@ -695,7 +695,9 @@ def segmentation_section(rep, args):
         "far initial circle (1.75 × the section's equivalent radius, offset by 20 %% of it), Dice against the "
         "true section. Ours is `usvs segment`'s own `time_ms` (preprocessing and cold start, its buffers set up "
         "beforehand as in the loop, median of 5 runs); scikit-image's is the best of 3 calls (1 for "
-        "active_contour) in this process, same core." % args.images,
+        "active_contour) in this process, same core. These peers run with fixed settings, not tuned, so the "
+        "ratios below overstate ours: [PEERS.md](PEERS.md) (`bench/bench_peers.py`) compares them tuned to "
+        "their best and run to convergence, on real images and on B-scans of an independent generator." % args.images,
         "",
     )
     ours = bench_segmentation.METHODS[0][0]
