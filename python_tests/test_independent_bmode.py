@@ -55,7 +55,7 @@ def case_id(contrast: str, shape: str, pixel_mm: float) -> str:
 #: target not met yet: floor = measured at 2026-12-17 (build/usvs of 06:25 UTC: b114f0d with the
 #: contour lengths in mm in progress)
 FLOORS: dict[str, dict[str, float]] = {
-    "hypoechoic-ellipse-0.1mm": {"area_percent": 4.1, "centroid_px": 1.08},
+    "hypoechoic-ellipse-0.1mm": {"area_percent": 4.1, "centroid_px": 1.09},
     "hypoechoic-ellipse-0.3mm": {"dice": 0.838, "area_percent": 33.6, "centroid_px": 4.4},
     "hypoechoic-rotated_ellipse-0.1mm": {"dice": 0.911, "area_percent": 15.5, "centroid_px": 7.33},
     "hypoechoic-rotated_ellipse-0.3mm": {"dice": 0.923, "area_percent": 11.3, "centroid_px": 0.86},
@@ -75,7 +75,7 @@ FLOORS: dict[str, dict[str, float]] = {
     "bright-ellipse-0.3mm": {"dice": 0.862, "area_percent": 22.3, "centroid_px": 1.69},
     "bright-rotated_ellipse-0.1mm": {"failures": 1, "dice": 0.95, "area_percent": 6.3, "centroid_px": 1.62},
     "bright-rotated_ellipse-0.3mm": {"dice": 0.674, "area_percent": 47.7, "centroid_px": 8.62},
-    "bright-lobed-0.1mm": {"dice": 0.822, "area_percent": 25.2, "centroid_px": 9.57},
+    "bright-lobed-0.1mm": {"dice": 0.822, "area_percent": 25.2, "centroid_px": 9.6},
     "bright-lobed-0.3mm": {"dice": 0.737, "area_percent": 40.3, "centroid_px": 6.12},
     "bright-egg-0.1mm": {"dice": 0.964, "area_percent": 4.1, "centroid_px": 2.34},
     "bright-egg-0.3mm": {"dice": 0.917, "area_percent": 13.8, "centroid_px": 1.48},

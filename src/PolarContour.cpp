@@ -35,7 +35,7 @@ double annulusMean(const IntensityMaps& maps, const Eigen::Vector2d& c, double c
     const double rm = std::sqrt(r0 * r0 + (m + 0.5) / rings * (r1 * r1 - r0 * r0));
     const double u = c.x() + rm * cu, v = c.y() + rm * su;
     if (!inScan(maps.scan, u, v)) continue;
-    s += sampleBilinear(maps.smoothed.pixels, u, v);
+    s += maps.smoothed.at(u, v);
     ++in_scan;
   }
   return in_scan > 0 ? s / in_scan : std::numeric_limits<double>::quiet_NaN();
@@ -146,9 +146,9 @@ void PolarContour::halfLevelOffsets(Workspace& work) const {
 }
 
 void PolarContour::regionForce(const IntensityMaps& maps, Workspace& work) const {
-  const FloatImage& J = maps.smoothed;
+  const SmoothedMap& J = maps.smoothed;
   const double s = polarity(work.cin.mean(), work.cout.mean()), contrast = s * (work.cin.mean() - work.cout.mean());
-  const double w = config_.region_weight_px, W = J.pixels.cols - 0.5, H = J.pixels.rows - 0.5;
+  const double w = config_.region_weight_px, W = J.geometry.width - 0.5, H = J.geometry.height - 0.5;
   const Eigen::MatrixXd& basis = curve_.basis();
   const Eigen::Vector2d& c = curve_.centre();
   const int h = curve_.harmonics();
@@ -157,8 +157,7 @@ void PolarContour::regionForce(const IntensityMaps& maps, Workspace& work) const
     const double u = c.x() + r * basis(n, 1), v = c.y() + r * basis(n, h + 1);
     const bool in_image = u >= -0.5 && v >= -0.5 && u <= W && v <= H && inScan(maps.scan, u, v);
     const double delta = std::max(s * (work.cin(n) - work.cout(n)), 0.5 * contrast);
-    const double F =
-        in_image ? w * s * (sampleBilinear(J.pixels, u, v) - 0.5 * (work.cin(n) + work.cout(n))) / delta : -w;
+    const double F = in_image ? w * s * (J.at(u, v) - 0.5 * (work.cin(n) + work.cout(n))) / delta : -w;
     work.force(n) = contrast > 0 ? std::clamp(F, -kOutlierClamp * w, kOutlierClamp * w) : 0.0;
   }
 }
@@ -187,8 +186,33 @@ double PolarContour::semiImplicitStep(const Eigen::VectorXd& Q) {
   return std::min(rms, w);
 }
 
+cv::Rect PolarContour::reachOf(const Eigen::VectorXd& rho, double margin_px) const {
+  // The bands end gap + band outside the curve; the edge fit reads 2σ_e + ½ px either side
+  // of curves it moves by up to 1 px RMS per iteration; bilinear reads a pixel further.
+  const double gap = 2 * config_.smoothing_px + 1;
+  const double edge = 2 * config_.edge_fit.sigma_px + 0.5 + config_.edge_fit.iterations;
+  const double out = std::max(gap + config_.band_px, edge) + 2 + margin_px;
+  const Eigen::MatrixXd& basis = curve_.basis();
+  const Eigen::Vector2d& c = curve_.centre();
+  const int h = curve_.harmonics();
+  double u0 = c.x(), u1 = c.x(), v0 = c.y(), v1 = c.y();
+  for (int n = 0; n < curve_.samples(); ++n) {
+    const double r = std::max(rho(n), 0.0) + out;
+    const double u = c.x() + r * basis(n, 1), v = c.y() + r * basis(n, h + 1);
+    u0 = std::min(u0, u), u1 = std::max(u1, u), v0 = std::min(v0, v), v1 = std::max(v1, v);
+  }
+  const int x0 = int(std::floor(u0)), y0 = int(std::floor(v0));
+  return cv::Rect(x0, y0, int(std::ceil(u1)) - x0 + 1, int(std::ceil(v1)) - y0 + 1);
+}
+
+cv::Rect PolarContour::reach(double margin_px) const {
+  Eigen::VectorXd rho = curve_.basis() * curve_.q();
+  return reachOf(rho, margin_px);
+}
+
 double PolarContour::step(const IntensityMaps& maps, Means means) {
   sampleRho(work_);
+  if (!maps.covers(reachOf(work_.rho, 0))) work_.left_region = true;
   halfLevelOffsets(work_);
   regionMeans(maps, means, work_);
   regionForce(maps, work_);
@@ -197,7 +221,7 @@ double PolarContour::step(const IntensityMaps& maps, Means means) {
 }
 
 double PolarContour::edgeSupport(const IntensityMaps& maps, double polarity, const Workspace& work) const {
-  const cv::Mat1f& J = maps.smoothed.pixels;
+  const SmoothedMap& J = maps.smoothed;
   const double half = 0.5 * config_.band_px;
   const Eigen::MatrixXd& basis = curve_.basis();
   const Eigen::Vector2d& c = curve_.centre();
@@ -206,18 +230,19 @@ double PolarContour::edgeSupport(const IntensityMaps& maps, double polarity, con
   for (int n = 0; n < N; ++n) {
     const double cu = basis(n, 1), su = basis(n, h + 1);
     const double r_in = std::max(work.rho(n) - half, 0.0), r_out = work.rho(n) + half;
-    const double j_in = sampleBilinear(J, c.x() + r_in * cu, c.y() + r_in * su);
-    const double j_out = sampleBilinear(J, c.x() + r_out * cu, c.y() + r_out * su);
+    const double j_in = J.at(c.x() + r_in * cu, c.y() + r_in * su);
+    const double j_out = J.at(c.x() + r_out * cu, c.y() + r_out * su);
     support += polarity * (j_in - j_out) > 0;
   }
   return double(support) / N;
 }
 
 ContourReport PolarContour::check(const IntensityMaps& maps, int iterations, bool moving, Workspace& work) const {
-  const FloatImage& J = maps.smoothed;
+  const ImageGeometry& g = maps.smoothed.geometry;
   ContourReport r;
   r.iterations = iterations;
   sampleRho(work);
+  r.outside_region = work.left_region || !maps.covers(reachOf(work.rho, 0));
   regionMeans(maps, Means::capture, work);
   const double c_in = work.cin(0), c_out = work.cout.mean();
   r.contrast_db = contrastDb(config_, c_in, c_out);
@@ -229,7 +254,7 @@ ContourReport PolarContour::check(const IntensityMaps& maps, int iterations, boo
   // A sample outside the scan region: the object is cut by the scan's edge.
   int outside = 0, outside_scan = 0;
   for (const Eigen::Vector2d& p : curve_.pointsPx()) {
-    outside += J.geometry.borderDistance(p) < 0.5;
+    outside += g.borderDistance(p) < 0.5;
     outside_scan += !inScan(maps.scan, p.x(), p.y());
   }
   const bool wrong_polarity = (config_.contrast == ContrastKind::dark && r.contrast_db > 0) ||
@@ -239,8 +264,8 @@ ContourReport PolarContour::check(const IntensityMaps& maps, int iterations, boo
     msg << "contour collapsed: mean radius " << mean_rho << " px (minimum " << config_.min_radius_px << " px)";
   } else if (outside > 0) {
     r.status = ContourStatus::left_image;
-    msg << outside << " of " << curve_.samples() << " contour samples lie on or outside the border of the "
-        << J.pixels.cols << "x" << J.pixels.rows << " image";
+    msg << outside << " of " << curve_.samples() << " contour samples lie on or outside the border of the " << g.width
+        << "x" << g.height << " image";
   } else if (outside_scan > 0) {
     r.status = ContourStatus::left_image;
     msg << outside_scan << " of " << curve_.samples() << " contour samples lie outside the scan region of the image";
@@ -294,14 +319,20 @@ ContourReport PolarContour::converge(const IntensityMaps& maps) {
 }
 
 ContourReport PolarContour::segment(const IntensityMaps& maps) {
+  work_.left_region = false;
   bool moving = true;
   const int capture = evolve(maps, Means::capture, config_.capture_tolerance_px, moving);
-  ContourReport r = track(maps);
+  ContourReport r = recentreAndConverge(maps);
   r.iterations += capture;
   return r;
 }
 
 ContourReport PolarContour::track(const IntensityMaps& maps) {
+  work_.left_region = false;
+  return recentreAndConverge(maps);
+}
+
+ContourReport PolarContour::recentreAndConverge(const IntensityMaps& maps) {
   if (!curve_.recentre()) {
     ContourReport r;
     r.status = ContourStatus::not_star_shaped;

@@ -1,15 +1,47 @@
 #include "usvs/Preprocessing.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include <opencv2/imgproc.hpp>
 
+#include "Bilinear.h"
+
 namespace usvs {
+namespace {
+
+/** k = ⌊σ/2⌋ for σ ≥ 4 px, else 1. */
+int gridStepFor(double sigma_px) { return sigma_px >= 4 ? int(sigma_px / 2) : 1; }
+
+/** σ_k = √(σ² − k²/12)/k [nodes]: the Gaussian on the nodes that, after the k × k block
+ *  means, keeps the blur's variance σ² [px²]. */
+double nodeSigma(double sigma_px, int k) {
+  return k == 1 ? sigma_px : std::sqrt(sigma_px * sigma_px - k * k / 12.0) / k;
+}
+
+/** \p m reallocated to \p size and zeroed when it has another size (its values kept otherwise). */
+void ensureSize(cv::Mat1f& m, cv::Size size) {
+  if (m.size() != size) m = cv::Mat1f::zeros(size);
+}
+
+/** \p r grown by \p by on every side, clipped to \p bounds. */
+cv::Rect grown(const cv::Rect& r, int by, const cv::Rect& bounds) {
+  return cv::Rect(r.x - by, r.y - by, r.width + 2 * by, r.height + 2 * by) & bounds;
+}
+
+}  // namespace
+
+double SmoothedMap::at(double u, double v) const {
+  if (step == 1) return sampleBilinear(pixels, u, v);
+  const double o = 0.5 * (step - 1);
+  return sampleBilinear(pixels, (u - o) / step, (v - o) / step);
+}
 
 Preprocessor::Preprocessor(const ContourParameters& config)
     : lut_(1, 256),
-      sigma_px_(config.smoothing_px),
-      taps_(config.smoothing_px > 0 ? (cvRound(8 * config.smoothing_px + 1) | 1) : 1) {
+      step_(gridStepFor(config.smoothing_px)),
+      sigma_k_(nodeSigma(config.smoothing_px, step_)),
+      taps_(config.smoothing_px > 0 ? (cvRound(8 * sigma_k_ + 1) | 1) : 1) {
   const double decibels_per_decade = config.intensity == IntensityKind::power ? 10.0 : 20.0;
   for (int g = 0; g < 256; ++g)
     lut_(0, g) = config.intensity == IntensityKind::log
@@ -17,23 +49,81 @@ Preprocessor::Preprocessor(const ContourParameters& config)
                      : float(std::pow(10.0, config.dynamic_range_db * (g / 255.0 - 1.0) / decibels_per_decade));
 }
 
-const IntensityMaps& Preprocessor::intensity(const BScan& image) {
-  cv::LUT(image.pixels, lut_, maps_.linear.pixels);
+const IntensityMaps& Preprocessor::intensity(const BScan& image, const cv::Rect& roi) {
+  const int k = step_;
+  const cv::Size size = image.pixels.size(), grid(size.width / k, size.height / k);
+  const cv::Rect frame(cv::Point(), size), grid_frame(cv::Point(), grid);
+  const cv::Rect region = roi.empty() ? frame : roi & frame;
+  ensureSize(maps_.linear.pixels, size);
+  ensureSize(maps_.smoothed.pixels, grid);
   maps_.linear.geometry = maps_.smoothed.geometry = image.geometry;
+  maps_.smoothed.step = k;
   maps_.scan = image.scan;
-  if (!image.scan.empty()) maps_.linear.pixels.setTo(0, image.scan == 0);
-  if (sigma_px_ > 0)
-    cv::GaussianBlur(maps_.linear.pixels, maps_.smoothed.pixels, cv::Size(taps_, taps_), sigma_px_, sigma_px_,
-                     cv::BORDER_REPLICATE);
-  else
-    maps_.linear.pixels.copyTo(maps_.smoothed.pixels);
-  if (!image.scan.empty() && sigma_px_ > 0) {
-    image.scan.convertTo(mask_, CV_32F, 1.0 / 255);
-    cv::GaussianBlur(mask_, mask_smoothed_, cv::Size(taps_, taps_), sigma_px_, sigma_px_, cv::BORDER_REPLICATE);
-    cv::divide(maps_.smoothed.pixels, cv::max(mask_smoothed_, 1e-6f), maps_.smoothed.pixels);
-    maps_.smoothed.pixels.setTo(0, image.scan == 0);
+  maps_.region = region == frame ? cv::Rect() : region;
+
+  // The nodes J is read from on the region (bilinear: those on either side of each pixel),
+  // the nodes the smoothing reads for them, and the pixels P is needed on: the region (the
+  // edge fit) and the blocks of those nodes.
+  cv::Rect nodes = region;
+  if (k > 1) {
+    const double o = 0.5 * (k - 1);
+    const int x0 = int(std::floor((region.x - o) / k)), y0 = int(std::floor((region.y - o) / k));
+    const int x1 = int(std::floor((region.br().x - 1 - o) / k)) + 2,
+              y1 = int(std::floor((region.br().y - 1 - o) / k)) + 2;
+    nodes = cv::Rect(x0, y0, x1 - x0, y1 - y0) & grid_frame;
   }
+  const cv::Rect padded = grown(nodes, taps_ / 2, grid_frame);
+  const cv::Rect blocks(padded.x * k, padded.y * k, padded.width * k, padded.height * k);
+  mapLinear(image, k == 1 ? blocks : (region | blocks) & frame);
+  smooth(image, nodes, padded);
   return maps_;
+}
+
+void Preprocessor::mapLinear(const BScan& image, const cv::Rect& r) {
+  cv::Mat1f P = maps_.linear.pixels(r);
+  cv::LUT(image.pixels(r), lut_, P);
+  if (!image.scan.empty()) P.setTo(0, image.scan(r) == 0);
+}
+
+void Preprocessor::smooth(const BScan& image, const cv::Rect& nodes, const cv::Rect& padded) {
+  const int k = step_;
+  const cv::Rect blocks(padded.x * k, padded.y * k, padded.width * k, padded.height * k);
+  cv::Mat1f J = maps_.smoothed.pixels(nodes);
+  if (taps_ == 1 && k == 1) {
+    maps_.linear.pixels(nodes).copyTo(J);
+    return;
+  }
+  // Sub-matrices of the whole grid: the filter reads the nodes around `nodes` (padded) and
+  // extrapolates only at the grid's own border, so J on `nodes` is that of the whole frame.
+  cv::Mat1f source = maps_.linear.pixels;
+  if (k > 1) {
+    ensureSize(blocks_, maps_.smoothed.pixels.size());
+    cv::Mat1f means = blocks_(padded);
+    cv::resize(maps_.linear.pixels(blocks), means, padded.size(), 0, 0, cv::INTER_AREA);
+    source = blocks_;
+  }
+  const cv::Size kernel(taps_, taps_);
+  cv::GaussianBlur(source(nodes), J, kernel, sigma_k_, sigma_k_, cv::BORDER_REPLICATE);
+  if (image.scan.empty()) return;
+  ensureSize(mask_, image.pixels.size());
+  ensureSize(mask_smoothed_, maps_.smoothed.pixels.size());
+  cv::Mat1f mask_pixels = mask_(blocks);
+  image.scan(blocks).convertTo(mask_pixels, CV_32F, 1.0 / 255);
+  cv::Mat1f mask_source = mask_;
+  if (k > 1) {
+    ensureSize(mask_blocks_, maps_.smoothed.pixels.size());
+    cv::Mat1f means = mask_blocks_(padded);
+    cv::resize(mask_pixels, means, padded.size(), 0, 0, cv::INTER_AREA);
+    mask_source = mask_blocks_;
+  }
+  cv::Mat1f M = mask_smoothed_(nodes);
+  cv::GaussianBlur(mask_source(nodes), M, kernel, sigma_k_, sigma_k_, cv::BORDER_REPLICATE);
+  for (int j = 0; j < nodes.height; ++j) {
+    const float* in_scan = mask_source.ptr<float>(nodes.y + j) + nodes.x;
+    const float* m = M.ptr<float>(j);
+    float* out = J.ptr<float>(j);
+    for (int i = 0; i < nodes.width; ++i) out[i] = in_scan[i] > 0 ? out[i] / std::max(m[i], 1e-6f) : 0.f;
+  }
 }
 
 double contrastDb(const ContourParameters& config, double a, double b) {

@@ -9,11 +9,21 @@ SectionMeasurement SectionTracker::measure(const BScan& image, const vpHomogeneo
                                            SurfaceNormalModel& model, StageTimer* timer) {
   SectionMeasurement m;
   auto t = StageTimer::Clock::now();
-  const IntensityMaps& maps = preprocessor_.intensity(image);
-  if (timer) t = timer->lap(Stage::preprocess, t);
   if (tracking_) {
-    m.report = contour_.track(maps);
+    // The maps on the band the contour reads, as the object moves by up to a band width
+    // between frames; a contour that reads beyond it tracks again on the whole frame.
+    const Eigen::Vector2d centre = contour_.centre();
+    const Eigen::VectorXd q = contour_.q();
+    const IntensityMaps& band = preprocessor_.intensity(image, contour_.reach(config_.band_px));
+    if (timer) t = timer->lap(Stage::preprocess, t);
+    m.report = contour_.track(band);
+    if (m.report.outside_region) {
+      contour_.set(centre, q);
+      m.report = contour_.track(preprocessor_.intensity(image));
+    }
   } else {
+    const IntensityMaps& maps = preprocessor_.intensity(image);
+    if (timer) t = timer->lap(Stage::preprocess, t);
     std::string why;
     const std::optional<Circle> circle = start_ ? start_ : automaticInitialCircle(image, config_, &why);
     start_.reset();

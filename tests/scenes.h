@@ -1,11 +1,17 @@
 #pragma once
 // The simulated scenes of the shipped configs, for the tests that need their B-scans and true
-// sections: each volume built (or loaded from the tests' volume cache) once per test process.
+// sections: each volume built (or loaded from the tests' volume cache) once per test process;
+// and the noisy disc, the simplest B-scan with an object.
+#include <cmath>
+#include <cstdint>
 #include <filesystem>
 #include <map>
 #include <memory>
 #include <string>
 
+#include <opencv2/imgproc.hpp>
+
+#include "usvs/BScan.h"
 #include "usvs/Config.h"
 #include "usvs/Simulator.h"
 
@@ -28,6 +34,23 @@ inline Scene& sceneOfConfig(const std::string& file) {
   Scene s{loadConfig(path, {std::string("volume.cache_dir=") + USVS_TEST_VOLUMES}), nullptr};
   s.simulator = std::make_unique<Simulator>(s.config, nullptr);
   return scenes.emplace(file, std::move(s)).first->second;
+}
+
+/** A disc of grey level \p inside and radius \p radius_px [px] centred in a default B-scan
+ *  (256², 0.2 mm) of grey level \p outside, plus Gaussian noise of standard deviation
+ *  \p noise_sd grey levels drawn from cv::RNG(\p seed). */
+inline BScan noisyDisc(int inside, int outside, double radius_px, std::uint64_t seed, double noise_sd) {
+  const ImageGeometry g;
+  cv::Mat1b img(g.height, g.width, uchar(outside));
+  cv::circle(img, cv::Point(g.width / 2, g.height / 2), int(std::lround(radius_px)), cv::Scalar(inside), cv::FILLED);
+  cv::Mat1f noise(img.size());
+  cv::RNG rng(seed);
+  rng.fill(noise, cv::RNG::NORMAL, 0, noise_sd);
+  cv::Mat1f f;
+  img.convertTo(f, CV_32F);
+  f += noise;
+  f.convertTo(img, CV_8U);
+  return BScan(img, g);
 }
 
 }  // namespace usvs::test

@@ -19,6 +19,7 @@
 #include <visp3/core/vpThetaUVector.h>
 
 using namespace usvs;
+using usvs::test::noisyDisc;
 
 namespace {
 
@@ -99,31 +100,11 @@ TEST(AutomaticInitialCircle, FindsTheHeartInWaterAtEveryStartOfTheCampaigns) {
   EXPECT_EQ(goodInitialCircles("heart_exvivo.yaml"), kStarts);
 }
 
-namespace {
-
-/** A disc of grey \p inside and radius \p radius_px centred at (128, 128) in grey \p outside,
- *  with seeded white noise of 8 grey levels. */
-BScan discScan(int inside, int outside, double radius_px) {
-  const ImageGeometry g;
-  cv::Mat1b img(g.height, g.width, uchar(outside));
-  cv::circle(img, cv::Point(128, 128), int(std::lround(radius_px)), cv::Scalar(inside), cv::FILLED);
-  cv::Mat1f noise(img.size());
-  cv::RNG rng(5);
-  rng.fill(noise, cv::RNG::NORMAL, 0, 8);
-  cv::Mat1f f;
-  img.convertTo(f, CV_32F);
-  f += noise;
-  f.convertTo(img, CV_8U);
-  return BScan(img, g);
-}
-
-}  // namespace
-
 TEST(SeedCircle, EstimatesTheRadiusFromAPointOffCentre) {
   // From a click 12 px off the centre of a disc of radius 40, the median edge distance over
   // the rays is close to the radius; the circle takes 0.8 of it, inside the object.
   for (const auto& [inside, outside] : {std::pair{30, 170}, std::pair{190, 60}}) {
-    const BScan image = discScan(inside, outside, 40);
+    const BScan image = noisyDisc(inside, outside, 40, 5, 8);
     std::string why;
     const std::optional<Circle> c = seedCircle(image, ContourParameters{}, {140, 124}, &why);
     ASSERT_TRUE(c) << why;
@@ -135,7 +116,7 @@ TEST(SeedCircle, EstimatesTheRadiusFromAPointOffCentre) {
 TEST(SeedCircle, RaysStopWhereTheScanEnds) {
   // The same disc, the scan region cut 20 px beyond its right edge: the rays that leave
   // the scan do not see the black outside as an edge.
-  BScan image = discScan(30, 170, 40);
+  BScan image = noisyDisc(30, 170, 40, 5, 8);
   image.scan = cv::Mat1b(image.pixels.size(), uchar(255));
   image.scan.colRange(188, image.pixels.cols).setTo(0);
   image.pixels.colRange(188, image.pixels.cols).setTo(0);
@@ -146,10 +127,10 @@ TEST(SeedCircle, RaysStopWhereTheScanEnds) {
 }
 
 TEST(SeedCircle, RefusesASeedOutsideTheScan) {
-  BScan image = discScan(30, 170, 40);
+  BScan image = noisyDisc(30, 170, 40, 5, 8);
   image.scan = cv::Mat1b(image.pixels.size(), uchar(0));
   std::string why;
   EXPECT_FALSE(seedCircle(image, ContourParameters{}, {128, 128}, &why));
   EXPECT_NE(why.find("outside the image or its scan region"), std::string::npos) << why;
-  EXPECT_FALSE(seedCircle(discScan(30, 170, 40), ContourParameters{}, {-3, 128}, &why));
+  EXPECT_FALSE(seedCircle(noisyDisc(30, 170, 40, 5, 8), ContourParameters{}, {-3, 128}, &why));
 }

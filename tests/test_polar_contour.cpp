@@ -25,6 +25,7 @@
 #include <visp3/core/vpTranslationVector.h>
 
 using namespace usvs;
+using usvs::test::noisyDisc;
 
 namespace {
 
@@ -295,7 +296,7 @@ IntensityMaps meanPowerImage(const Scene& s, const Pose& pose) {
       J.pixels(v, u) = float(std::max(p, floor));
     }
   const double sigma = s.contour().smoothing_px;
-  IntensityMaps maps{J, FloatImage(g)};
+  IntensityMaps maps{J, SmoothedMap(g)};
   cv::GaussianBlur(J.pixels, maps.smoothed.pixels, cv::Size(), sigma, sigma, cv::BORDER_REPLICATE);
   return maps;
 }
@@ -658,22 +659,8 @@ TEST(PolarContour, TracksTheHeartInWaterOver100Frames) { trackAlongAPath("heart"
 
 namespace {
 
-/** A 256 × 256 B-scan: grey \p outside with a disc of grey \p inside, centre (128, 128),
- *  radius \p radius_px, plus Gaussian noise of 8 grey levels (fixed seed). */
-BScan discImage(int inside, int outside, double radius_px) {
-  const ImageGeometry g;
-  cv::Mat1b img(g.height, g.width, uchar(outside));
-  cv::circle(img, cv::Point(128, 128), int(std::lround(radius_px)), cv::Scalar(inside), cv::FILLED);
-  cv::Mat1f noise(img.size());
-  cv::RNG rng(1);
-  rng.fill(noise, cv::RNG::NORMAL, 0, 8);
-  cv::Mat1f f;
-  img.convertTo(f, CV_32F);
-  f += noise;
-  f.convertTo(img, CV_8U);
-  return BScan(img, g);
-}
-
+/** The status of the contour started from the circle (\p centre, \p init_radius_px) on
+ *  \p image. */
 ContourReport segmentDisc(const BScan& image, ContourParameters c, double init_radius_px,
                           Eigen::Vector2d centre = {128, 128}) {
   Preprocessor pre(c);
@@ -686,7 +673,7 @@ ContourReport segmentDisc(const BScan& image, ContourParameters c, double init_r
 
 TEST(PolarContourStatus, ConvergedOnADarkAndOnABrightDisc) {
   for (const auto& [inside, outside] : {std::pair{60, 160}, std::pair{180, 20}}) {
-    const ContourReport r = segmentDisc(discImage(inside, outside, 40), ContourParameters{}, 55, {133, 124});
+    const ContourReport r = segmentDisc(noisyDisc(inside, outside, 40, 1, 8), ContourParameters{}, 55, {133, 124});
     EXPECT_EQ(r.status, ContourStatus::converged) << inside << " in " << outside << ": " << r.message;
   }
 }
@@ -694,7 +681,7 @@ TEST(PolarContourStatus, ConvergedOnADarkAndOnABrightDisc) {
 TEST(PolarContourStatus, CollapsedOnADiscSmallerThanTheMinimumRadius) {
   ContourParameters c;
   c.min_radius_px = 10;
-  const ContourReport r = segmentDisc(discImage(20, 200, 6), c, 14);
+  const ContourReport r = segmentDisc(noisyDisc(20, 200, 6, 1, 8), c, 14);
   EXPECT_EQ(r.status, ContourStatus::collapsed) << r.message;
 }
 
@@ -712,14 +699,14 @@ TEST(PolarContourStatus, LeftTheImageOnADiscCutByTheBorder) {
 }
 
 TEST(PolarContourStatus, LowContrastWithoutAnObject) {
-  const ContourReport r = segmentDisc(discImage(120, 120, 40), ContourParameters{}, 40);
+  const ContourReport r = segmentDisc(noisyDisc(120, 120, 40, 1, 8), ContourParameters{}, 40);
   EXPECT_EQ(r.status, ContourStatus::low_contrast) << r.message;
 }
 
 TEST(PolarContourStatus, LowContrastWhenThePolarityIsTheWrongOne) {
   ContourParameters c;
   c.contrast = ContrastKind::dark;
-  const ContourReport r = segmentDisc(discImage(200, 60, 40), c, 45);
+  const ContourReport r = segmentDisc(noisyDisc(200, 60, 40, 1, 8), c, 45);
   EXPECT_EQ(r.status, ContourStatus::low_contrast) << r.message;
 }
 
@@ -728,14 +715,14 @@ TEST(PolarContourStatus, WeakEdgeWhenTheCurveSitsInsideUniformTissue) {
   // but the curve itself sees no edge.
   ContourParameters c;
   c.max_iterations = 1;
-  const ContourReport r = segmentDisc(discImage(20, 180, 50), c, 65);
+  const ContourReport r = segmentDisc(noisyDisc(20, 180, 50, 1, 8), c, 65);
   EXPECT_EQ(r.status, ContourStatus::weak_edge) << r.message;
 }
 
 TEST(PolarContourStatus, NotConvergedWhenStoppedEarly) {
   ContourParameters c;
   c.max_iterations = 1;
-  const ContourReport r = segmentDisc(discImage(20, 180, 50), c, 56);
+  const ContourReport r = segmentDisc(noisyDisc(20, 180, 50, 1, 8), c, 56);
   EXPECT_EQ(r.status, ContourStatus::not_converged) << r.message;
 }
 
@@ -748,7 +735,7 @@ TEST(PolarContourStatus, NotStarShapedWhenTheCurveCrossesItsCentre) {
   q(2) = 9;
   contour.set({128, 128}, q);
   Preprocessor pre(c);
-  const ContourReport r = contour.track(pre.intensity(discImage(20, 180, 20)));
+  const ContourReport r = contour.track(pre.intensity(noisyDisc(20, 180, 20, 1, 8)));
   EXPECT_EQ(r.status, ContourStatus::not_star_shaped) << r.message;
 }
 
@@ -802,7 +789,7 @@ std::pair<double, double> speckledDiscErrors(double inside, double outside, int 
     cv::GaussianBlur(im, im, cv::Size(), 1.0, 0.01);
     cv::Mat1f speckle = re.mul(re) + im.mul(im);
     speckle /= cv::mean(speckle)[0];
-    IntensityMaps maps{FloatImage(g), FloatImage(g)};
+    IntensityMaps maps{FloatImage(g), SmoothedMap(g)};
     maps.linear.pixels = mean.mul(speckle);
     cv::GaussianBlur(maps.linear.pixels, maps.smoothed.pixels, cv::Size(), config.smoothing_px, config.smoothing_px,
                      cv::BORDER_REPLICATE);
@@ -852,7 +839,7 @@ TEST(PolarContour, HalfWayLevelOfABlurredDiscIsCorrectedForItsCurvature) {
             R;
       J.pixels(v, u) = float(0.01 + 0.99 * in / (kSuper * kSuper));
     }
-  IntensityMaps maps{J, FloatImage(g)};
+  IntensityMaps maps{J, SmoothedMap(g)};
   cv::GaussianBlur(J.pixels, maps.smoothed.pixels, cv::Size(), kSigma, kSigma, cv::BORDER_REPLICATE);
   ContourParameters config;
   config.smoothing_px = kSigma;
@@ -890,7 +877,7 @@ TEST(PolarContourScan, PixelsOutsideTheScanDoNotActOnTheCurve) {
   // A dark disc of radius 30; 6 px beyond its right edge the scan ends, and outside it lies an
   // overlay of saturated white (text, a colour bar). Marked as outside the scan, the overlay
   // leaves the curve where the disc alone puts it; unmarked, it pulls the outside means up.
-  const BScan clean = discImage(40, 140, 30);
+  const BScan clean = noisyDisc(40, 140, 30, 1, 8);
   const double reference = segmentedArea(clean);
   ASSERT_GT(reference, 0);
   BScan overlaid = clean;
@@ -909,7 +896,7 @@ TEST(PolarContourScan, PixelsOutsideTheScanDoNotActOnTheCurve) {
 
 TEST(PolarContourScan, ACurveReachingOutsideTheScanHasLeftTheImage) {
   // The scan ends inside the disc: the object is cut by the scan's edge, as by the image's.
-  BScan image = discImage(40, 140, 30);
+  BScan image = noisyDisc(40, 140, 30, 1, 8);
   image.scan = cv::Mat1b(image.pixels.size(), uchar(255));
   image.scan.colRange(150, image.scan.cols).setTo(0);
   image.pixels.colRange(150, image.pixels.cols).setTo(0);

@@ -3,27 +3,13 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "scenes.h"
 #include "usvs/SectionTracker.h"
 
 using namespace usvs;
+using usvs::test::noisyDisc;
 
 namespace {
-
-/** A dark disc of radius \p radius_px at the image centre in bright speckle-free tissue, with
- *  white noise (seeded): the simplest B-scan with an object. */
-BScan discScan(int inside, int outside, double radius_px) {
-  const ImageGeometry g;
-  cv::Mat1b img(g.height, g.width, uchar(outside));
-  cv::circle(img, cv::Point(g.width / 2, g.height / 2), int(std::lround(radius_px)), cv::Scalar(inside), cv::FILLED);
-  cv::Mat1f noise(img.size());
-  cv::RNG rng(3);
-  rng.fill(noise, cv::RNG::NORMAL, 0, 6);
-  cv::Mat1f f;
-  img.convertTo(f, CV_32F);
-  f += noise;
-  f.convertTo(img, CV_8U);
-  return BScan(img, g);
-}
 
 EllipsoidNormalModel sphereModel() {
   return EllipsoidNormalModel(Ellipsoid({0, 0.025, 0}, {0.01, 0.01, 0.01}, Eigen::Matrix3d::Identity()));
@@ -46,7 +32,7 @@ TEST(SectionTracker, AnImageWithoutAnObjectReportsNoInitialCircle) {
 }
 
 TEST(SectionTracker, SegmentsColdThenTracks) {
-  const BScan image = discScan(40, 180, 30);
+  const BScan image = noisyDisc(40, 180, 30, 3, 6);
   SectionTracker tracker{ContourParameters{}};
   EllipsoidNormalModel model = sphereModel();
   const SectionMeasurement first = tracker.measure(image, vpHomogeneousMatrix(), model);
@@ -58,4 +44,48 @@ TEST(SectionTracker, SegmentsColdThenTracks) {
   // Tracking starts from the converged curve: far fewer steps than the cold start.
   EXPECT_LT(second.report.iterations, first.report.iterations);
   EXPECT_NEAR(second.s.a / first.s.a, 1.0, 0.01);
+}
+
+namespace {
+
+/** \p image with its pixels moved by (\p du, \p dv) [px], the border replicated. */
+BScan shifted(const BScan& image, double du, double dv) {
+  const cv::Matx23d M(1, 0, du, 0, 1, dv);
+  BScan out(image.geometry);
+  cv::warpAffine(image.pixels, out.pixels, M, image.pixels.size(), cv::INTER_LINEAR, cv::BORDER_REPLICATE);
+  return out;
+}
+
+}  // namespace
+
+TEST(SectionTracker, TracksOnTheBandItReadsAndOnTheWholeFrameWhenTheObjectJumpsOutOfIt) {
+  // The tracker computes the maps on the band the previous contour reads; its contour is that
+  // of the whole frame's maps, both for a small motion (within the band) and for a jump of
+  // 2.5 band widths, where the band's contour reads beyond its region and the frame is
+  // tracked again on the whole frame.
+  const BScan first = noisyDisc(40, 180, 30, 3, 6);
+  const ContourParameters config;
+  for (const double jump_px : {3.0, 2.5 * config.band_px}) {
+    SectionTracker tracker{config};
+    EllipsoidNormalModel model = sphereModel();
+    tracker.startFrom(Circle{{128, 128}, 36});
+    ASSERT_TRUE(tracker.measure(first, vpHomogeneousMatrix(), model).ok());
+    const BScan next = shifted(first, jump_px, -0.5 * jump_px);
+
+    Preprocessor pre(config);
+    PolarContour whole(config), band(config);
+    whole.initCircle({128, 128}, 36);
+    ASSERT_TRUE(whole.segment(pre.intensity(first)).ok());
+    band.set(whole.centre(), whole.q());
+    const ContourReport on_band = band.track(pre.intensity(next, whole.reach(config.band_px)));
+    EXPECT_EQ(on_band.outside_region, jump_px > config.band_px) << "jump " << jump_px << " px";
+    const ContourReport on_frame = whole.track(pre.intensity(next));
+    ASSERT_TRUE(on_frame.ok()) << on_frame.message;
+    EXPECT_FALSE(on_frame.outside_region);
+
+    const SectionMeasurement m = tracker.measure(next, vpHomogeneousMatrix(), model);
+    ASSERT_TRUE(m.ok()) << m.report.message;
+    EXPECT_EQ(m.contour_px, whole.pointsPx()) << "jump " << jump_px << " px";
+    EXPECT_LT((whole.centroidPx() - Eigen::Vector2d(128 + jump_px, 128 - 0.5 * jump_px)).norm(), 0.5);
+  }
 }

@@ -78,6 +78,9 @@ struct ContourReport {
   int iterations = 0;       ///< steps taken
   double contrast_db = 0;   ///< mean intensity inside over outside [dB] (< 0: dark object)
   double edge_support = 0;  ///< fraction of samples with a local edge of the object's polarity
+  /** Some step read the maps beyond IntensityMaps::region: the result is not that of the
+   *  whole frame, and the frame must be segmented again on maps of the whole frame. */
+  bool outside_region = false;
   bool ok() const { return status == ContourStatus::converged; }
 };
 
@@ -96,6 +99,7 @@ class PolarContour {
     Eigen::VectorXd cin, cout;         ///< the region means c_in, c_out [intensity of J]
     Eigen::VectorXd force;             ///< F, the region force along the ray [px per step]
     Eigen::VectorXd Q;                 ///< Q_j, its Fourier projection
+    bool left_region = false;          ///< a step read the maps beyond their region
   };
 
   /** \throws InputError when samples < 4·harmonics (contour.samples). */
@@ -120,6 +124,12 @@ class PolarContour {
    *  stays star-shaped), then converge on the new frame (local means). Status
    *  not_star_shaped when the curve crosses its own centre. */
   ContourReport track(const IntensityMaps& maps);
+
+  /** The pixels the contour reads (J in the bands, P in the edge fit) while its curve moves
+   *  by at most \p margin_px [px] from where it is: the bounding box of the curve's samples
+   *  pushed out by the reach of its reads and the margin, and of its centre. The region of
+   *  interest of the next frame's maps (Preprocessor::intensity). */
+  cv::Rect reach(double margin_px) const;
 
   /** FourierCurve::recentre(): false when the curve crosses its own centre. */
   bool recentre() { return curve_.recentre(); }
@@ -146,6 +156,10 @@ class PolarContour {
   /** Steps until the RMS radial motion is below \p tolerance_px or max_iterations;
    *  returns the steps taken, \p moving whether the last one was above tolerance. */
   int evolve(const IntensityMaps& maps, Means means, double tolerance_px, bool& moving);
+  /** reach() for the radii \p rho (N) of the samples. */
+  cv::Rect reachOf(const Eigen::VectorXd& rho, double margin_px) const;
+  /** track() after the workspace's left_region is cleared (by segment() or track()). */
+  ContourReport recentreAndConverge(const IntensityMaps& maps);
   /** One semi-implicit step with the given means; returns the RMS radial motion [px]. */
   double step(const IntensityMaps& maps, Means means);
   /** ρ(θ_n) into work.rho [px]. */
