@@ -46,8 +46,8 @@ lv_ed_24:
   seed: [368, 205, 28]
   inner: [368, 205, 34, 40]
   outer: [367, 198, 72, 86]
-  # circle: exit 1, not_star_shaped; point: exit 1, not_converged (300 steps)
-  expected: {circle: fail, point: fail}
+  # circle: exit 1, not_star_shaped; point: passes in up to 1500 steps (not_converged at 300)
+  expected: {circle: fail, point: pass}
 
 lv_es_32:
   file: color3d_jpeg_baseline.dcm
@@ -96,5 +96,6 @@ lv_es_86:
   seed: [352, 200, 24]
   inner: [352, 200, 26, 35]
   outer: [352, 195, 58, 72]
-  # circle: exit 1, not_converged (300 steps); point: passes, 100 % of inner covered, 99.4 % inside
-  expected: {circle: fail, point: pass}
+  # circle: passes in up to 1500 steps (not_converged at 300); point: passes, 100 % of inner
+  # covered, 99.4 % inside
+  expected: {circle: pass, point: pass}

@@ -11,3 +11,4 @@ model:
 
 contour:
   intensity: log              # the grey levels: the log-compressed envelope as the scanner shows it
+  max_iterations: 1500        # faint walls (a cine's chambers) move the curve slowly: 300 steps stop them not_converged
