@@ -1,5 +1,6 @@
 cmake_minimum_required(VERSION 3.16)
-project(usvs VERSION 0.1.0 LANGUAGES CXX)
+# C: ITK 5.2's package config looks for HDF5 (for modules usvs does not use) with a C test.
+project(usvs VERSION 0.1.0 LANGUAGES C CXX)
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -30,6 +31,9 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(ZLIB REQUIRED)
 # DICOM B-mode files (BModeImage.cpp): Debian's libgdcm-dev.
 find_package(GDCM 3 REQUIRED)
+# Volume files (ImageFile.cpp): MetaImage, NRRD and NIfTI through ITK (Debian's
+# libinsighttoolkit5-dev), its IO modules only; ITK stays out of include/usvs/.
+find_package(ITK 5 REQUIRED COMPONENTS ITKIOImageBase ITKIOMeta ITKIONRRD ITKIONIFTI)
 
 if(USVS_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
@@ -48,7 +52,9 @@ target_include_directories(usvs_lib PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOU
 target_link_libraries(usvs_lib PUBLIC visp_core visp_vs visp_visual_features opencv_core opencv_videoio Eigen3::Eigen
                                       nlohmann_json::nlohmann_json)
 # What only src/ uses.
-target_link_libraries(usvs_lib PRIVATE visp_robot opencv_imgproc opencv_imgcodecs yaml-cpp ZLIB::ZLIB gdcmMSFF)
+target_link_libraries(usvs_lib PRIVATE visp_robot opencv_imgproc opencv_imgcodecs yaml-cpp ZLIB::ZLIB gdcmMSFF
+                                       ${ITK_LIBRARIES})
+target_include_directories(usvs_lib SYSTEM PRIVATE ${ITK_INCLUDE_DIRS})
 target_compile_options(usvs_lib PRIVATE -Wall -Wextra -Wpedantic)
 # Rule 3 of DataPaths.h: the source tree holds the data of a build tree.
 target_compile_definitions(usvs_lib PRIVATE USVS_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")

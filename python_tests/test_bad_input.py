@@ -59,6 +59,14 @@ MHD_4X4X4 = (
 )
 
 
+NRRD_4X4X4 = b"NRRD0004\ntype: uchar\ndimension: 3\nsizes: 4 4 4\nencoding: raw\nendian: little\n\n"
+
+
+def _bytes(path: Path, data: bytes) -> Path:
+    path.write_bytes(data)
+    return path
+
+
 def mhd_volume(header: str, raw: bytes | None = None) -> Callable[[Path], list[str]]:
     def args(d: Path) -> list[str]:
         return ["--set", "volume.source=mhd", "--set", f"volume.path={mhd(d, header, raw)}"]
@@ -145,18 +153,53 @@ CASES = {
         ("{dir}/none.mhd", "expected"),
     ),
     "mhd_corrupt_header": Case(
-        "slice", mhd_volume("this is not a MetaImage header\n"), ("{dir}/v.mhd", "'Key = Value' header lines")
+        "slice", mhd_volume("this is not a MetaImage header\n"), ("{dir}/v.mhd", "MetaImage header")
     ),
-    "mhd_wrong_element_type": Case(
+    "mhd_unsupported_voxel_type": Case(
         "slice",
-        mhd_volume(MHD_4X4X4.replace("MET_UCHAR", "MET_FLOAT"), bytes(256)),
-        ("{dir}/v.mhd", "ElementType", "MET_UCHAR"),
+        mhd_volume(MHD_4X4X4.replace("MET_UCHAR", "MET_LONG_LONG"), bytes(512)),
+        ("{dir}/v.mhd", "voxels of 8, 16 or 32-bit integers"),
+    ),
+    "mhd_2d": Case(
+        "slice",
+        mhd_volume(
+            MHD_4X4X4.replace("NDims = 3", "NDims = 2").replace("4 4 4", "4 4").replace("1 1 1", "1 1"), bytes(16)
+        ),
+        ("{dir}/v.mhd", "3 dimensions", "got 2 dimensions"),
+    ),
+    "mhd_4d": Case(
+        "slice",
+        mhd_volume(
+            MHD_4X4X4.replace("NDims = 3", "NDims = 4").replace("4 4 4", "4 4 4 2").replace("1 1 1", "1 1 1 1"),
+            bytes(128),
+        ),
+        ("{dir}/v.mhd", "3 dimensions", "got 4 dimensions"),
+    ),
+    "mhd_colour": Case(
+        "slice",
+        mhd_volume(MHD_4X4X4.replace("ElementType", "ElementNumberOfChannels = 3\nElementType"), bytes(192)),
+        ("{dir}/v.mhd", "one value per voxel", "3 components"),
+    ),
+    "volume_unknown_extension": Case(
+        "slice",
+        lambda d: ["--set", "volume.source=file", "--set", f"volume.path={_file(d / 'v.vol')}"],
+        ("{dir}/v.vol", "format ITK reads", "'.vol'"),
+    ),
+    "nrrd_truncated": Case(
+        "slice",
+        lambda d: [
+            "--set",
+            "volume.source=file",
+            "--set",
+            f"volume.path={_bytes(d / 'v.nrrd', NRRD_4X4X4 + bytes(40))}",
+        ],
+        ("{dir}/v.nrrd", "8-bit unsigned voxels", "40"),
     ),
     "mhd_too_large": Case(
         "slice", mhd_volume(MHD_4X4X4.replace("4 4 4", "100000 100000 1000")), ("{dir}/v.mhd", "volume.max_memory_mb")
     ),
-    "raw_missing": Case("slice", mhd_volume(MHD_4X4X4), ("{dir}/v.mhd", "ElementDataFile", "{dir}/v.raw")),
-    "raw_short": Case("slice", mhd_volume(MHD_4X4X4, bytes(63)), ("{dir}/v.raw", "64 bytes", "63 bytes")),
+    "raw_missing": Case("slice", mhd_volume(MHD_4X4X4), ("{dir}/v.mhd", "voxels", "Cannot open data file")),
+    "raw_short": Case("slice", mhd_volume(MHD_4X4X4, bytes(63)), ("{dir}/v.mhd", "voxels", "ideal = 64 : actual = 63")),
     "png_stack_mismatched_sizes": Case("slice", png_stack([(30, 20), (31, 20)]), ("{dir}/stack/b001.png", "30 px")),
     "png_stack_corrupt_slice": Case(
         "slice", png_stack([(30, 20)], corrupt=True), ("{dir}/stack/b001.png", "readable PNG")

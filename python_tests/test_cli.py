@@ -87,7 +87,9 @@ def test_exported_mhd_slices_like_the_synthetic_volume(usvs, tmp_path):
     assert usvs("volume", "--out", mhd).returncode == 0
     assert (tmp_path / "egg.raw").stat().st_size > 0
     header = mhd.read_text()
-    assert "ElementType = MET_UCHAR" in header and "ElementSpacing = 0.15 0.05 0.3" in header
+    fields = dict(line.split(" = ", 1) for line in header.splitlines())
+    assert fields["ElementType"] == "MET_UCHAR"
+    assert np.allclose([float(v) for v in fields["ElementSpacing"].split()], [0.15, 0.05, 0.3], rtol=0, atol=1e-12)
     synthetic, loaded = tmp_path / "synthetic.png", tmp_path / "loaded.png"
     assert usvs("slice", "--no-noise", "--out", synthetic).returncode == 0
     r = usvs("slice", "--no-noise", "--set", "volume.source=mhd", "--set", f"volume.path={mhd}", "--out", loaded)

@@ -183,6 +183,15 @@ class Reader {
     }
   }
 
+  /** A number that may be left unset (absent: nullopt). */
+  void optionalNumber(const char* key, std::optional<double>& x, const Range& r, double scale = 1.0) {
+    const YAML::Node n = get(key);
+    if (!n) return;
+    double v = 0;
+    number(key, v, r, scale);
+    x = v;
+  }
+
   /** Whether the dotted key was given (in the file or by --set). */
   bool had(const std::string& dotted) const { return given_.count(dotted) > 0; }
   [[noreturn]] void fail(const std::string& key, const std::string& expected, const std::string& got = "") const {
@@ -254,6 +263,10 @@ class Writer {
   }
   void number(const char* key, double& x, const Range&, double scale = 1.0) {
     out_ << YAML::Key << key << YAML::Value << clean(x / scale);
+  }
+  /** Unset numbers are left out, so that the YAML reads back unset. */
+  void optionalNumber(const char* key, std::optional<double>& x, const Range& r, double scale = 1.0) {
+    if (x) number(key, *x, r, scale);
   }
   void integer(const char* key, int& x, int, int) { out_ << YAML::Key << key << YAML::Value << x; }
   void seed(const char* key, std::uint64_t& x) { out_ << YAML::Key << key << YAML::Value << x; }
@@ -355,6 +368,10 @@ void describeVolume(Archive& ar, VolumeConfig& c) {
   ar.template vector<3>("stack_origin_mm", c.stack_origin_m, kAny, kMm);
   ar.text("cache_dir", c.cache_dir);
   ar.number("max_memory_mb", c.max_memory_mb, kPositive);
+  ar.optionalNumber("window_min", c.window_min, kAny);
+  ar.optionalNumber("window_max", c.window_max, kAny);
+  ar.optionalNumber("sequence_spacing_mm", c.sequence_spacing_m, closed(0.005, 50.0), kMm);
+  ar.text("sequence_transform", c.sequence_transform);
 }
 
 template <class Archive>
@@ -508,6 +525,14 @@ void validate(const Config& c, const Reader& r) {
   if (c.contour.samples < 4 * c.contour.harmonics)  // PolarContour's Fourier projection needs N ≥ 4h
     r.fail("contour.samples", "at least 4 × contour.harmonics = " + std::to_string(4 * c.contour.harmonics),
            std::to_string(c.contour.samples));
+  if (c.volume.window_min && c.volume.window_max && !(*c.volume.window_max > *c.volume.window_min))
+    r.fail("volume.window_max", "a value greater than volume.window_min = " + std::to_string(*c.volume.window_min),
+           std::to_string(*c.volume.window_max));
+  if (c.volume.sequence_transform.empty() || c.volume.sequence_transform.find_first_of(" \t=") != std::string::npos)
+    r.fail("volume.sequence_transform",
+           "a transform name without blanks (ImageToReference: the field "
+           "Seq_Frame####_ImageToReferenceTransform)",
+           "'" + c.volume.sequence_transform + "'");
   if (c.volume.source != VolumeSource::synthetic && c.volume.path.empty())
     r.fail("volume.path", std::string("the file or folder to load when volume.source is ") + toString(c.volume.source));
 }

@@ -39,8 +39,8 @@ Volume obtainVolume(const Config& config, const ObjectShape* object, std::ostrea
   if (build_s) *build_s = 0;
   if (load_s) *load_s = 0;
   const auto start = std::chrono::steady_clock::now();
-  if (vc.source == VolumeSource::mhd) {
-    Volume v = readMetaImage(vc.path, max_bytes);
+  if (vc.source == VolumeSource::mhd || vc.source == VolumeSource::file) {
+    Volume v = readVolumeFile(vc.path, GreyWindow{vc.window_min, vc.window_max}, max_bytes);
     if (load_s) *load_s = secondsSince(start);
     return v;
   }
@@ -53,7 +53,7 @@ Volume obtainVolume(const Config& config, const ObjectShape* object, std::ostrea
   checkVolumeSize(geometry, max_bytes, config.source_file + ": volume");
   const std::string path = volumeCachePath(config);
   if (fs::exists(path)) {
-    Volume cached = readMetaImage(path, max_bytes);
+    Volume cached = readVolumeFile(path, GreyWindow{}, max_bytes);
     if (cached.geometry().size == geometry.size) {
       if (load_s) *load_s = secondsSince(start);
       return cached;
@@ -74,7 +74,7 @@ Volume obtainVolume(const Config& config, const ObjectShape* object, std::ostrea
   std::error_code ec;
   fs::create_directories(vc.cache_dir, ec);
   if (!ec)
-    writeMetaImage(path, volume);
+    writeVolumeFile(path, volume);
   else if (log)
     *log << "usvs: cannot create the cache folder " << vc.cache_dir << ": " << ec.message() << std::endl;
   return volume;

@@ -56,8 +56,8 @@ void Slicer::slice(const vpHomogeneousMatrix& wMp, BScan& out) const {
   const Eigen::Matrix3d wRp = toEigen(wMp.getRotationMatrix());
   const Eigen::Vector3d wtp = toEigen(wMp.getTranslationVector());
   // Voxel coordinates q(u, v) = q00 + u·du + v·dv.
-  const Eigen::Vector3d du = wRp.col(0).cwiseQuotient(g.spacing_m) * image_.pixel_m;
-  const Eigen::Vector3d dv = wRp.col(1).cwiseQuotient(g.spacing_m) * image_.pixel_m;
+  const Eigen::Vector3d du = g.toVoxelStep(wRp.col(0)) * image_.pixel_m;
+  const Eigen::Vector3d dv = g.toVoxelStep(wRp.col(1)) * image_.pixel_m;
   const Eigen::Vector3d q00 = g.toVoxel(wtp + wRp.col(0) * image_.x(0.0));
   const int n[3] = {g.size.x(), g.size.y(), g.size.z()};
   const std::size_t sy = std::size_t(n[0]), sz = std::size_t(n[0]) * n[1];

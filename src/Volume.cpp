@@ -1,10 +1,20 @@
 #include "usvs/Volume.h"
 
 #include <cmath>
+#include <stdexcept>
+#include <string>
+#include <utility>
 
 namespace usvs {
 
 Volume::Volume(const VolumeGeometry& geometry) : geometry_(geometry), data_(geometry.voxelCount(), 0) {}
+
+Volume::Volume(const VolumeGeometry& geometry, std::vector<std::uint8_t> voxels)
+    : geometry_(geometry), data_(std::move(voxels)) {
+  if (data_.size() != geometry_.voxelCount())
+    throw std::invalid_argument("Volume: " + std::to_string(data_.size()) + " voxels for a grid of " +
+                                std::to_string(geometry_.voxelCount()));
+}
 
 float Volume::sampleVoxel(const Eigen::Vector3d& q) const {
   const Eigen::Vector3i& n = geometry_.size;

@@ -1,14 +1,11 @@
 #include "usvs/VolumeIO.h"
 
-#include <unistd.h>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
-#include <map>
 #include <sstream>
 #include <vector>
 
@@ -16,6 +13,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "ImageFile.h"
 #include "usvs/Error.h"
 
 namespace fs = std::filesystem;
@@ -27,150 +25,65 @@ std::uint32_t bigEndian32(const unsigned char* p) {
   return std::uint32_t(p[0]) << 24 | std::uint32_t(p[1]) << 16 | std::uint32_t(p[2]) << 8 | std::uint32_t(p[3]);
 }
 
-std::vector<double> numbers(const std::string& text) {
-  std::vector<double> out;
-  std::istringstream is(text);
-  for (std::string w; is >> w;) {
-    try {
-      std::size_t used = 0;
-      out.push_back(std::stod(w, &used));
-      if (used != w.size()) return {};
-    } catch (const std::exception&) {
-      return {};
-    }
-  }
-  return out;
-}
-
-std::string trim(const std::string& s) {
-  const auto b = s.find_first_not_of(" \t\r\n");
-  if (b == std::string::npos) return "";
-  return s.substr(b, s.find_last_not_of(" \t\r\n") - b + 1);
-}
-
 }  // namespace
 
-void checkVolumeSize(const VolumeGeometry& g, double max_bytes, const std::string& where) {
-  const double bytes = double(g.size.x()) * g.size.y() * g.size.z();
+void checkVolumeSize(const VolumeGeometry& g, double max_bytes, const std::string& where, double bytes_per_voxel) {
+  const double bytes = double(g.size.x()) * g.size.y() * g.size.z() * bytes_per_voxel;
   if (bytes > max_bytes) {
     std::ostringstream os;
-    os << g.size.x() << "×" << g.size.y() << "×" << g.size.z() << " voxels (" << bytes / 1048576.0 << " MiB)";
+    os << g.size.x() << "×" << g.size.y() << "×" << g.size.z() << " voxels (" << bytes / 1048576.0 << " MiB";
+    if (bytes_per_voxel != 1.0) os << " at " << bytes_per_voxel << " bytes per voxel while reading";
+    os << ")";
     throw InputError(where,
                      "a volume of at most volume.max_memory_mb = " + std::to_string(max_bytes / 1048576.0) + " MiB",
                      os.str());
   }
 }
 
-Volume readMetaImage(const std::string& mhd_path, double max_bytes) {
-  std::ifstream in(mhd_path, std::ios::binary);
-  if (!in) throw InputError(mhd_path, "a readable MetaImage .mhd file", "cannot open it");
-  std::map<std::string, std::string> header;
-  std::streampos data_start = 0;
-  for (std::string line; std::getline(in, line);) {
-    const auto eq = line.find('=');
-    if (eq == std::string::npos) {
-      if (trim(line).empty()) continue;
-      throw InputError(mhd_path, "'Key = Value' header lines", "'" + trim(line) + "'");
-    }
-    const std::string key = trim(line.substr(0, eq)), value = trim(line.substr(eq + 1));
-    header[key] = value;
-    if (key == "ElementDataFile") {
-      data_start = in.tellg();
-      break;
-    }
-  }
-  auto require = [&](const std::string& key) -> const std::string& {
-    const auto it = header.find(key);
-    if (it == header.end()) throw InputError(mhd_path + ": " + key, "the key in the MetaImage header", "missing");
-    return it->second;
-  };
-  auto vector3 = [&](const std::string& key, bool positive) {
-    const auto v = numbers(require(key));
-    const bool ok = v.size() == 3 &&
-                    std::all_of(v.begin(), v.end(), [&](double x) { return std::isfinite(x) && (!positive || x > 0); });
-    if (!ok)
-      throw InputError(mhd_path + ": " + key, positive ? "three positive numbers" : "three numbers",
-                       "'" + header[key] + "'");
-    return Eigen::Vector3d(v[0], v[1], v[2]);
-  };
-  if (require("NDims") != "3") throw InputError(mhd_path + ": NDims", "3", header["NDims"]);
-  if (require("ElementType") != "MET_UCHAR")
-    throw InputError(mhd_path + ": ElementType", "MET_UCHAR (8-bit B-mode)", header["ElementType"]);
-  for (const char* key : {"CompressedData", "BinaryDataByteOrderMSB"})
-    if (header.count(key) && header[key] != "False") throw InputError(mhd_path + ": " + key, "False", header[key]);
-  if (header.count("ElementNumberOfChannels") && header["ElementNumberOfChannels"] != "1")
-    throw InputError(mhd_path + ": ElementNumberOfChannels", "1", header["ElementNumberOfChannels"]);
-  if (header.count("TransformMatrix")) {
-    const auto m = numbers(header["TransformMatrix"]);
-    const std::vector<double> identity{1, 0, 0, 0, 1, 0, 0, 0, 1};
-    if (m != identity) throw InputError(mhd_path + ": TransformMatrix", "1 0 0 0 1 0 0 0 1", header["TransformMatrix"]);
-  }
+Volume readVolumeFile(const std::string& path, const GreyWindow& window, double max_bytes) {
+  ImageFileReader file(path, "a 3D volume");
+  const ImageGrid& grid = file.grid();
   VolumeGeometry g;
-  const Eigen::Vector3d dims = vector3("DimSize", true);
   for (int a = 0; a < 3; ++a) {
-    if (dims(a) != std::floor(dims(a)) || dims(a) > 1e6)
-      throw InputError(mhd_path + ": DimSize", "three positive integers", header["DimSize"]);
-    g.size(a) = int(dims(a));
+    g.size(a) = grid.size[a];
+    g.spacing_m(a) = grid.spacing_mm[a] * 1e-3;
+    g.origin_m(a) = grid.origin_mm[a] * 1e-3;
+    for (int b = 0; b < 3; ++b) g.direction(b, a) = grid.direction[3 * a + b];
   }
-  g.spacing_m = vector3(header.count("ElementSpacing") ? "ElementSpacing" : "ElementSize", true) * 1e-3;
-  g.origin_m = Eigen::Vector3d::Zero();
-  for (const char* key : {"Offset", "Origin", "Position"})
-    if (header.count(key)) {
-      g.origin_m = vector3(key, false) * 1e-3;
-      break;
-    }
-  checkVolumeSize(g, max_bytes, mhd_path);
-  const std::string data_file = require("ElementDataFile");
-  Volume volume(g);
-  const std::size_t bytes = g.voxelCount();
-  if (data_file == "LOCAL") {
-    in.clear();
-    in.seekg(data_start);
-    in.read(reinterpret_cast<char*>(volume.data()), std::streamsize(bytes));
-    if (std::size_t(in.gcount()) != bytes)
-      throw InputError(mhd_path, std::to_string(bytes) + " bytes of voxels after the header", "fewer");
-    return volume;
+  if (!g.spacing_m.allFinite() || !(g.spacing_m.minCoeff() > 0)) {
+    std::ostringstream os;
+    os << (g.spacing_m * 1e3).transpose() << " mm";
+    throw InputError(path, "a positive voxel spacing", os.str());
   }
-  const fs::path raw = fs::path(mhd_path).parent_path() / data_file;
-  std::error_code ec;
-  const auto size = fs::file_size(raw, ec);
-  if (ec) throw InputError(mhd_path + ": ElementDataFile", "a readable data file", raw.string() + " cannot be read");
-  if (size != bytes)
-    throw InputError(raw.string(), std::to_string(bytes) + " bytes (DimSize of " + mhd_path + ")",
-                     std::to_string(size) + " bytes");
-  std::ifstream data(raw, std::ios::binary);
-  data.read(reinterpret_cast<char*>(volume.data()), std::streamsize(bytes));
-  if (std::size_t(data.gcount()) != bytes) throw InputError(raw.string(), "a readable data file", "a short read");
-  return volume;
+  if (!g.origin_m.allFinite()) throw InputError(path, "a finite origin", "NaN or infinity");
+  if (!g.direction.allFinite() ||
+      !(g.direction.transpose() * g.direction).isApprox(Eigen::Matrix3d::Identity(), 1e-6)) {
+    std::ostringstream os;
+    os << Eigen::Map<const Eigen::Matrix<double, 1, 9>>(grid.direction.data());
+    throw InputError(path, "direction cosines that are orthonormal (a rotation, or a rotation and a flip)", os.str());
+  }
+  checkVolumeSize(g, max_bytes, path, file.isGrey8() ? 1.0 : 1.0 + file.voxelBytes());
+  return Volume(g, file.readGrey(window.min, window.max));
 }
 
-void writeMetaImage(const std::string& mhd_path, const Volume& volume) {
-  const fs::path mhd(mhd_path);
-  const fs::path raw = fs::path(mhd).replace_extension(".raw");
+void requireVolumeFileName(const std::string& path, const std::string& option) {
+  if (!canWriteImageFile(path))
+    throw InputError(option + " " + path, "a file name ending .mhd, .mha, .nrrd, .nhdr, .nii or .nii.gz");
+  std::error_code ec;
+  if (!fs::is_directory(fs::absolute(path).parent_path(), ec))
+    throw InputError(option + " " + path, "a file in an existing folder");
+}
+
+void writeVolumeFile(const std::string& path, const Volume& volume) {
   const VolumeGeometry& g = volume.geometry();
-  // A name of this process's own: concurrent writers of one cache entry (parallel test
-  // workers, a sweep) never write into each other's temporary file.
-  const std::string tmp_suffix = ".part" + std::to_string(::getpid());
-  {
-    std::ofstream out(raw.string() + tmp_suffix, std::ios::binary);
-    out.write(reinterpret_cast<const char*>(volume.data()), std::streamsize(g.voxelCount()));
-    if (!out) throw std::runtime_error("cannot write " + raw.string());
+  ImageGrid grid;
+  for (int a = 0; a < 3; ++a) {
+    grid.size[a] = g.size(a);
+    grid.spacing_mm[a] = g.spacing_m(a) * 1e3;
+    grid.origin_mm[a] = g.origin_m(a) * 1e3;
+    for (int b = 0; b < 3; ++b) grid.direction[3 * a + b] = g.direction(b, a);
   }
-  {
-    std::ofstream out(mhd.string() + tmp_suffix);
-    out.precision(12);
-    out << "ObjectType = Image\nNDims = 3\nBinaryData = True\nBinaryDataByteOrderMSB = False\n"
-        << "CompressedData = False\nTransformMatrix = 1 0 0 0 1 0 0 0 1\n"
-        << "Offset = " << g.origin_m.x() * 1e3 << " " << g.origin_m.y() * 1e3 << " " << g.origin_m.z() * 1e3 << "\n"
-        << "CenterOfRotation = 0 0 0\nAnatomicalOrientation = RAI\n"
-        << "ElementSpacing = " << g.spacing_m.x() * 1e3 << " " << g.spacing_m.y() * 1e3 << " " << g.spacing_m.z() * 1e3
-        << "\n"
-        << "DimSize = " << g.size.x() << " " << g.size.y() << " " << g.size.z() << "\n"
-        << "ElementType = MET_UCHAR\nElementDataFile = " << raw.filename().string() << "\n";
-    if (!out) throw std::runtime_error("cannot write " + mhd.string());
-  }
-  fs::rename(raw.string() + tmp_suffix, raw);
-  fs::rename(mhd.string() + tmp_suffix, mhd);
+  writeGreyImage(path, grid, volume.data());
 }
 
 std::vector<unsigned char> readPngFile(const std::string& path) {

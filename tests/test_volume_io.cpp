@@ -1,10 +1,12 @@
-// Volume files: MetaImage and PNG stacks round-trip; corrupt files are refused.
+// Volume files: ITK formats (MetaImage, NRRD, NIfTI) and PNG stacks round-trip with their
+// geometry; other voxel types are windowed to grey; corrupt files are refused.
 #include <gtest/gtest.h>
 
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 
+#include <Eigen/Geometry>
 #include <opencv2/imgcodecs.hpp>
 
 #include "usvs/Error.h"
@@ -34,10 +36,12 @@ Volume patterned() {
   return v;
 }
 
-void expectSame(const Volume& a, const Volume& b) {
+/** Same grid and voxels; \p tolerance bounds the geometry's differences (metres, cosines). */
+void expectSame(const Volume& a, const Volume& b, double tolerance = 1e-12) {
   EXPECT_EQ(a.geometry().size, b.geometry().size);
-  EXPECT_LT((a.geometry().spacing_m - b.geometry().spacing_m).norm(), 1e-12);
-  EXPECT_LT((a.geometry().origin_m - b.geometry().origin_m).norm(), 1e-12);
+  EXPECT_LT((a.geometry().spacing_m - b.geometry().spacing_m).norm(), tolerance);
+  EXPECT_LT((a.geometry().origin_m - b.geometry().origin_m).norm(), tolerance);
+  EXPECT_LT((a.geometry().direction - b.geometry().direction).norm(), tolerance);
   EXPECT_TRUE(std::equal(a.data(), a.data() + a.geometry().voxelCount(), b.data()));
 }
 
@@ -54,41 +58,102 @@ constexpr double kMax = 1e9;
 
 }  // namespace
 
-TEST(MetaImage, RoundTrip) {
-  const fs::path dir = scratch("mhd");
-  const Volume v = patterned();
-  writeMetaImage((dir / "v.mhd").string(), v);
-  EXPECT_TRUE(fs::exists(dir / "v.raw"));
-  expectSame(v, readMetaImage((dir / "v.mhd").string(), kMax));
+Volume rotated() {
+  Volume v = patterned();
+  VolumeGeometry g = v.geometry();
+  g.direction = Eigen::AngleAxisd(0.4, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
+  return Volume(g, std::vector<std::uint8_t>(v.data(), v.data() + g.voxelCount()));
 }
 
-TEST(MetaImage, RefusesCorruptFiles) {
-  const fs::path dir = scratch("corrupt");
-  writeMetaImage((dir / "v.mhd").string(), patterned());
-  std::string header;
-  {
-    std::ifstream in(dir / "v.mhd");
-    header.assign(std::istreambuf_iterator<char>(in), {});
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+TEST(VolumeFile, RoundTripOfEachFormatWithItsGeometry) {
+  const fs::path dir = scratch("formats");
+  const Volume v = rotated();
+  for (const char* name : {"v.mhd", "v.mha", "v.nrrd", "v.nhdr", "v.nii", "v.nii.gz"}) {
+    SCOPED_TRACE(name);
+    writeVolumeFile((dir / name).string(), v);
+    // NIfTI stores the geometry in 32-bit floats (its qform).
+    const bool nifti = std::string(name).find(".nii") != std::string::npos;
+    expectSame(v, readVolumeFile((dir / name).string(), GreyWindow{}, kMax), nifti ? 1e-7 : 1e-12);
   }
+  EXPECT_TRUE(fs::exists(dir / "v.raw"));
+  // Written whole or not at all: no temporary file is left beside them.
+  for (const auto& entry : fs::directory_iterator(dir))
+    EXPECT_EQ(entry.path().filename().string().find(".usvs_part"), std::string::npos) << entry.path();
+}
+
+TEST(VolumeFile, WorldPointsFollowTheDirectionCosines) {
+  const VolumeGeometry g = rotated().geometry();
+  const Eigen::Vector3d q(3.25, 7.5, 1.75);
+  const Eigen::Vector3d wP = g.toWorld(q);
+  EXPECT_LT((g.toVoxel(wP) - q).norm(), 1e-12);
+  EXPECT_LT((wP - (g.origin_m + g.direction * q.cwiseProduct(g.spacing_m))).norm(), 1e-15);
+}
+
+TEST(VolumeFile, MapsOtherVoxelTypesByTheWindow) {
+  const fs::path dir = scratch("window");
+  // A MetaImage of 16-bit signed voxels −1000, 0, 1000, 3000, written by hand.
+  const std::vector<std::int16_t> values{-1000, 0, 1000, 3000};
+  std::ofstream(dir / "s.mhd") << "ObjectType = Image\nNDims = 3\nDimSize = 4 1 1\nElementType = MET_SHORT\n"
+                                  "ElementSpacing = 1 1 1\nElementDataFile = s.raw\n";
+  std::ofstream(dir / "s.raw", std::ios::binary)
+      .write(reinterpret_cast<const char*>(values.data()), std::streamsize(values.size() * 2));
+  const Volume full = readVolumeFile((dir / "s.mhd").string(), GreyWindow{}, kMax);  // the data's range
+  EXPECT_EQ(std::vector<int>(full.data(), full.data() + 4), (std::vector<int>{0, 64, 128, 255}));
+  const Volume windowed = readVolumeFile((dir / "s.mhd").string(), GreyWindow{0.0, 1000.0}, kMax);
+  EXPECT_EQ(std::vector<int>(windowed.data(), windowed.data() + 4), (std::vector<int>{0, 0, 255, 255}));
+}
+
+TEST(VolumeFile, RefusesCorruptFilesNamingThem) {
+  const fs::path dir = scratch("corrupt");
+  writeVolumeFile((dir / "v.mhd").string(), patterned());
+  const std::string header = slurp(dir / "v.mhd");
   auto variant = [&](const std::string& from, const std::string& to) {
     std::string h = header;
-    h.replace(h.find(from), from.size(), to);
+    EXPECT_NE(h.find(from), std::string::npos) << from;
+    if (h.find(from) != std::string::npos) h.replace(h.find(from), from.size(), to);
     std::ofstream(dir / "w.mhd") << h;
-    return errorOf([&] { readMetaImage((dir / "w.mhd").string(), kMax); });
+    const std::string e = errorOf([&] { readVolumeFile((dir / "w.mhd").string(), GreyWindow{}, kMax); });
+    EXPECT_NE(e.find("w.mhd"), std::string::npos) << e;
+    return e;
   };
-  EXPECT_NE(variant("DimSize = 23 17 9", "DimSize = 23 17").find("DimSize"), std::string::npos);
-  EXPECT_NE(variant("DimSize = 23 17 9", "DimSize = 23 17 10").find("bytes"), std::string::npos);
-  EXPECT_NE(variant("MET_UCHAR", "MET_FLOAT").find("ElementType"), std::string::npos);
-  EXPECT_NE(variant("CompressedData = False", "CompressedData = True").find("CompressedData"), std::string::npos);
+  EXPECT_NE(variant("DimSize = 23 17 9", "DimSize = 23 17 10").find("voxels"), std::string::npos);
+  EXPECT_NE(variant("MET_UCHAR", "MET_FLOAT").find("32-bit float"), std::string::npos);
+  EXPECT_NE(variant("CompressedData = False", "CompressedData = True").find("voxels"), std::string::npos);
+  EXPECT_NE(variant("NDims = 3", "NDims = 4").find("header"), std::string::npos);  // 4 dimensions, 3 sizes
   EXPECT_NE(
-      variant("TransformMatrix = 1 0 0 0 1 0 0 0 1", "TransformMatrix = 0 1 0 1 0 0 0 0 1").find("TransformMatrix"),
+      variant("ElementType = MET_UCHAR", "ElementNumberOfChannels = 3\nElementType = MET_UCHAR").find("components"),
       std::string::npos);
-  EXPECT_NE(variant("ElementDataFile = v.raw", "ElementDataFile = missing.raw").find("ElementDataFile"),
+  EXPECT_NE(variant("TransformMatrix = 1 0 0 0 1 0 0 0 1", "TransformMatrix = 1 0 0 0.5 1 0 0 0 1").find("orthonormal"),
             std::string::npos);
-  EXPECT_NE(variant("NDims = 3", "Garbage line").find("Key = Value"), std::string::npos);
-  EXPECT_NE(errorOf([&] { readMetaImage((dir / "absent.mhd").string(), kMax); }).find("absent.mhd"), std::string::npos);
+  EXPECT_NE(variant("ElementDataFile = v.raw", "ElementDataFile = missing.raw").find("w.mhd"), std::string::npos);
   // Too large for the memory limit: refused from the header, before allocating.
   EXPECT_NE(variant("DimSize = 23 17 9", "DimSize = 100000 100000 100000").find("max_memory_mb"), std::string::npos);
+  EXPECT_NE(errorOf([&] { readVolumeFile((dir / "absent.mhd").string(), GreyWindow{}, kMax); }).find("absent.mhd"),
+            std::string::npos);
+  std::ofstream(dir / "v.xyz") << "not a volume";
+  EXPECT_NE(errorOf([&] { readVolumeFile((dir / "v.xyz").string(), GreyWindow{}, kMax); }).find("'.xyz'"),
+            std::string::npos);
+  // A 2D image where a volume is expected.
+  std::ofstream(dir / "flat.mha") << "ObjectType = Image\nNDims = 2\nDimSize = 2 2\nElementType = MET_UCHAR\n"
+                                     "ElementDataFile = LOCAL\nabcd";
+  EXPECT_NE(errorOf([&] { readVolumeFile((dir / "flat.mha").string(), GreyWindow{}, kMax); }).find("2 dimensions"),
+            std::string::npos);
+  std::ofstream(dir / "time.mha") << "ObjectType = Image\nNDims = 4\nDimSize = 1 1 1 4\nElementType = MET_UCHAR\n"
+                                     "ElementDataFile = LOCAL\nabcd";
+  EXPECT_NE(errorOf([&] { readVolumeFile((dir / "time.mha").string(), GreyWindow{}, kMax); }).find("4 dimensions"),
+            std::string::npos);
+}
+
+TEST(VolumeFile, RefusesOutputNamesItCannotWrite) {
+  EXPECT_NE(errorOf([&] { requireVolumeFileName("v.png", "--out"); }).find("--out v.png"), std::string::npos);
+  EXPECT_NE(errorOf([&] { requireVolumeFileName("/no/such/folder/v.nrrd", "--out"); }).find("existing folder"),
+            std::string::npos);
+  EXPECT_EQ(errorOf([&] { requireVolumeFileName("v.nii.gz", "--out"); }), "");
 }
 
 TEST(PngStack, RoundTripOfParallelSlices) {

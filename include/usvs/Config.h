@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <optional>
 #include <set>
 #include <string>
 #include <vector>
@@ -22,13 +23,13 @@ namespace usvs {
  *  Each key with a fixed set of values is parsed once, in loadConfig(), into one of these
  *  enums; ChoiceNames<E>::names spells the values in the enum's order, as the YAML files do.
  *  @{ */
-enum class ShapeKind { ellipsoid, egg, lobed };            ///< object.shape
-enum class ModelKind { ellipsoid, online, ground_truth };  ///< model.kind
-enum class VolumeSource { synthetic, png_stack, mhd };     ///< volume.source
-enum class InteractionKind { current, desired, mean };     ///< servo.interaction
-enum class DropKind { black, frozen };                     ///< faults.drop_kind
-enum class IntensityKind { power, envelope, log };         ///< contour.intensity
-enum class ContrastKind { automatic, dark, bright };       ///< contour.contrast ("auto" in files)
+enum class ShapeKind { ellipsoid, egg, lobed };                         ///< object.shape
+enum class ModelKind { ellipsoid, online, ground_truth };               ///< model.kind
+enum class VolumeSource { synthetic, png_stack, mhd, file, sequence };  ///< volume.source
+enum class InteractionKind { current, desired, mean };                  ///< servo.interaction
+enum class DropKind { black, frozen };                                  ///< faults.drop_kind
+enum class IntensityKind { power, envelope, log };                      ///< contour.intensity
+enum class ContrastKind { automatic, dark, bright };                    ///< contour.contrast ("auto" in files)
 
 template <class E>
 struct ChoiceNames;
@@ -42,7 +43,7 @@ struct ChoiceNames<ModelKind> {
 };
 template <>
 struct ChoiceNames<VolumeSource> {
-  static constexpr std::array<const char*, 3> names{"synthetic", "png_stack", "mhd"};
+  static constexpr std::array<const char*, 5> names{"synthetic", "png_stack", "mhd", "file", "sequence"};
 };
 template <>
 struct ChoiceNames<InteractionKind> {
@@ -132,16 +133,25 @@ struct UltrasoundConfig {
 
 /** The B-mode volume: synthetic (built and cached) or loaded from files. */
 struct VolumeConfig {
-  VolumeSource source = VolumeSource::synthetic;             ///< synthetic | png_stack | mhd
-  std::string path;                                          ///< mhd: the .mhd file; png_stack: folder of PNG slices
-  Eigen::Vector3d min_m{-0.035, 0.0, -0.025};                ///< key min_mm: synthetic extent, world frame
-  Eigen::Vector3d max_m{0.035, 0.066, 0.025};                ///< key max_mm
+  /** synthetic | png_stack | file (any volume file ITK reads; mhd: the same) | sequence (a PLUS
+   *  sequence metafile, reconstructed once and cached) */
+  VolumeSource source = VolumeSource::synthetic;
+  std::string path;                            ///< file, mhd, sequence: the file; png_stack: folder of PNG slices
+  Eigen::Vector3d min_m{-0.035, 0.0, -0.025};  ///< key min_mm: synthetic extent, world frame
+  Eigen::Vector3d max_m{0.035, 0.066, 0.025};  ///< key max_mm
   Eigen::Vector3d voxel_m{0.15e-3, 0.05e-3, 0.3e-3};         ///< key voxel_mm: synthetic voxel size (x, y, z)
   Eigen::Vector2d stack_pixel_m{0.2e-3, 0.2e-3};             ///< key stack_pixel_mm: png_stack column, row size
   double stack_spacing_m = 0.5e-3;                           ///< key stack_spacing_mm: png_stack slice spacing (z)
   Eigen::Vector3d stack_origin_m = Eigen::Vector3d::Zero();  ///< key stack_origin_mm: first pixel of first slice
   std::string cache_dir = ".usvs_cache";                     ///< synthetic volumes are cached here, keyed by parameters
   double max_memory_mb = 2048.0;                             ///< volumes larger than this are refused before allocation
+  /** Keys window_min, window_max: the voxel values mapped to grey 0 and 255 when a file's voxels
+   *  are not 8-bit unsigned (unset: the data's minimum, maximum). */
+  std::optional<double> window_min, window_max;
+  /** Key sequence_spacing_mm: the voxel size of a reconstructed sequence (unset: the frames'
+   *  pixel size). */
+  std::optional<double> sequence_spacing_m;
+  std::string sequence_transform = "ImageToReference";  ///< the sequence's Seq_Frame####_<NAME>Transform
 };
 
 /** When the loop counts as converged: every |s_i − s*_i| below its tolerance for

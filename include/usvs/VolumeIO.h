@@ -1,8 +1,10 @@
 #pragma once
 /** \file VolumeIO.h
- *  Volumes on disk: MetaImage .mhd/.raw (the format of UsTK, PLUS, ITK and 3D Slicer)
- *  and stacks of parallel 2D B-scans as PNG files (as the paper's simulator used).
- *  MetaImage spacing and offset are in millimetres, as those tools assume. */
+ *  Volumes on disk: the files of ITK, 3D Slicer and PLUS (MetaImage .mhd/.mha, NRRD
+ *  .nrrd/.nhdr, NIfTI .nii/.nii.gz, read and written through ITK), and stacks of parallel 2D
+ *  B-scans as PNG files (as the paper's simulator used). The files' lengths are in millimetres,
+ *  as those tools assume; the world frame is the file's physical frame. */
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -10,18 +12,34 @@
 
 namespace usvs {
 
-/** Refuses, before allocating, a volume larger than max_bytes.
+/** How voxels that are not 8-bit unsigned become the slicer's grey:
+ *  g = round(255·(v − min)/(max − min)) clamped to 0..255 (NaN: 0; max = min: 255 from max on,
+ *  else 0). An unset bound is the data's finite minimum or maximum. */
+struct GreyWindow {
+  std::optional<double> min, max;
+};
+
+/** Refuses, before allocating, a volume whose voxels need more than max_bytes at
+ *  \p bytes_per_voxel each.
  *  \throws InputError naming \p where with the size found. */
-void checkVolumeSize(const VolumeGeometry& geometry, double max_bytes, const std::string& where);
+void checkVolumeSize(const VolumeGeometry& geometry, double max_bytes, const std::string& where,
+                     double bytes_per_voxel = 1.0);
 
-/** Reads an uncompressed 3D MET_UCHAR MetaImage with an identity TransformMatrix.
- *  \throws InputError naming the file and the key for a missing, malformed or
- *  unsupported header, or a data file of the wrong size. */
-Volume readMetaImage(const std::string& mhd_path, double max_bytes);
+/** Reads a 3D scalar volume file (.mhd/.mha compressed or not, .nrrd/.nhdr, .nii/.nii.gz;
+ *  voxels of 8/16/32-bit integers or floats, mapped to grey by \p window) at its physical
+ *  place: origin, spacing and direction cosines as the file gives them.
+ *  \throws InputError naming the file and what is wrong (unknown extension, 2D or 4D, several
+ *  components, unsupported voxel type, truncated data, over \p max_bytes before allocating). */
+Volume readVolumeFile(const std::string& path, const GreyWindow& window, double max_bytes);
 
-/** Writes \p volume as mhd_path and its .raw beside it (atomically: through a temporary
- *  file renamed at the end, so a reader never sees half a volume). */
-void writeMetaImage(const std::string& mhd_path, const Volume& volume);
+/** Refuses a path whose extension is not one writeVolumeFile() writes, or whose folder does
+ *  not exist.
+ *  \throws InputError naming \p option and the path. */
+void requireVolumeFileName(const std::string& path, const std::string& option);
+
+/** Writes \p volume with its geometry, in the format of the extension (.mhd + .raw, .mha,
+ *  .nrrd, .nhdr + .raw, .nii, .nii.gz), atomically: a reader never sees half a volume. */
+void writeVolumeFile(const std::string& path, const Volume& volume);
 
 /** The bytes of the PNG file \p path, for cv::imdecode, once its structure is checked
  *  (signature, then chunks with their CRC-32, ending with IEND), so that a damaged file is
