@@ -1,12 +1,16 @@
 #include "usvs/Simulator.h"
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <sstream>
 
 #include "usvs/Error.h"
 #include "usvs/SpeckleSimulator.h"
+#include "usvs/TrackedSequence.h"
 #include "usvs/VolumeIO.h"
+#include "usvs/VolumeReconstructor.h"
 
 namespace fs = std::filesystem;
 
@@ -22,6 +26,52 @@ std::uint64_t fnv1a(const std::string& text) {
 
 double secondsSince(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+/** The cache entry of a reconstructed sequence: keyed by the file (absolute path, size,
+ *  modification time) and what the reconstruction depends on. */
+std::string sequenceCachePath(const VolumeConfig& vc) {
+  std::error_code ec;
+  const fs::path file = fs::absolute(vc.path);
+  std::ostringstream key;
+  key.precision(17);
+  key << file.string() << "|" << fs::file_size(file, ec) << "|"
+      << fs::last_write_time(file, ec).time_since_epoch().count() << "|" << vc.sequence_transform << "|"
+      << vc.sequence_spacing_m.value_or(0) << "|" << vc.window_min.value_or(NAN) << "|" << vc.window_max.value_or(NAN);
+  char name[64];
+  std::snprintf(name, sizeof name, "sequence_%016llx.mhd", static_cast<unsigned long long>(fnv1a(key.str())));
+  return (fs::path(vc.cache_dir) / name).string();
+}
+
+/** volume.source sequence: the reconstruction of volume.path, from the cache when it is there. */
+Volume reconstructedSequence(const Config& config, std::ostream* log, double* build_s, double* load_s) {
+  const VolumeConfig& vc = config.volume;
+  const double max_bytes = vc.max_memory_mb * 1048576.0;
+  const auto start = std::chrono::steady_clock::now();
+  const std::string path = sequenceCachePath(vc);
+  if (fs::exists(path)) {
+    Volume cached = readVolumeFile(path, GreyWindow{}, max_bytes);
+    if (load_s) *load_s = secondsSince(start);
+    return cached;
+  }
+  const TrackedSequence seq =
+      readTrackedSequence(vc.path, vc.sequence_transform, GreyWindow{vc.window_min, vc.window_max}, max_bytes);
+  ReconstructionOptions options;
+  options.spacing_m = vc.sequence_spacing_m;
+  options.max_bytes = max_bytes;
+  ReconstructionReport report;
+  Volume volume = reconstructVolume(seq, options, vc.path, &report);
+  if (build_s) *build_s = secondsSince(start);
+  if (log) *log << "usvs: " << vc.path << ": " << reconstructionSummary(volume.geometry(), report) << std::endl;
+  std::error_code ec;
+  fs::create_directories(vc.cache_dir, ec);
+  if (!ec) {
+    writeVolumeFile(path, volume);
+    if (log) *log << "usvs: cached as " << path << std::endl;
+  } else if (log) {
+    *log << "usvs: cannot create the cache folder " << vc.cache_dir << ": " << ec.message() << std::endl;
+  }
+  return volume;
 }
 
 }  // namespace
@@ -44,6 +94,7 @@ Volume obtainVolume(const Config& config, const ObjectShape* object, std::ostrea
     if (load_s) *load_s = secondsSince(start);
     return v;
   }
+  if (vc.source == VolumeSource::sequence) return reconstructedSequence(config, log, build_s, load_s);
   if (vc.source == VolumeSource::png_stack) {
     Volume v = readPngStack(vc.path, vc.stack_pixel_m, vc.stack_spacing_m, vc.stack_origin_m, max_bytes);
     if (load_s) *load_s = secondsSince(start);

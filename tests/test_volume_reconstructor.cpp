@@ -1,0 +1,215 @@
+// Tracked sequences: a known volume sliced along a freehand-like path, written as a PLUS
+// sequence metafile, read back and reconstructed, matches the volume where the sweep covers it.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <visp3/core/vpHomogeneousMatrix.h>
+
+#include "usvs/Error.h"
+#include "usvs/Pose.h"
+#include "usvs/Slicer.h"
+#include "usvs/TrackedSequence.h"
+#include "usvs/VolumeReconstructor.h"
+
+using namespace usvs;
+namespace fs = std::filesystem;
+
+namespace {
+
+fs::path scratch(const std::string& name) {
+  const char* dir = std::getenv("USVS_TEST_DATA");
+  const fs::path p = fs::path(dir ? dir : fs::temp_directory_path().string()) / "reconstructor" / name;
+  fs::remove_all(p);
+  fs::create_directories(p);
+  return p;
+}
+
+/** A smooth grey pattern (periods of 8 to 14 mm) on a 40 × 40 × 40 mm grid of 0.5 mm voxels. */
+Volume smoothVolume() {
+  VolumeGeometry g;
+  g.size = {81, 81, 81};
+  g.spacing_m = Eigen::Vector3d::Constant(0.5e-3);
+  g.origin_m = {-20e-3, 0.0, -20e-3};
+  Volume v(g);
+  for (int k = 0; k < g.size.z(); ++k)
+    for (int j = 0; j < g.size.y(); ++j)
+      for (int i = 0; i < g.size.x(); ++i) {
+        const Eigen::Vector3d P = g.toWorld(Eigen::Vector3d(i, j, k)) * 1e3;
+        const double grey = 128 + 50 * std::sin(P.x() / 8.0 * 2 * M_PI / 2) * std::cos(P.y() / 14.0 * 2 * M_PI / 2) +
+                            40 * std::sin(P.z() / 11.0 * 2 * M_PI / 2 + 0.3);
+        v.at(i, j, k) = std::uint8_t(std::lround(grey));
+      }
+  return v;
+}
+
+/** A freehand-like path: along z with lateral drift and a few degrees of wobble. */
+std::vector<vpHomogeneousMatrix> freehandPath(int frames) {
+  std::vector<vpHomogeneousMatrix> path;
+  for (int n = 0; n < frames; ++n) {
+    const double t = double(n) / (frames - 1);
+    const double z = -12e-3 + 24e-3 * t;
+    const double x = 1.5e-3 * std::sin(5.0 * t), y = 6e-3 + 0.5e-3 * std::cos(3.0 * t);
+    const double rx = 4 * M_PI / 180 * std::sin(4.0 * t), ry = 3 * M_PI / 180 * std::sin(7.0 * t + 1);
+    path.emplace_back(x, y, z, rx, ry, 0.02 * std::sin(3.0 * t));
+  }
+  return path;
+}
+
+/** rMi [mm] of the slicer's pixel (u, v) at probe pose wMp (ImageGeometry's pixel convention). */
+Eigen::Matrix4d imageToReference(const vpHomogeneousMatrix& wMp, const ImageGeometry& image) {
+  const Eigen::Matrix3d R = toEigen(wMp.getRotationMatrix());
+  const Eigen::Vector3d t = toEigen(wMp.getTranslationVector());
+  Eigen::Matrix4d m = Eigen::Matrix4d::Identity();
+  m.block<3, 1>(0, 0) = R.col(0) * image.pixel_m * 1e3;
+  m.block<3, 1>(0, 1) = R.col(1) * image.pixel_m * 1e3;
+  m.block<3, 1>(0, 2) = R.col(2);
+  m.block<3, 1>(0, 3) = (t - R.col(0) * image.u0() * image.pixel_m) * 1e3;
+  return m;
+}
+
+/** Writes a PLUS sequence metafile of \p frames with their transforms; \p status of frame n
+ *  is its TransformStatus, \p matrix_text (when not empty) replaces frame 0's transform. */
+void writeSequence(const fs::path& path, const ImageGeometry& image, const std::vector<BScan>& frames,
+                   const std::vector<Eigen::Matrix4d>& rMi, const std::vector<std::string>& status,
+                   const std::string& matrix_text = "") {
+  std::ofstream out(path, std::ios::binary);
+  out << "ObjectType = Image\nNDims = 3\nAnatomicalOrientation = RAI\nBinaryData = True\n"
+         "BinaryDataByteOrderMSB = False\nCompressedData = False\n"
+      << "DimSize = " << image.width << " " << image.height << " " << frames.size() << "\n"
+      << "ElementSpacing = 1 1 1\nOffset = 0 0 0\nTransformMatrix = 1 0 0 0 1 0 0 0 1\nElementType = MET_UCHAR\n"
+         "UltrasoundImageOrientation = MF\n";
+  out.precision(12);
+  for (std::size_t n = 0; n < frames.size(); ++n) {
+    char key[32];
+    std::snprintf(key, sizeof key, "Seq_Frame%04zu_", n);
+    out << key << "FrameNumber = " << n << "\n" << key << "ImageToReferenceTransform =";
+    if (n == 0 && !matrix_text.empty())
+      out << " " << matrix_text;
+    else
+      for (int r = 0; r < 4; ++r)
+        for (int c = 0; c < 4; ++c) out << " " << rMi[n](r, c);
+    out << "\n"
+        << key << "ImageToReferenceTransformStatus = " << status[n] << "\n"
+        << key << "Timestamp = " << 0.04 * double(n) << "\n";
+  }
+  out << "ElementDataFile = LOCAL\n";
+  for (const BScan& f : frames)
+    for (int v = 0; v < image.height; ++v) out.write(reinterpret_cast<const char*>(f.pixels.ptr(v)), image.width);
+}
+
+std::string errorOf(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+struct Sweep {
+  Volume truth = smoothVolume();
+  ImageGeometry image{48, 40, 0.5e-3};
+  std::vector<BScan> frames;
+  std::vector<Eigen::Matrix4d> rMi;
+  std::vector<std::string> status;
+
+  Sweep() {
+    const Slicer slicer(truth, image, 0.0, 1);
+    const auto path = freehandPath(61);
+    for (std::size_t n = 0; n < path.size(); ++n) {
+      BScan b(image);
+      slicer.slice(path[n], b);
+      frames.push_back(b);
+      rMi.push_back(imageToReference(path[n], image));
+      status.push_back(n % 10 == 5 ? "INVALID" : "OK");  // a tracker that loses the probe now and then
+    }
+  }
+};
+
+constexpr double kMax = 1e9;
+
+}  // namespace
+
+TEST(TrackedSequence, ReadsFramesTransformsAndStatus) {
+  const Sweep s;
+  const fs::path file = scratch("read") / "sweep.seq.mha";
+  writeSequence(file, s.image, s.frames, s.rMi, s.status);
+  const TrackedSequence seq = readTrackedSequence(file.string(), "ImageToReference", GreyWindow{}, kMax);
+  ASSERT_EQ(seq.frames.size(), s.frames.size());
+  EXPECT_EQ(seq.width, s.image.width);
+  EXPECT_EQ(seq.height, s.image.height);
+  EXPECT_EQ(seq.validFrames(), s.frames.size() - 6);
+  EXPECT_FALSE(seq.frames[5].valid);
+  EXPECT_LT((seq.frames[7].rMi - s.rMi[7]).norm(), 1e-9);
+  EXPECT_DOUBLE_EQ(seq.frames[3].timestamp_s, 0.12);
+  EXPECT_EQ(seq.frame(9)[20 * s.image.width + 30], s.frames[9].pixels(20, 30));
+  EXPECT_NEAR(sequencePixelSize(seq), 0.5e-3, 1e-12);
+}
+
+TEST(VolumeReconstructor, RebuildsTheSlicedVolumeWhereTheSweepCovers) {
+  const Sweep s;
+  const fs::path file = scratch("rebuild") / "sweep.seq.mha";
+  writeSequence(file, s.image, s.frames, s.rMi, s.status);
+  const TrackedSequence seq = readTrackedSequence(file.string(), "ImageToReference", GreyWindow{}, kMax);
+  for (const SplatKind splat : {SplatKind::nearest, SplatKind::trilinear}) {
+    ReconstructionOptions options;
+    options.splat = splat;
+    ReconstructionReport report;
+    const Volume v = reconstructVolume(seq, options, file.string(), &report);
+    EXPECT_EQ(report.frames_used, 55u);
+    EXPECT_EQ(report.frames_skipped, 6u);
+    EXPECT_GT(report.swept_voxels, 0u);
+    EXPECT_LT(report.hole_fraction, 0.01);
+    // Every voxel of the sweep against the original volume at the same world point.
+    double total = 0;
+    std::size_t compared = 0;
+    const VolumeGeometry& g = v.geometry();
+    for (int k = 0; k < g.size.z(); ++k)
+      for (int j = 0; j < g.size.y(); ++j)
+        for (int i = 0; i < g.size.x(); ++i) {
+          if (v.at(i, j, k) == 0) continue;
+          const float expected = s.truth.sample(g.toWorld(Eigen::Vector3d(i, j, k)));
+          if (expected == 0.f) continue;  // outside the original grid
+          total += std::abs(double(v.at(i, j, k)) - expected);
+          ++compared;
+        }
+    ASSERT_GT(compared, 10000u);
+    const double mean_abs = total / double(compared);
+    // The pattern changes by up to ~20 grey levels per mm: a voxel's worth of blur costs a few.
+    EXPECT_LT(mean_abs, 4.0) << "splat " << int(splat) << ", " << compared << " voxels";
+    RecordProperty(splat == SplatKind::nearest ? "mean_abs_nearest" : "mean_abs_trilinear", std::to_string(mean_abs));
+  }
+}
+
+TEST(VolumeReconstructor, RefusesAGridOverTheMemoryBound) {
+  const Sweep s;
+  const fs::path file = scratch("memory") / "sweep.seq.mha";
+  writeSequence(file, s.image, s.frames, s.rMi, s.status);
+  const TrackedSequence seq = readTrackedSequence(file.string(), "ImageToReference", GreyWindow{}, kMax);
+  ReconstructionOptions options;
+  options.spacing_m = 0.01e-3;
+  options.max_bytes = 64 * 1048576.0;
+  EXPECT_NE(errorOf([&] { reconstructVolume(seq, options, file.string()); }).find("max_memory_mb"), std::string::npos);
+}
+
+TEST(TrackedSequence, RefusesUnparsableTransformsAndSequencesWithoutValidFrames) {
+  const Sweep s;
+  const fs::path dir = scratch("bad");
+  writeSequence(dir / "garbled.mha", s.image, s.frames, s.rMi, s.status, "1 0 0 0 0 1 0 zero 0 0 1 0 0 0 0 1");
+  std::string e = errorOf([&] { readTrackedSequence((dir / "garbled.mha").string(), "ImageToReference", {}, kMax); });
+  EXPECT_NE(e.find("garbled.mha: Seq_Frame0000_ImageToReferenceTransform"), std::string::npos) << e;
+  writeSequence(dir / "projective.mha", s.image, s.frames, s.rMi, s.status, "1 0 0 0 0 1 0 0 0 0 1 0 0 0 1 1");
+  e = errorOf([&] { readTrackedSequence((dir / "projective.mha").string(), "ImageToReference", {}, kMax); });
+  EXPECT_NE(e.find("0 0 0 1"), std::string::npos) << e;
+  writeSequence(dir / "lost.mha", s.image, s.frames, s.rMi, std::vector<std::string>(s.frames.size(), "INVALID"));
+  e = errorOf([&] { readTrackedSequence((dir / "lost.mha").string(), "ImageToReference", {}, kMax); });
+  EXPECT_NE(e.find("none among 61 frames"), std::string::npos) << e;
+  writeSequence(dir / "named.mha", s.image, s.frames, s.rMi, s.status);
+  e = errorOf([&] { readTrackedSequence((dir / "named.mha").string(), "ProbeToTracker", {}, kMax); });
+  EXPECT_NE(e.find("Seq_Frame0000_ProbeToTrackerTransform"), std::string::npos) << e;
+}
