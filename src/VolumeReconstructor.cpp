@@ -15,21 +15,29 @@ namespace {
 /** Bytes per voxel while reconstructing: Σ w·g and Σ w (floats), three masks, the output. */
 constexpr double kBytesPerVoxel = 4 + 4 + 3 + 1;
 
-/** Whether any voxel within \p r steps along \p axis is set (outside the grid: not set). */
+/** Whether any voxel within \p r steps along \p axis is set (outside the grid: not set).
+ *  Along x by running counts per row; along y and z by OR-ing whole rows or planes, so that
+ *  memory is read in order. */
 std::vector<std::uint8_t> dilateAlong(const std::vector<std::uint8_t>& in, const Eigen::Vector3i& n, int axis, int r) {
   std::vector<std::uint8_t> out(in.size(), 0);
-  const std::size_t stride[3] = {1, std::size_t(n.x()), std::size_t(n.x()) * n.y()};
   const int len = n(axis);
-  const int a1 = (axis + 1) % 3, a2 = (axis + 2) % 3;
-  std::vector<int> prefix(std::size_t(len) + 1);
-  for (int j = 0; j < n(a2); ++j)
-    for (int i = 0; i < n(a1); ++i) {
-      const std::size_t base = std::size_t(i) * stride[a1] + std::size_t(j) * stride[a2];
+  if (axis == 0) {
+    std::vector<int> prefix(std::size_t(len) + 1);
+    for (std::size_t base = 0; base < in.size(); base += std::size_t(len)) {
+      for (int t = 0; t < len; ++t) prefix[std::size_t(t) + 1] = prefix[std::size_t(t)] + (in[base + t] != 0);
       for (int t = 0; t < len; ++t)
-        prefix[std::size_t(t) + 1] = prefix[std::size_t(t)] + (in[base + t * stride[axis]] != 0);
-      for (int t = 0; t < len; ++t) {
-        const int lo = std::max(0, t - r), hi = std::min(len, t + r + 1);
-        out[base + t * stride[axis]] = prefix[std::size_t(hi)] > prefix[std::size_t(lo)];
+        out[base + t] = prefix[std::size_t(std::min(len, t + r + 1))] > prefix[std::size_t(std::max(0, t - r))];
+    }
+    return out;
+  }
+  const std::size_t inner = axis == 1 ? std::size_t(n.x()) : std::size_t(n.x()) * n.y();
+  const std::size_t block = inner * std::size_t(len);
+  for (std::size_t o = 0; o < in.size(); o += block)
+    for (int t = 0; t < len; ++t) {
+      std::uint8_t* dst = out.data() + o + std::size_t(t) * inner;
+      for (int d = std::max(0, t - r); d <= std::min(len - 1, t + r); ++d) {
+        const std::uint8_t* src = in.data() + o + std::size_t(d) * inner;
+        for (std::size_t e = 0; e < inner; ++e) dst[e] |= src[e];
       }
     }
   return out;
