@@ -12,8 +12,8 @@
 namespace usvs {
 namespace {
 
-/** Bytes per voxel while reconstructing: Σ w·g and Σ w (floats), three masks, the output. */
-constexpr double kBytesPerVoxel = 4 + 4 + 3 + 1;
+/** Bytes per voxel while reconstructing, at the peak: Σ w·g and Σ w (floats) and the filled mask. */
+constexpr double kBytesPerVoxel = 4 + 4 + 1;
 
 /** Whether any voxel within \p r steps along \p axis is set (outside the grid: not set).
  *  Along x by running counts per row; along y and z by OR-ing whole rows or planes, so that
@@ -147,15 +147,21 @@ Volume reconstructVolume(const TrackedSequence& seq, const ReconstructionOptions
   }
   // Normalise; the sweep's region; the holes in it, filled pass by pass from their filled
   // neighbours (each pass reads the previous one's values).
+  // Each work array is released as soon as it has served, to bound the peak memory.
   std::vector<std::uint8_t> filled(count);
-  for (std::size_t q = 0; q < count; ++q) filled[q] = weight[q] > 0.f;
-  const std::vector<std::uint8_t> region = closing(filled, n, options.fill_radius);
   std::vector<float>& value = sum;
-  for (std::size_t q = 0; q < count; ++q) value[q] = filled[q] ? sum[q] / weight[q] : 0.f;
-  std::vector<std::size_t> holes;
   for (std::size_t q = 0; q < count; ++q) {
-    r.swept_voxels += region[q];
-    if (region[q] && !filled[q]) holes.push_back(q);
+    filled[q] = weight[q] > 0.f;
+    value[q] = filled[q] ? sum[q] / weight[q] : 0.f;
+  }
+  std::vector<float>().swap(weight);
+  std::vector<std::size_t> holes;
+  {
+    const std::vector<std::uint8_t> region = closing(filled, n, options.fill_radius);
+    for (std::size_t q = 0; q < count; ++q) {
+      r.swept_voxels += region[q];
+      if (region[q] && !filled[q]) holes.push_back(q);
+    }
   }
   r.hole_fraction_before = r.swept_voxels ? double(holes.size()) / double(r.swept_voxels) : 0.0;
   std::vector<std::pair<std::size_t, float>> found;
@@ -183,7 +189,7 @@ Volume reconstructVolume(const TrackedSequence& seq, const ReconstructionOptions
     holes.swap(left);
   }
   r.hole_fraction = r.swept_voxels ? double(holes.size()) / double(r.swept_voxels) : 0.0;
-  std::vector<std::uint8_t> grey(count);
+  std::vector<std::uint8_t>& grey = filled;  // each voxel's grey replaces its flag, in place
   for (std::size_t q = 0; q < count; ++q)
     grey[q] = filled[q] ? std::uint8_t(std::min(255l, std::lround(value[q]))) : std::uint8_t(0);
   if (report) *report = r;

@@ -23,7 +23,7 @@ struct ReconstructionOptions {
   /** Gaps narrower than 2·fill_radius + 1 voxels inside the sweep are filled (the sweep's
    *  region is the splatted voxels closed by a cube of that side). */
   int fill_radius = 3;
-  double max_bytes = 2048.0 * 1048576.0;  ///< bound on the output and its work space (12 bytes per voxel)
+  double max_bytes = 2048.0 * 1048576.0;  ///< bound on the output and its work space (9 bytes per voxel at the peak)
 };
 
 /** What a reconstruction did. Fractions are of the sweep's region (swept_voxels). */
