@@ -393,6 +393,19 @@ void describeServo(Archive& ar, ServoConfig& c) {
     ar.number("l1_mm", t.l1_m, kPositive, kMm);
     ar.integer("hold_frames", t.hold_frames, 1, 100000);
   });
+  ar.choice("teach", c.teach);
+}
+
+template <class Archive>
+void describeIgtl(Archive& ar, IgtlConfig& c) {
+  ar.text("image_device", c.image_device);
+  ar.text("pose_device", c.pose_device);
+  ar.text("target_device", c.target_device);
+  ar.text("command_device", c.command_device);
+  ar.text("control_device", c.control_device);
+  ar.choice("pose_source", c.pose_source);
+  ar.pose("image_to_probe", c.image_to_probe);
+  ar.number("max_frame_age_ms", c.max_frame_age_s, kPositive, 1e-3);
 }
 
 template <class Archive>
@@ -441,6 +454,7 @@ void describe(Archive& ar, Config& c) {
   ar.section("volume", [&] { describeVolume(ar, c.volume); });
   ar.section("servo", [&] { describeServo(ar, c.servo); });
   ar.section("faults", [&] { describeFaults(ar, c.faults); });
+  ar.section("igtl", [&] { describeIgtl(ar, c.igtl); });
   ar.section("contour", [&] { describeContour(ar, c.contour, c.image.pixel_m); });
 }
 

@@ -29,6 +29,8 @@ enum class InteractionKind { current, desired, mean };     ///< servo.interactio
 enum class DropKind { black, frozen };                     ///< faults.drop_kind
 enum class IntensityKind { power, envelope, log };         ///< contour.intensity
 enum class ContrastKind { automatic, dark, bright };       ///< contour.contrast ("auto" in files)
+enum class TeachKind { on_command, first_frame };          ///< servo.teach
+enum class PoseSource { image, transform };                ///< igtl.pose_source
 
 template <class E>
 struct ChoiceNames;
@@ -59,6 +61,15 @@ struct ChoiceNames<IntensityKind> {
 template <>
 struct ChoiceNames<ContrastKind> {
   static constexpr std::array<const char*, 3> names{"auto", "dark", "bright"};
+};
+
+template <>
+struct ChoiceNames<TeachKind> {
+  static constexpr std::array<const char*, 2> names{"on_command", "first_frame"};
+};
+template <>
+struct ChoiceNames<PoseSource> {
+  static constexpr std::array<const char*, 2> names{"image", "transform"};
 };
 
 /** The name of a choice as config files spell it. */
@@ -168,6 +179,25 @@ struct ServoConfig {
   int latency_frames = 0;   ///< frames between an image and the command computed from it reaching the robot
   int max_held_frames = 5;  ///< consecutive dropped (black or frozen) frames held with zero velocity before stopping
   ConvergenceConfig convergence;
+  /** When `usvs run --igtl` learns s*: on_command (the server's `teach`, then `start`) |
+   *  first_frame (the first frame, servo from the next). */
+  TeachKind teach = TeachKind::on_command;
+};
+
+/** OpenIGTLink (../shared/contract.md, "OpenIGTLink"; docs/igtl.md): device names, where the
+ *  pose comes from, and the watchdog on the frames' age. */
+struct IgtlConfig {
+  std::string image_device = "Image_Reference";          ///< IMAGE, server → usvs
+  std::string pose_device = "ProbeToReference";          ///< TRANSFORM, server → usvs (pose_source transform)
+  std::string target_device = "ProbeToReferenceTarget";  ///< TRANSFORM, usvs → server: the target pose
+  std::string command_device = "UsvsCommand";            ///< STRING, usvs → server: the command as JSON
+  std::string control_device = "UsvsControl";            ///< STRING, server → usvs: teach, start
+  PoseSource pose_source = PoseSource::image;            ///< image (its matrix and image_to_probe) | transform
+  /** Key image_to_probe: the calibration, the image frame of OpenIGTLink (the IMAGE matrix's
+   *  frame, origin at the image centre) in the probe frame; identity by default, and then the
+   *  probe pose is the IMAGE matrix converted as docs/igtl.md writes (IgtlImage.h). */
+  Pose image_to_probe;
+  double max_frame_age_s = 0.5;  ///< key max_frame_age_ms: an older frame stops the run stale_frame
 };
 
 /** Faults injected into the acquisition, for robustness tests; all off by default. */
@@ -275,6 +305,7 @@ struct Config {
   ServoConfig servo;
   ContourConfig contour;
   FaultConfig faults;
+  IgtlConfig igtl;
 
   /** Where the values came from (for messages): the file, and the keys set by --set. */
   std::string source_file;

@@ -11,7 +11,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/videoio.hpp>
 
-#include "usvs/ServoLoop.h"
+#include "usvs/ServoSession.h"
 
 namespace usvs {
 

@@ -1,0 +1,82 @@
+#pragma once
+/** \file ServoSession.h
+ *  One servo run of a taught Controller between its drivers: frames from an ImageSource,
+ *  commands to a ProbeHolder, each iteration to the observers (the log, the video), until the
+ *  controller stops. What the run ended with is gathered here, not in the controller. */
+#include <limits>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "usvs/Controller.h"
+#include "usvs/GroundTruth.h"
+#include "usvs/ImageSource.h"
+#include "usvs/ProbeHolder.h"
+#include "usvs/StageTimer.h"
+
+namespace usvs {
+
+/** One control iteration: the frame acquired at pose_measured, the velocity sent, the pose
+ *  reached. References are valid during the observer call only. */
+struct IterationRecord {
+  int iteration = 0;
+  double time_s = 0;  ///< at the frame's acquisition
+  const BScan* image = nullptr;
+  const SectionMeasurement* measurement = nullptr;                          ///< null for a dropped frame
+  Eigen::Matrix<double, 5, 1> error = Eigen::Matrix<double, 5, 1>::Zero();  ///< s − s*, α wrapped
+  Screw v = Screw::Zero();                                                  ///< sent to the robot, after saturation
+  Pose pose_measured;                                                       ///< where the frame was taken
+  Pose pose_after;  ///< after this iteration's motion, as far as the probe holder knows it
+  double cond_L = 0;
+  bool saturated = false;
+  bool frame_dropped = false;       ///< black, frozen or out of order: not measured, zero velocity held
+  std::size_t fallback_points = 0;  ///< contour points whose normal is the model's fallback (online)
+  double normal_error_rad = std::numeric_limits<double>::quiet_NaN();  ///< mean angle, model vs true normals
+  const TrueSection* truth = nullptr;                                  ///< at pose_measured (simulated volumes only)
+  double dice_segmented = -1;  ///< segmented region vs true section (−1: no truth)
+};
+
+/** Receives each iteration as it happens (the CSV log, the video). */
+class ServoObserver {
+ public:
+  virtual ~ServoObserver() = default;
+  virtual void onIteration(const IterationRecord& record) = 0;
+};
+
+/** Adds what only a simulation knows to each record (its ground truth) before the observers
+ *  see it; its time is the truth stage, left out of the iteration's. */
+class RecordAnnotator {
+ public:
+  virtual ~RecordAnnotator() = default;
+  /** \p frame: the frame of \p record, \p step what the controller made of it. */
+  virtual void annotate(IterationRecord& record, const ControlStep& step, const Frame& frame) = 0;
+};
+
+/** What the run ended with. */
+struct RunResult {
+  RunStatus status = RunStatus::running;
+  std::string message;
+  int iterations = 0;
+  int out_of_order_frames = 0;  ///< frames dropped because older than the last one
+  Eigen::Matrix<double, 5, 1> final_error = Eigen::Matrix<double, 5, 1>::Zero();
+  Pose final_pose;
+  double dice_final_vs_desired = -1;  ///< true sections at the final and desired poses (−1: no truth)
+  double cond_L_final = 0;            ///< cond(L) at the last measured frame
+  BScan initial_image, final_image;   ///< the first and the last segmented frames
+  std::vector<Eigen::Vector2d> initial_contour_px, final_contour_px;
+  std::vector<std::string> warnings;
+};
+
+/** The warning of a near-singular desired section, when \p teaching is one. */
+std::vector<std::string> teachingWarnings(const Teaching& teaching);
+
+/** Servos with \p controller (taught) from the frames of \p source, commands to \p holder, until
+ *  the controller stops or the source ends (with the source's endStatus()); the holder's stop()
+ *  is called last, once. Stage durations: slice (waiting for and receiving the frame), control,
+ *  truth (the annotator), logging (the observer), iteration (the whole, less truth).
+ *  \param annotator the simulation's ground truth, or null */
+RunResult servo(Controller& controller, ImageSource& source, ProbeHolder& holder, ServoObserver* observer,
+                RecordAnnotator* annotator, StageTimer& timer);
+
+}  // namespace usvs

@@ -1,0 +1,200 @@
+#include "usvs/Controller.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "usvs/Error.h"
+#include "usvs/Moments.h"
+
+namespace usvs {
+
+namespace {
+
+/** The smallest distance [px] of the contour samples to the border of an image of \p g. */
+double borderDistance(const std::vector<Eigen::Vector2d>& contour_px, const ImageGeometry& g) {
+  double d = std::numeric_limits<double>::infinity();
+  for (const Eigen::Vector2d& p : contour_px) d = std::min(d, g.borderDistance(p));
+  return d;
+}
+
+}  // namespace
+
+vpServo::vpServoIteractionMatrixType interactionType(InteractionKind kind) {
+  switch (kind) {
+    case InteractionKind::desired: return vpServo::DESIRED;
+    case InteractionKind::mean: return vpServo::MEAN;
+    case InteractionKind::current: break;
+  }
+  return vpServo::CURRENT;
+}
+
+bool frameDropped(const BScan& image, const BScan& previous, bool should_change) {
+  const int lit = cv::countNonZero(image.pixels);
+  if (lit < 0.01 * image.pixels.total()) return true;  // black: no signal
+  return should_change && !previous.pixels.empty() && previous.pixels.size() == image.pixels.size() &&
+         cv::norm(image.pixels, previous.pixels, cv::NORM_INF) == 0;
+}
+
+Controller::Controller(const Config& config, SurfaceNormalModel& model, StageTimer* timer)
+    : config_(config),
+      model_(model),
+      timer_(timer),
+      tracker_(config.contour.inPixels(config.image.pixel_m)),
+      dither_(config.model.online, 1.0 / config.servo.rate_hz) {}
+
+Circle Controller::teachCircle(const BScan& image, const std::vector<double>& seed_px) const {
+  if (seed_px.size() == 3) return Circle{{seed_px[0], seed_px[1]}, seed_px[2]};
+  std::string why;
+  const std::optional<Circle> circle =
+      seedCircle(image, config_.contour.inPixels(image.geometry.pixel_m), {seed_px[0], seed_px[1]}, &why);
+  if (!circle)
+    throw InputError(config_.source_file + ": contour.teach_seed_px",
+                     "a point inside the object of the desired B-scan (" + why + ")");
+  return *circle;
+}
+
+bool Controller::teach(const BScan& image, const vpHomogeneousMatrix& wMp, std::string* why) {
+  Teaching t;
+  t.pose = Pose::fromMatrix(wMp);
+  t.image = BScan(image.pixels.clone(), image.geometry);
+  t.image.scan = image.scan;
+  tracker_.reset();
+  if (const std::vector<double>& seed = config_.contour.teach_seed_px; !seed.empty())
+    tracker_.startFrom(teachCircle(t.image, seed));
+  t.measurement = tracker_.measure(t.image, wMp, model_);
+  tracker_.reset();
+  taught_ = t.measurement.ok();
+  if (!taught_) {
+    if (why) *why = std::string(toString(t.measurement.report.status)) + ": " + t.measurement.report.message;
+    return false;
+  }
+  if (config_.model.kind != ModelKind::online) {  // an online estimate has seen no motion yet: known at the end
+    t.cond_L = conditionNumber(t.measurement.interaction.L);
+    t.near_singular = nearSingular(t.cond_L);
+  }
+  teaching_ = std::move(t);
+
+  s_star_.build(teaching_.measurement.s, teaching_.measurement.interaction.L);
+  const RowWeights w = commensurateWeights(teaching_.measurement.s);  // rows in metres for vpServo's pseudo-inverse
+  s_.setWeights(w);
+  s_star_.setWeights(w);
+  task_.kill();
+  task_.setServo(vpServo::EYEINHAND_CAMERA);
+  task_.setInteractionMatrixType(interactionType(config_.servo.interaction), vpServo::PSEUDO_INVERSE);
+  task_.setLambda(config_.servo.gain);
+  task_.addFeature(s_, s_star_);
+  dither_ = ElevationDither(config_.model.online, 1.0 / config_.servo.rate_hz);
+  status_ = RunStatus::running;
+  message_.clear();
+  iteration_ = within_ = dropped_ = out_of_order_ = 0;
+  has_last_ = false;
+  previous_ = BScan();
+  return true;
+}
+
+bool Controller::withinTolerance(const Eigen::Matrix<double, 5, 1>& e) const {
+  const ConvergenceConfig& c = config_.servo.convergence;
+  const double a_star = teaching_.measurement.s.a;
+  return std::abs(e(0)) < c.xg_m && std::abs(e(1)) < c.yg_m && std::abs(e(2)) < c.alpha_rad &&
+         std::abs(e(3)) < c.area_fraction * a_star && std::abs(e(4)) < c.l1_m;
+}
+
+Screw Controller::saturate(const Screw& v, bool& saturated) const {
+  const double linear = v.head<3>().norm() / config_.servo.max_linear_speed_m_s;
+  const double angular = v.tail<3>().norm() / config_.servo.max_angular_speed_rad_s;
+  const double excess = std::max({1.0, linear, angular});
+  saturated = excess > 1.0;
+  return v / excess;
+}
+
+void Controller::stop(RunStatus status, std::string message, ControlStep& c) {
+  status_ = status;
+  message_ = std::move(message);
+  c.status = status_;
+  c.message = message_;
+  if (stopsAtOnce(status)) c.v = Screw::Zero();
+}
+
+Screw Controller::control(ControlStep& c) {
+  const SectionMeasurement& m = c.measurement;
+  s_.build(m.s, m.interaction.L);
+  c.error = featureError(m.s, teaching_.measurement.s);
+  c.cond_L = conditionNumber(m.interaction.L);
+  const vpColVector v = task_.computeControlLaw();
+  Screw screw;
+  for (int i = 0; i < 6; ++i) screw(i) = v[i];
+  if (!screw.allFinite()) {
+    stop(RunStatus::numerical_failure,
+         "the control law gave a non-finite velocity (cond(L) = " + std::to_string(c.cond_L) + ")", c);
+    return Screw::Zero();
+  }
+  return saturate(screw, c.saturated);
+}
+
+ControlStep Controller::step(const Frame& frame, double now_s) {
+  ControlStep c;
+  c.iteration = iteration_;
+  if (status_ != RunStatus::running) {
+    c.status = status_;
+    c.message = message_;
+    return c;
+  }
+  ++iteration_;
+  const BScan& image = frame.image;
+  const double age_s = now_s - frame.received_s;
+  if (age_s > config_.igtl.max_frame_age_s) {
+    stop(RunStatus::stale_frame,
+         "a frame " + std::to_string(1e3 * age_s) +
+             " ms old (igtl.max_frame_age_ms = " + std::to_string(1e3 * config_.igtl.max_frame_age_s) + ")",
+         c);
+    return c;
+  }
+  if (has_last_ && !(frame.time_s > last_time_s_)) {  // out of order: dropped and counted, never a stop
+    c.out_of_order = c.frame_dropped = true;
+    ++out_of_order_;
+    return c;
+  }
+  // A new frame must differ from the last one when the probe moved or the scanner is noisy.
+  const Pose pose = Pose::fromMatrix(frame.wMp);
+  const bool should_change =
+      frame.always_new ||
+      (has_last_ && (pose.t_m != previous_pose_.t_m || pose.thetau_rad != previous_pose_.thetau_rad));
+  c.frame_dropped = frameDropped(image, previous_, should_change);
+  if (c.frame_dropped) {
+    if (++dropped_ > config_.servo.max_held_frames)
+      stop(RunStatus::frames_dropped, std::to_string(dropped_) + " consecutive frames dropped (black or frozen)", c);
+  } else {
+    dropped_ = 0;
+    c.measurement = tracker_.measure(image, frame.wMp, model_, timer_);
+    c.measured = true;
+    if (c.measurement.ok()) {
+      c.v = control(c);
+      c.fallback_points = model_.fallbackCount();
+      if (c.fallback_points > 0 && config_.model.kind == ModelKind::online && status_ == RunStatus::running) {
+        c.v(2) += dither_.next(c.measurement.s.a, borderDistance(c.measurement.contour_px, image.geometry));
+        c.v = saturate(c.v, c.saturated);
+      }
+    } else {
+      stop(RunStatus::object_lost,
+           std::string("the contour failed (") + toString(c.measurement.report.status) +
+               "): " + c.measurement.report.message,
+           c);
+    }
+  }
+  if (c.measurement.ok() && status_ == RunStatus::running) {
+    within_ = withinTolerance(c.error) ? within_ + 1 : 0;
+    if (within_ >= config_.servo.convergence.hold_frames)
+      stop(RunStatus::converged, "every feature error within tolerance for " + std::to_string(within_) + " frames", c);
+  }
+  if (status_ == RunStatus::running && iteration_ >= config_.servo.max_iterations)
+    stop(RunStatus::max_iterations,
+         "servo.max_iterations = " + std::to_string(config_.servo.max_iterations) + " reached", c);
+  image.pixels.copyTo(previous_.pixels);
+  previous_pose_ = pose;
+  last_time_s_ = frame.time_s;
+  has_last_ = true;
+  return c;
+}
+
+}  // namespace usvs
