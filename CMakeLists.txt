@@ -30,6 +30,10 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(ZLIB REQUIRED)
 # DICOM B-mode files (BModeImage.cpp): Debian's libgdcm-dev.
 find_package(GDCM 3 REQUIRED)
+# OpenIGTLink (IgtlConnection.cpp): Debian's libopenigtlink-dev 1.11, whose CMake package gives
+# variables, not targets; private to the library, so that usvs::usvs does not export it.
+find_package(OpenIGTLink REQUIRED NO_MODULE) # 1.11: no version file
+find_library(USVS_OPENIGTLINK_LIBRARY NAMES ${OpenIGTLink_LIBRARIES} HINTS ${OpenIGTLink_LIBRARY_DIRS} REQUIRED)
 
 if(USVS_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
@@ -48,7 +52,9 @@ target_include_directories(usvs_lib PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOU
 target_link_libraries(usvs_lib PUBLIC visp_core visp_vs visp_visual_features opencv_core opencv_videoio Eigen3::Eigen
                                       nlohmann_json::nlohmann_json)
 # What only src/ uses.
-target_link_libraries(usvs_lib PRIVATE visp_robot opencv_imgproc opencv_imgcodecs yaml-cpp ZLIB::ZLIB gdcmMSFF)
+target_link_libraries(usvs_lib PRIVATE visp_robot opencv_imgproc opencv_imgcodecs yaml-cpp ZLIB::ZLIB gdcmMSFF
+                                       ${USVS_OPENIGTLINK_LIBRARY})
+target_include_directories(usvs_lib SYSTEM PRIVATE ${OpenIGTLink_INCLUDE_DIRS})
 target_compile_options(usvs_lib PRIVATE -Wall -Wextra -Wpedantic)
 # Rule 3 of DataPaths.h: the source tree holds the data of a build tree.
 target_compile_definitions(usvs_lib PRIVATE USVS_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")

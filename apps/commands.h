@@ -34,5 +34,6 @@ void addBenchCommand(CLI::App& app, Action& action);
 void addSliceCommand(CLI::App& app, Action& action);
 void addSegmentCommand(CLI::App& app, Action& action);
 void addVolumeCommand(CLI::App& app, Action& action);
+void addServeCommand(CLI::App& app, Action& action);
 
 }  // namespace usvs::app

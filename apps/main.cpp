@@ -41,6 +41,7 @@ int main(int argc, char** argv) {
   addFeaturesCommand(app, action);
   addBenchCommand(app, action);
   addVolumeCommand(app, action);
+  addServeCommand(app, action);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -8,7 +8,7 @@ from PIL import Image
 
 from conftest import DEFAULT_CONFIG
 
-SUBCOMMANDS = ["run", "slice", "segment", "features", "bench", "volume"]
+SUBCOMMANDS = ["run", "slice", "segment", "features", "bench", "volume", "serve"]
 
 
 def test_help_and_version(usvs):

@@ -9,7 +9,7 @@ cd "$(dirname "$0")/.."
 
 # libgdcm-tools: GDCM's CMake package checks that its programs are installed.
 DEBIAN_PACKAGES=(build-essential cmake pkg-config libvisp-dev libopencv-dev libeigen3-dev libyaml-cpp-dev
-  libgtest-dev libcli11-dev nlohmann-json3-dev zlib1g-dev libgdcm-dev libgdcm-tools python3-venv python3-dev)
+  libgtest-dev libcli11-dev nlohmann-json3-dev zlib1g-dev libgdcm-dev libgdcm-tools libopenigtlink-dev python3-venv python3-dev)
 
 missing=()
 for p in "${DEBIAN_PACKAGES[@]}"; do

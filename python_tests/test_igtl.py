@@ -1,0 +1,299 @@
+"""OpenIGTLink (docs/igtl.md): `usvs serve` and `usvs run --igtl` over loopback against the
+in-process run, and pyigtl (the Python OpenIGTLink of 3D Slicer and PLUS) as an independent peer
+on either side. Lock-step, loopback only, every wait bounded."""
+
+from __future__ import annotations
+
+import json
+import socket
+import struct
+import subprocess
+import time
+from pathlib import Path
+
+import numpy as np
+import pyigtl
+import pytest
+import yaml
+from PIL import Image
+
+from conftest import DEFAULT_CONFIG
+from usvs_tools import cli, read_summary
+
+WAIT_S = 60  # every network wait of these tests ends within this
+
+
+def free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return int(s.getsockname()[1])
+
+
+def serve(cache_dir: Path, port: int, *extra: str) -> subprocess.Popen[str]:
+    """`usvs serve` on \\p port, once it listens."""
+    proc = subprocess.Popen(
+        [str(cli.binary()), "serve", str(DEFAULT_CONFIG), "--port", str(port), "--set", f"volume.cache_dir={cache_dir}"]
+        + list(extra),
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    assert proc.stderr is not None
+    for line in proc.stderr:
+        if "serving on port" in line:
+            return proc
+    raise AssertionError(f"usvs serve did not start: exit {proc.wait(WAIT_S)}")
+
+
+def thetau_deg(rotation: np.ndarray) -> np.ndarray:
+    """The θu vector [deg] of a rotation matrix (vpThetaUVector's convention)."""
+    angle = np.arccos(np.clip((np.trace(rotation) - 1) / 2, -1, 1))
+    if angle < 1e-12:
+        return np.zeros(3)
+    axis = np.array([rotation[2, 1] - rotation[1, 2], rotation[0, 2] - rotation[2, 0], rotation[1, 0] - rotation[0, 1]])
+    return np.asarray(np.degrees(angle * axis / (2 * np.sin(angle))))
+
+
+def pose_argument(wMp: np.ndarray) -> str:
+    """`--pose` of a probe pose matrix with its translation in mm."""
+    return ",".join(f"{x:.9f}" for x in [*wMp[:3, 3], *thetau_deg(wMp[:3, :3])])
+
+
+def pose_matrix(position_mm: list[float], rotation_deg: list[float]) -> np.ndarray:
+    """The 4×4 matrix [mm] of a config pose (θu in degrees)."""
+    tu = np.radians(rotation_deg)
+    angle = np.linalg.norm(tu)
+    k = tu / angle if angle > 0 else np.zeros(3)
+    K = np.array([[0, -k[2], k[1]], [k[2], 0, -k[0]], [-k[1], k[0], 0]])
+    M = np.eye(4)
+    M[:3, :3] = np.eye(3) + np.sin(angle) * K + (1 - np.cos(angle)) * K @ K
+    M[:3, 3] = position_mm
+    return M
+
+
+def image_to_world(wMp: np.ndarray, width: int, height: int, pixel_mm: float) -> np.ndarray:
+    """pyigtl's ijk_to_world matrix [mm] of a B-scan at probe pose wMp [mm]: pixel (i, j) at
+    wMp · ((i − (W − 1)/2)·s, j·s, 0) (method.md's probe frame)."""
+    M = np.eye(4)
+    M[:3, :3] = wMp[:3, :3] * pixel_mm
+    M[:3, 3] = wMp[:3, :3] @ np.array([-(width - 1) / 2 * pixel_mm, 0, 0]) + wMp[:3, 3]
+    return M
+
+
+def test_run_over_igtl_matches_the_in_process_run(usvs, cache_dir, tmp_path):
+    local = usvs("run", DEFAULT_CONFIG, "--out", tmp_path / "local", "--no-plots")
+    port = free_port()
+    server = serve(cache_dir, port)
+    try:
+        remote = usvs(
+            "run",
+            DEFAULT_CONFIG,
+            "--igtl",
+            f"127.0.0.1:{port}",
+            "--out",
+            tmp_path / "remote",
+            "--no-plots",
+            timeout=WAIT_S,
+        )
+        assert server.wait(WAIT_S) == 0
+    finally:
+        server.kill()
+    a, b = read_summary(tmp_path / "local" / "summary.json"), read_summary(tmp_path / "remote" / "summary.json")
+    assert (local.returncode, remote.returncode) == (0, 0), remote.stderr
+    assert a["status"] == b["status"] == "converged"
+    assert abs(a["iterations"] - b["iterations"]) <= 0.05 * a["iterations"]
+    tolerance = np.array([0.1e-3, 0.1e-3, np.radians(0.5), 0.01 * a["s_desired"][3], 0.1e-3])
+    assert np.all(np.abs(np.array(b["final_error"])) < tolerance)
+    assert np.allclose(a["s_desired"], b["s_desired"], rtol=1e-6, atol=1e-9)
+
+
+def test_a_pyigtl_client_receives_the_bscan_usvs_slice_draws(usvs, cache_dir, tmp_path):
+    cfg = yaml.safe_load(DEFAULT_CONFIG.read_text())
+    assert usvs("slice", DEFAULT_CONFIG, "--pose", "desired", "--out", tmp_path / "desired.png").returncode == 0
+    expected = np.asarray(Image.open(tmp_path / "desired.png"))
+    port = free_port()
+    server = serve(cache_dir, port)
+    client = pyigtl.OpenIGTLinkClient("127.0.0.1", port)
+    try:
+        image = client.wait_for_message("Image_Reference", timeout=WAIT_S)
+        control = client.wait_for_message("UsvsControl", timeout=WAIT_S)
+    finally:
+        client.stop()
+        server.kill()
+    assert image is not None and control is not None
+    assert control.string == "teach"
+    assert image.image.shape == (1, *expected.shape)
+    assert np.array_equal(image.image[0], expected)
+    desired = cfg["probe"]["desired"]
+    wMp = pose_matrix(desired["position_mm"], desired["rotation_deg"])
+    width, height, pixel = cfg["image"]["width_px"], cfg["image"]["height_px"], cfg["image"]["pixel_mm"]
+    assert np.allclose(image.ijk_to_world_matrix[:3, :], image_to_world(wMp, width, height, pixel)[:3, :], atol=1e-4)
+
+
+def test_a_pyigtl_server_plays_frames_lock_step_and_records_the_commands(usvs, tmp_path):
+    cfg = yaml.safe_load(DEFAULT_CONFIG.read_text())
+    width, height, pixel = cfg["image"]["width_px"], cfg["image"]["height_px"], cfg["image"]["pixel_mm"]
+    dt = 1 / cfg["servo"]["rate_hz"]
+
+    def frame(wMp: np.ndarray, k: int) -> pyigtl.ImageMessage:
+        png = tmp_path / f"frame{k}.png"
+        assert usvs("slice", DEFAULT_CONFIG, "--pose", pose_argument(wMp), "--out", png).returncode == 0
+        pixels = np.asarray(Image.open(png))[np.newaxis]
+        return pyigtl.ImageMessage(
+            pixels, image_to_world(wMp, width, height, pixel), timestamp=1 + k * dt, device_name="Image_Reference"
+        )
+
+    port = free_port()
+    server = pyigtl.OpenIGTLinkServer(port=port, local_server=True)
+    run = subprocess.Popen(
+        [
+            str(cli.binary()),
+            "run",
+            str(DEFAULT_CONFIG),
+            "--igtl",
+            f"127.0.0.1:{port}",
+            "--out",
+            str(tmp_path / "out"),
+            "--no-plots",
+            "--set",
+            "igtl.max_frame_age_ms=30000",
+        ],  # a frame takes a `usvs slice` here
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    commands = []
+    try:
+        deadline = time.time() + WAIT_S
+        while not server.is_connected() and time.time() < deadline:
+            time.sleep(0.01)
+        wMp = pose_matrix(cfg["probe"]["desired"]["position_mm"], cfg["probe"]["desired"]["rotation_deg"])
+        server.send_message(pyigtl.StringMessage("teach", device_name="UsvsControl"))
+        server.send_message(frame(wMp, 0))
+        taught = server.wait_for_message("UsvsCommand", timeout=WAIT_S)
+        assert taught is not None and json.loads(taught.string)["state"] == "taught"
+        assert server.wait_for_message("ProbeToReferenceTarg", timeout=WAIT_S) is not None  # the teaching's zero
+        wMp = pose_matrix(cfg["probe"]["initial"]["position_mm"], cfg["probe"]["initial"]["rotation_deg"])
+        server.send_message(pyigtl.StringMessage("start", device_name="UsvsControl"))
+        for k in range(1, 5):
+            server.send_message(frame(wMp, k))
+            # pyigtl keeps the last message of each device; a frame's TRANSFORM comes before its STRING
+            command = server.wait_for_message("UsvsCommand", timeout=WAIT_S)
+            target = server.wait_for_message("ProbeToReferenceTarg", timeout=WAIT_S)
+            assert target is not None and command is not None
+            commands.append((wMp, target.matrix, json.loads(command.string)))
+            wMp = np.array(target.matrix, dtype=float)
+    finally:
+        server.stop()
+        status = run.wait(WAIT_S)
+    assert [c["iteration"] for _, _, c in commands] == [0, 1, 2, 3]
+    for pose, target, c in commands:
+        assert c["state"] == "servoing" and c["status"] == "running"
+        v = np.array(c["v"])
+        assert np.all(np.isfinite(v)) and np.linalg.norm(v[:3]) <= cfg["servo"]["max_linear_speed_mm_s"] * 1e-3 + 1e-12
+        # target = pose ∘ exp(v·dt): to first order, the translation moves by R·v·dt [mm]
+        step = pose[:3, :3] @ v[:3] * dt * 1e3
+        assert np.allclose(np.array(target)[:3, 3] - pose[:3, 3], step, atol=2e-3 + 0.05 * np.linalg.norm(step))
+    # the server went away mid-run: the run stops connection_lost, exit 1, its log complete
+    assert status == 1
+    summary = read_summary(tmp_path / "out" / "summary.json")
+    assert summary["status"] == "connection_lost"
+    rows = (tmp_path / "out" / "log.csv").read_text().splitlines()
+    assert len(rows) == 1 + 4
+
+
+def accept_raw(port_holder: socket.socket) -> socket.socket:
+    port_holder.settimeout(WAIT_S)
+    conn, _ = port_holder.accept()
+    conn.settimeout(WAIT_S)
+    return conn
+
+
+def read_messages(conn: socket.socket) -> list[tuple[str, str, bytes]]:
+    """Every message until the peer closes: (type, device, body), parsed from the bytes."""
+    data = b""
+    while chunk := conn.recv(1 << 16):
+        data += chunk
+    messages = []
+    while len(data) >= 58:
+        version, kind, device, _, size, _ = struct.unpack("> H 12s 20s Q Q Q", data[:58])
+        assert version == 1
+        messages.append((kind.rstrip(b"\0").decode(), device.rstrip(b"\0").decode(), data[58 : 58 + size]))
+        data = data[58 + size :]
+    return messages
+
+
+def test_a_silent_server_gets_a_stale_frame_status_message(usvs, tmp_path):
+    listener = socket.create_server(("127.0.0.1", 0))
+    port = listener.getsockname()[1]
+    run = subprocess.Popen(
+        [
+            str(cli.binary()),
+            "run",
+            str(DEFAULT_CONFIG),
+            "--igtl",
+            f"127.0.0.1:{port}",
+            "--out",
+            str(tmp_path / "out"),
+            "--no-plots",
+            "--set",
+            "igtl.max_frame_age_ms=300",
+        ],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    conn = accept_raw(listener)
+    messages = read_messages(conn)  # usvs sends its stop, then closes
+    assert run.wait(WAIT_S) == 1
+    status = [body for kind, device, body in messages if kind == "STATUS" and device == "UsvsStatus"]
+    assert len(status) == 1
+    code, subcode, name = struct.unpack("> H q 20s", status[0][:30])
+    text = status[0][30:].rstrip(b"\0").decode()
+    assert (code, subcode) == (7, 0)  # OpenIGTLink's STATUS_TIME_OUT
+    assert name.rstrip(b"\0").decode() == "stale_frame"
+    assert "igtl.max_frame_age_ms" in text
+    command = [json.loads(body[4:]) for kind, device, body in messages if kind == "STRING" and device == "UsvsCommand"]
+    assert command[-1]["state"] == "stopped" and command[-1]["v"] == [0, 0, 0, 0, 0, 0]
+
+
+@pytest.mark.parametrize("version", [2, 3])
+def test_a_newer_header_version_stops_the_run_bad_message(tmp_path, version):
+    listener = socket.create_server(("127.0.0.1", 0))
+    port = listener.getsockname()[1]
+    run = subprocess.Popen(
+        [
+            str(cli.binary()),
+            "run",
+            str(DEFAULT_CONFIG),
+            "--igtl",
+            f"127.0.0.1:{port}",
+            "--out",
+            str(tmp_path / "out"),
+            "--no-plots",
+        ],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    conn = accept_raw(listener)
+    body = struct.pack("> H H", 3, 5) + b"teach"
+    conn.sendall(struct.pack("> H 12s 20s Q Q Q", version, b"STRING", b"UsvsControl", 0, len(body), 0) + body)
+    messages = read_messages(conn)
+    assert run.wait(WAIT_S) == 1
+    assert any(kind == "STATUS" and b"bad_message" in body for kind, _, body in messages)
+    assert run.stderr is not None and "header version" in run.stderr.read()
+
+
+@pytest.mark.parametrize("endpoint", ["localhost", "localhost:0", ":18944", "localhost:port"])
+def test_a_malformed_endpoint_is_bad_input(usvs, tmp_path, endpoint):
+    r = usvs("run", DEFAULT_CONFIG, "--igtl", endpoint, "--out", tmp_path, cache=False, timeout=WAIT_S)
+    assert r.returncode == 2
+    assert "--igtl" in r.stderr and "HOST:PORT" in r.stderr
+
+
+def test_no_server_ends_connection_lost(usvs, tmp_path):
+    port = free_port()  # nothing listens there
+    r = usvs("run", DEFAULT_CONFIG, "--igtl", f"127.0.0.1:{port}", "--out", tmp_path, cache=False, timeout=WAIT_S)
+    assert r.returncode == 1
+    assert "connection_lost" in r.stderr
