@@ -90,6 +90,15 @@ int runOverIgtl(const Config& config, const fs::path& dir, const std::string& ig
     throw InputError(config.source_file + ": model.kind",
                      "ellipsoid or online with --igtl (ground_truth takes the normals of the simulated object)",
                      "ground_truth");
+  BScan desired;
+  if (!config.servo.desired_image.empty()) {
+    desired = BScan(cv::imread(config.servo.desired_image, cv::IMREAD_GRAYSCALE), config.image);
+    if (desired.pixels.rows != config.image.height || desired.pixels.cols != config.image.width)
+      throw InputError(config.source_file + ": servo.desired_image",
+                       "a readable PNG of " + std::to_string(config.image.width) + "×" +
+                           std::to_string(config.image.height) + " pixels (the image section)",
+                       config.servo.desired_image);
+  }
   const auto [host, port] = endpoint(igtl, "--igtl");
   std::string why;
   std::unique_ptr<IgtlConnection> images = IgtlConnection::connect(host, port, 10.0, &why);
@@ -112,7 +121,7 @@ int runOverIgtl(const Config& config, const fs::path& dir, const std::string& ig
   IgtlScanner scanner(config, *images);
   IgtlRobot robot(config, robot_link ? *robot_link : *images);
   RunResult result;
-  if (!teachOverIgtl(config, controller, scanner, robot, result, std::cerr)) {
+  if (!teachOverIgtl(config, controller, scanner, robot, desired, result, std::cerr)) {
     std::cerr << "usvs: " << toString(result.status) << ": " << result.message << std::endl;
     return 1;
   }

@@ -297,3 +297,97 @@ def test_no_server_ends_connection_lost(usvs, tmp_path):
     r = usvs("run", DEFAULT_CONFIG, "--igtl", f"127.0.0.1:{port}", "--out", tmp_path, cache=False, timeout=WAIT_S)
     assert r.returncode == 1
     assert "connection_lost" in r.stderr
+
+
+def corrupted_crc() -> bytes:
+    message = bytearray(pyigtl.StringMessage("teach", device_name="UsvsControl").pack())
+    message[-1] ^= 0xFF  # the body no longer matches the header's CRC
+    return bytes(message)
+
+
+def oversized() -> bytes:
+    return struct.pack("> H 12s 20s Q Q Q", 1, b"IMAGE", b"Image_Reference", 0, 1 << 40, 0)
+
+
+def sixteen_bit_image() -> bytes:
+    pixels = np.zeros((1, 256, 256), dtype=np.uint16)
+    return bytes(pyigtl.ImageMessage(pixels, np.diag([0.2, 0.2, 0.2, 1]), device_name="Image_Reference").pack())
+
+
+@pytest.mark.parametrize(
+    ("payload", "why"),
+    [(corrupted_crc, "CRC"), (oversized, "bytes (at most"), (sixteen_bit_image, "8-bit grey")],
+    ids=["bad_crc", "oversized", "wrong_image_type"],
+)
+def test_a_bad_message_stops_the_run_with_zero_velocity(tmp_path, payload, why):
+    listener = socket.create_server(("127.0.0.1", 0))
+    port = listener.getsockname()[1]
+    run = subprocess.Popen(
+        [
+            str(cli.binary()),
+            "run",
+            str(DEFAULT_CONFIG),
+            "--igtl",
+            f"127.0.0.1:{port}",
+            "--out",
+            str(tmp_path / "out"),
+            "--no-plots",
+        ],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    conn = accept_raw(listener)
+    conn.sendall(payload())
+    messages = read_messages(conn)
+    assert run.wait(WAIT_S) == 1
+    assert run.stderr is not None
+    stderr = run.stderr.read()
+    assert "bad_message" in stderr and why in stderr, stderr
+    commands = [json.loads(body[4:]) for kind, device, body in messages if kind == "STRING" and device == "UsvsCommand"]
+    assert commands and commands[-1]["v"] == [0, 0, 0, 0, 0, 0] and commands[-1]["status"] == "bad_message"
+
+
+def test_a_saved_desired_bscan_teaches_and_the_servo_starts_at_once(usvs, cache_dir, tmp_path):
+    assert usvs("slice", DEFAULT_CONFIG, "--pose", "desired", "--out", tmp_path / "desired.png").returncode == 0
+    local = usvs("run", DEFAULT_CONFIG, "--out", tmp_path / "local", "--no-plots", "--set", "servo.max_iterations=1")
+    assert local.returncode == 1
+    port = free_port()
+    server = serve(cache_dir, port)
+    try:
+        remote = usvs(
+            "run",
+            DEFAULT_CONFIG,
+            "--igtl",
+            f"127.0.0.1:{port}",
+            "--out",
+            tmp_path / "remote",
+            "--no-plots",
+            "--set",
+            f"servo.desired_image={tmp_path / 'desired.png'}",
+            timeout=WAIT_S,
+        )
+        assert server.wait(WAIT_S) == 0
+    finally:
+        server.kill()
+    assert remote.returncode == 0, remote.stderr
+    assert "taught s* from servo.desired_image" in remote.stderr
+    a, b = read_summary(tmp_path / "local" / "summary.json"), read_summary(tmp_path / "remote" / "summary.json")
+    assert np.allclose(a["s_desired"], b["s_desired"], rtol=1e-12)  # the same B-scan: the same s*
+    assert b["status"] == "converged"
+
+
+def test_an_unreadable_desired_bscan_is_bad_input(usvs, tmp_path):
+    r = usvs(
+        "run",
+        DEFAULT_CONFIG,
+        "--igtl",
+        "127.0.0.1:18944",
+        "--out",
+        tmp_path,
+        "--set",
+        f"servo.desired_image={tmp_path / 'none.png'}",
+        cache=False,
+    )
+    assert r.returncode == 2
+    assert "servo.desired_image" in r.stderr

@@ -394,6 +394,7 @@ void describeServo(Archive& ar, ServoConfig& c) {
     ar.integer("hold_frames", t.hold_frames, 1, 100000);
   });
   ar.choice("teach", c.teach);
+  ar.text("desired_image", c.desired_image);
 }
 
 template <class Archive>

@@ -3,7 +3,7 @@
 namespace usvs {
 
 bool teachOverIgtl(const Config& config, Controller& controller, IgtlScanner& scanner, IgtlRobot& robot,
-                   RunResult& stopped, std::ostream& log) {
+                   const BScan& desired, RunResult& stopped, std::ostream& log) {
   const bool on_command = config.servo.teach == TeachKind::on_command;
   Frame frame;
   for (int k = 0;; ++k) {
@@ -12,6 +12,18 @@ bool teachOverIgtl(const Config& config, Controller& controller, IgtlScanner& sc
       stopped.message = scanner.endMessage() + " (before the servo started)";
       robot.stop(k, stopped.status, stopped.message);
       return false;
+    }
+    if (!desired.pixels.empty()) {
+      std::string why;
+      if (!controller.teach(desired, frame.wMp, &why)) {
+        stopped.status = RunStatus::object_lost;
+        stopped.message = "servo.desired_image: no object to learn s* from (" + why + ")";
+        robot.stop(k, stopped.status, stopped.message);
+        return false;
+      }
+      log << "usvs: taught s* from servo.desired_image" << std::endl;
+      scanner.putBack(frame);
+      return true;
     }
     if (controller.taught() && (!on_command || scanner.takeControl("start"))) {
       scanner.putBack(frame);  // the servo's first frame

@@ -180,8 +180,11 @@ struct ServoConfig {
   int max_held_frames = 5;  ///< consecutive dropped (black or frozen) frames held with zero velocity before stopping
   ConvergenceConfig convergence;
   /** When `usvs run --igtl` learns s*: on_command (the server's `teach`, then `start`) |
-   *  first_frame (the first frame, servo from the next). */
+   *  first_frame (the first frame, servo from the next); ignored when desired_image is set. */
   TeachKind teach = TeachKind::on_command;
+  /** A saved desired B-scan (8-bit PNG of the image section's size) that `usvs run --igtl`
+   *  learns s* from, with contour.teach_seed_px, servoing from the first frame. Empty: none. */
+  std::string desired_image;
 };
 
 /** OpenIGTLink (../shared/contract.md, "OpenIGTLink"; docs/igtl.md): device names, where the
