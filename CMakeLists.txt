@@ -34,6 +34,10 @@ find_package(GDCM 3 REQUIRED)
 # Volume files (ImageFile.cpp): MetaImage, NRRD and NIfTI through ITK (Debian's
 # libinsighttoolkit5-dev), its IO modules only; ITK stays out of include/usvs/.
 find_package(ITK 5 REQUIRED COMPONENTS ITKIOImageBase ITKIOMeta ITKIONRRD ITKIONIFTI)
+# OpenIGTLink (IgtlConnection.cpp): Debian's libopenigtlink-dev 1.11, whose CMake package gives
+# variables, not targets; private to the library, so that usvs::usvs does not export it.
+find_package(OpenIGTLink REQUIRED NO_MODULE) # 1.11: no version file
+find_library(USVS_OPENIGTLINK_LIBRARY NAMES ${OpenIGTLink_LIBRARIES} HINTS ${OpenIGTLink_LIBRARY_DIRS} REQUIRED)
 
 if(USVS_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
@@ -53,8 +57,8 @@ target_link_libraries(usvs_lib PUBLIC visp_core visp_vs visp_visual_features ope
                                       nlohmann_json::nlohmann_json)
 # What only src/ uses.
 target_link_libraries(usvs_lib PRIVATE visp_robot opencv_imgproc opencv_imgcodecs yaml-cpp ZLIB::ZLIB gdcmMSFF
-                                       ${ITK_LIBRARIES})
-target_include_directories(usvs_lib SYSTEM PRIVATE ${ITK_INCLUDE_DIRS})
+                                       ${ITK_LIBRARIES} ${USVS_OPENIGTLINK_LIBRARY})
+target_include_directories(usvs_lib SYSTEM PRIVATE ${ITK_INCLUDE_DIRS} ${OpenIGTLink_INCLUDE_DIRS})
 target_compile_options(usvs_lib PRIVATE -Wall -Wextra -Wpedantic)
 # Rule 3 of DataPaths.h: the source tree holds the data of a build tree.
 target_compile_definitions(usvs_lib PRIVATE USVS_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")

@@ -35,5 +35,6 @@ void addSliceCommand(CLI::App& app, Action& action);
 void addSegmentCommand(CLI::App& app, Action& action);
 void addVolumeCommand(CLI::App& app, Action& action);
 void addReconstructCommand(CLI::App& app, Action& action);
+void addServeCommand(CLI::App& app, Action& action);
 
 }  // namespace usvs::app

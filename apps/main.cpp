@@ -42,6 +42,7 @@ int main(int argc, char** argv) {
   addBenchCommand(app, action);
   addVolumeCommand(app, action);
   addReconstructCommand(app, action);
+  addServeCommand(app, action);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
