@@ -166,7 +166,9 @@ ControlStep Controller::step(const Frame& frame, double now_s) {
       stop(RunStatus::frames_dropped, std::to_string(dropped_) + " consecutive frames dropped (black or frozen)", c);
   } else {
     dropped_ = 0;
+    const auto measure_start = StageTimer::Clock::now();
     c.measurement = tracker_.measure(image, frame.wMp, model_, timer_);
+    c.measure_ms = std::chrono::duration<double, std::milli>(StageTimer::Clock::now() - measure_start).count();
     c.measured = true;
     if (c.measurement.ok()) {
       c.v = control(c);

@@ -32,7 +32,10 @@ RunResult servo(Controller& controller, ImageSource& source, ProbeHolder& holder
     } else {
       holder.command(c.iteration, c.v, frame.wMp);
     }
-    t = timer.lap(Stage::control, t);
+    // The control stage: the step and the command, without the measurement's own stages.
+    const auto commanded = StageTimer::Clock::now();
+    timer.add(Stage::control, std::chrono::duration<double, std::milli>(commanded - t).count() - c.measure_ms);
+    t = commanded;
 
     IterationRecord r;
     r.iteration = c.iteration;

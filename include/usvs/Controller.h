@@ -52,6 +52,7 @@ struct ControlStep {
   bool frame_dropped = false;       ///< black, frozen or out of order: not measured, zero velocity held
   bool out_of_order = false;        ///< older (source time stamp) than the last frame: dropped, counted
   std::size_t fallback_points = 0;  ///< contour points whose normal is the model's fallback (online)
+  double measure_ms = 0;            ///< the measurement's share of the step (preprocess to interaction) [ms]
 };
 
 /** The controller. Not copyable: vpServo keeps pointers to its features. */
