@@ -145,23 +145,9 @@ def test_a_pyigtl_server_plays_frames_lock_step_and_records_the_commands(usvs, t
 
     port = free_port()
     server = pyigtl.OpenIGTLinkServer(port=port, local_server=True)
-    run = subprocess.Popen(
-        [
-            str(cli.binary()),
-            "run",
-            str(DEFAULT_CONFIG),
-            "--igtl",
-            f"127.0.0.1:{port}",
-            "--out",
-            str(tmp_path / "out"),
-            "--no-plots",
-            "--set",
-            "igtl.max_frame_age_ms=30000",
-        ],  # a frame takes a `usvs slice` here
-        stdout=subprocess.DEVNULL,
-        stderr=subprocess.PIPE,
-        text=True,
-    )
+    run = start_igtl_run(
+        port, tmp_path / "out", "--set", "igtl.max_frame_age_ms=30000"
+    )  # a frame takes a `usvs slice` here
     commands = []
     try:
         deadline = time.time() + WAIT_S
@@ -202,6 +188,27 @@ def test_a_pyigtl_server_plays_frames_lock_step_and_records_the_commands(usvs, t
     assert len(rows) == 1 + 4
 
 
+def start_igtl_run(port: int, out: Path, *extra: str) -> subprocess.Popen[str]:
+    """`usvs run` of the default config over OpenIGTLink to 127.0.0.1:port, writing to out, no
+    plots; extra arguments appended (e.g. "--set", KEY=VALUE); stderr piped."""
+    return subprocess.Popen(
+        [
+            str(cli.binary()),
+            "run",
+            str(DEFAULT_CONFIG),
+            "--igtl",
+            f"127.0.0.1:{port}",
+            "--out",
+            str(out),
+            "--no-plots",
+            *extra,
+        ],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+
+
 def accept_raw(port_holder: socket.socket) -> socket.socket:
     port_holder.settimeout(WAIT_S)
     conn, _ = port_holder.accept()
@@ -226,23 +233,7 @@ def read_messages(conn: socket.socket) -> list[tuple[str, str, bytes]]:
 def test_a_silent_server_gets_a_stale_frame_status_message(usvs, tmp_path):
     listener = socket.create_server(("127.0.0.1", 0))
     port = listener.getsockname()[1]
-    run = subprocess.Popen(
-        [
-            str(cli.binary()),
-            "run",
-            str(DEFAULT_CONFIG),
-            "--igtl",
-            f"127.0.0.1:{port}",
-            "--out",
-            str(tmp_path / "out"),
-            "--no-plots",
-            "--set",
-            "igtl.max_frame_age_ms=300",
-        ],
-        stdout=subprocess.DEVNULL,
-        stderr=subprocess.PIPE,
-        text=True,
-    )
+    run = start_igtl_run(port, tmp_path / "out", "--set", "igtl.max_frame_age_ms=300")
     conn = accept_raw(listener)
     messages = read_messages(conn)  # usvs sends its stop, then closes
     assert run.wait(WAIT_S) == 1
@@ -261,21 +252,7 @@ def test_a_silent_server_gets_a_stale_frame_status_message(usvs, tmp_path):
 def test_a_newer_header_version_stops_the_run_bad_message(tmp_path, version):
     listener = socket.create_server(("127.0.0.1", 0))
     port = listener.getsockname()[1]
-    run = subprocess.Popen(
-        [
-            str(cli.binary()),
-            "run",
-            str(DEFAULT_CONFIG),
-            "--igtl",
-            f"127.0.0.1:{port}",
-            "--out",
-            str(tmp_path / "out"),
-            "--no-plots",
-        ],
-        stdout=subprocess.DEVNULL,
-        stderr=subprocess.PIPE,
-        text=True,
-    )
+    run = start_igtl_run(port, tmp_path / "out")
     conn = accept_raw(listener)
     body = struct.pack("> H H", 3, 5) + b"teach"
     conn.sendall(struct.pack("> H 12s 20s Q Q Q", version, b"STRING", b"UsvsControl", 0, len(body), 0) + body)
@@ -322,21 +299,7 @@ def sixteen_bit_image() -> bytes:
 def test_a_bad_message_stops_the_run_with_zero_velocity(tmp_path, payload, why):
     listener = socket.create_server(("127.0.0.1", 0))
     port = listener.getsockname()[1]
-    run = subprocess.Popen(
-        [
-            str(cli.binary()),
-            "run",
-            str(DEFAULT_CONFIG),
-            "--igtl",
-            f"127.0.0.1:{port}",
-            "--out",
-            str(tmp_path / "out"),
-            "--no-plots",
-        ],
-        stdout=subprocess.DEVNULL,
-        stderr=subprocess.PIPE,
-        text=True,
-    )
+    run = start_igtl_run(port, tmp_path / "out")
     conn = accept_raw(listener)
     conn.sendall(payload())
     messages = read_messages(conn)
