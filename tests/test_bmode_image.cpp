@@ -9,6 +9,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "scratch.h"
 #include "usvs/BModeImage.h"
 #include "usvs/Error.h"
 
@@ -17,13 +18,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-fs::path scratch(const std::string& name) {
-  const char* dir = std::getenv("USVS_TEST_DATA");
-  const fs::path p = fs::path(dir ? dir : fs::temp_directory_path().string()) / "bmode_image" / name;
-  fs::remove_all(p);
-  fs::create_directories(p);
-  return p;
-}
+fs::path scratch(const std::string& name) { return test::scratch("bmode_image", name); }
 
 /** Speckle-like grey levels in [30, 200] where `where` is set, 0 elsewhere. */
 cv::Mat1b speckleIn(const cv::Mat1b& where) {

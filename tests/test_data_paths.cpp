@@ -4,6 +4,7 @@
 #include <cstdlib>
 #include <filesystem>
 
+#include "scratch.h"
 #include "usvs/Config.h"
 #include "usvs/DataPaths.h"
 #include "usvs/Error.h"
@@ -13,14 +14,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-/** An empty scratch folder \p name under USVS_TEST_DATA (ctest runs the cases in parallel processes). */
-fs::path scratch(const std::string& name) {
-  const char* dir = std::getenv("USVS_TEST_DATA");
-  const fs::path p = fs::path(dir ? dir : fs::temp_directory_path().string()) / "data_paths" / name;
-  fs::remove_all(p);
-  fs::create_directories(p);
-  return p;
-}
+fs::path scratch(const std::string& name) { return test::scratch("data_paths", name); }
 
 /** A prefix laid out as `cmake --install` lays it out: bin/usvs and share/usvs/config/. */
 fs::path installedPrefix(const std::string& name) {

@@ -9,6 +9,7 @@
 #include <Eigen/Geometry>
 #include <opencv2/imgcodecs.hpp>
 
+#include "scratch.h"
 #include "usvs/Error.h"
 #include "usvs/Simulator.h"
 #include "usvs/VolumeIO.h"
@@ -18,13 +19,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-fs::path scratch(const std::string& name) {
-  const char* dir = std::getenv("USVS_TEST_DATA");
-  const fs::path p = fs::path(dir ? dir : fs::temp_directory_path().string()) / "volume_io" / name;
-  fs::remove_all(p);
-  fs::create_directories(p);
-  return p;
-}
+fs::path scratch(const std::string& name) { return test::scratch("volume_io", name); }
 
 Volume patterned() {
   VolumeGeometry g;

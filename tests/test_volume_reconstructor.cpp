@@ -10,6 +10,7 @@
 
 #include <visp3/core/vpHomogeneousMatrix.h>
 
+#include "scratch.h"
 #include "usvs/Error.h"
 #include "usvs/Pose.h"
 #include "usvs/Slicer.h"
@@ -21,13 +22,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-fs::path scratch(const std::string& name) {
-  const char* dir = std::getenv("USVS_TEST_DATA");
-  const fs::path p = fs::path(dir ? dir : fs::temp_directory_path().string()) / "reconstructor" / name;
-  fs::remove_all(p);
-  fs::create_directories(p);
-  return p;
-}
+fs::path scratch(const std::string& name) { return test::scratch("reconstructor", name); }
 
 /** A smooth grey pattern (periods of 8 to 14 mm) on a 40 × 40 × 40 mm grid of 0.5 mm voxels. */
 Volume smoothVolume() {
