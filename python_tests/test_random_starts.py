@@ -1,5 +1,5 @@
 """Seeded random starts around each config's desired pose (within ±8 mm and ±15°, the
-section inside the image) converge: all 20 starts of every config.
+section inside the image) converge: each of the 20 starts of every config.
 
 The egg and the exact ellipsoid converge each to a final section that overlaps the
 desired one with Dice ≥ 0.98. The lobed heart needs the control law's rows in commensurate
@@ -13,6 +13,7 @@ Dice is reported, not required.
 
 from __future__ import annotations
 
+import functools
 from pathlib import Path
 
 import pytest
@@ -31,20 +32,24 @@ def desired_pose(config_path: Path) -> ProbePose:
     return ProbePose(tuple(d["position_mm"]), tuple(d["rotation_deg"]))
 
 
-@pytest.mark.parametrize("name", sorted(CONFIGS))
-def test_random_starts_converge(usvs, cache_dir, tmp_path, name):
+@functools.cache
+def starts_of(name: str, cache_dir: Path) -> list[ProbePose]:
+    """The config's STARTS seeded starts, drawn once per test process."""
     config = CONFIGS[name]
     cache = ("--set", f"volume.cache_dir={cache_dir}")
-    starts = random_starts(config, desired_pose(config), STARTS, seed=2026, extra_args=cache)
-    converged, failures = 0, []
-    for k, start in enumerate(starts):
-        out = tmp_path / f"start{k:02d}"
-        r = usvs("run", config, "--out", out, "--no-plots", "--set", f"probe.initial={start.as_config()}")
-        summary = read_summary(out / "summary.json")
-        dice = summary["dice_final_vs_desired"]
-        print(f"{name} start {k}: {summary['status']} after {summary['iterations']} iterations, Dice {dice:.3f}")
-        ok = r.returncode == 0 and dice >= DICE_REQUIRED.get(name, 0.0)
-        converged += ok
-        if not ok:
-            failures.append(f"start {k} {start}: {summary['status']} {summary['message']} Dice {dice:.3f}")
-    assert converged == STARTS, f"{converged}/{STARTS} converged:\n" + "\n".join(failures)
+    return random_starts(config, desired_pose(config), STARTS, seed=2026, extra_args=cache)
+
+
+# One test per start, so that pytest-xdist spreads a config's starts over its workers.
+@pytest.mark.parametrize(
+    ("name", "k"), [(n, k) for n in sorted(CONFIGS) for k in range(STARTS)], ids=lambda x: str(x).zfill(2)
+)
+def test_random_start_converges(usvs, cache_dir, tmp_path, name, k):
+    start = starts_of(name, cache_dir)[k]
+    r = usvs("run", CONFIGS[name], "--out", tmp_path, "--no-plots", "--set", f"probe.initial={start.as_config()}")
+    summary = read_summary(tmp_path / "summary.json")
+    dice = summary["dice_final_vs_desired"]
+    print(f"{name} start {k}: {summary['status']} after {summary['iterations']} iterations, Dice {dice:.3f}")
+    assert r.returncode == 0 and dice >= DICE_REQUIRED.get(name, 0.0), (
+        f"{name} start {k} {start}: {summary['status']} {summary['message']} Dice {dice:.3f}"
+    )
