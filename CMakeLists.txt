@@ -60,6 +60,28 @@ target_link_libraries(usvs_lib PRIVATE visp_robot opencv_imgproc opencv_imgcodec
                                        ${ITK_LIBRARIES} ${USVS_OPENIGTLINK_LIBRARY})
 target_include_directories(usvs_lib SYSTEM PRIVATE ${ITK_INCLUDE_DIRS} ${OpenIGTLink_INCLUDE_DIRS})
 target_compile_options(usvs_lib PRIVATE -Wall -Wextra -Wpedantic)
+# Precompiled headers: most of the 150 000 lines each translation unit reads are ViSP, Eigen,
+# OpenCV and nlohmann/json; they are parsed once per target instead (docs/development.md).
+set(USVS_PRECOMPILED_HEADERS
+    <algorithm>
+    <cmath>
+    <filesystem>
+    <memory>
+    <optional>
+    <string>
+    <vector>
+    <Eigen/Core>
+    <Eigen/Geometry>
+    <opencv2/core.hpp>
+    <opencv2/imgproc.hpp>
+    <nlohmann/json.hpp>
+    <visp3/core/vpColVector.h>
+    <visp3/core/vpExponentialMap.h>
+    <visp3/core/vpHomogeneousMatrix.h>
+    <visp3/core/vpMatrix.h>)
+target_precompile_headers(usvs_lib PRIVATE ${USVS_PRECOMPILED_HEADERS})
+# ITK bundles its own Eigen, whose headers clash with the system Eigen of the precompiled ones.
+set_source_files_properties(src/ImageFile.cpp PROPERTIES SKIP_PRECOMPILE_HEADERS ON)
 # Rule 3 of DataPaths.h: the source tree holds the data of a build tree.
 target_compile_definitions(usvs_lib PRIVATE USVS_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 
@@ -69,6 +91,7 @@ add_executable(usvs ${USVS_APP_SOURCES})
 target_link_libraries(usvs PRIVATE usvs::usvs CLI11::CLI11 opencv_imgproc opencv_imgcodecs)
 target_compile_options(usvs PRIVATE -Wall -Wextra -Wpedantic)
 target_compile_definitions(usvs PRIVATE USVS_VERSION="${PROJECT_VERSION}")
+target_precompile_headers(usvs PRIVATE ${USVS_PRECOMPILED_HEADERS} <CLI/CLI.hpp>)
 
 if(USVS_BUILD_TESTS)
   enable_testing()
