@@ -29,6 +29,7 @@ find_package(yaml-cpp REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(ZLIB REQUIRED)
+find_package(Threads REQUIRED)
 # DICOM B-mode files (BModeImage.cpp): Debian's libgdcm-dev.
 find_package(GDCM 3 REQUIRED)
 # Volume files (ImageFile.cpp): MetaImage, NRRD and NIfTI through ITK (Debian's
@@ -56,8 +57,8 @@ target_include_directories(usvs_lib PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOU
 target_link_libraries(usvs_lib PUBLIC visp_core visp_vs visp_visual_features opencv_core opencv_videoio Eigen3::Eigen
                                       nlohmann_json::nlohmann_json)
 # What only src/ uses.
-target_link_libraries(usvs_lib PRIVATE visp_robot opencv_imgproc opencv_imgcodecs yaml-cpp ZLIB::ZLIB gdcmMSFF
-                                       ${ITK_LIBRARIES} ${USVS_OPENIGTLINK_LIBRARY})
+target_link_libraries(usvs_lib PRIVATE visp_robot opencv_imgproc opencv_imgcodecs yaml-cpp ZLIB::ZLIB Threads::Threads
+                                       gdcmMSFF ${ITK_LIBRARIES} ${USVS_OPENIGTLINK_LIBRARY})
 target_include_directories(usvs_lib SYSTEM PRIVATE ${ITK_INCLUDE_DIRS} ${OpenIGTLink_INCLUDE_DIRS})
 target_compile_options(usvs_lib PRIVATE -Wall -Wextra -Wpedantic)
 # Rule 3 of DataPaths.h: the source tree holds the data of a build tree.

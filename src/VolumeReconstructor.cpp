@@ -1,57 +1,191 @@
 #include "usvs/VolumeReconstructor.h"
 
 #include <algorithm>
-#include <array>
 #include <cmath>
+#include <cstdlib>
 #include <limits>
+#include <memory>
+#include <new>
 #include <sstream>
+#include <thread>
 
 #include "usvs/Error.h"
+#include "usvs/FixedPointMean.h"
 #include "usvs/VolumeIO.h"
+#include "usvs/VoxelMask.h"
 
 namespace usvs {
 namespace {
 
-/** Bytes per voxel while reconstructing, at the peak: Σ w·g and Σ w (floats) and the filled mask. */
-constexpr double kBytesPerVoxel = 4 + 4 + 1;
+/** Bytes per voxel while reconstructing, at the peak: the mean and the weight (16 bits each,
+ *  FixedPointMean) and the region mask (one bit, rows padded to whole words). The 8-bit output
+ *  is made once the mask and the weights are released, beside the means (3 bytes per voxel). */
+double bytesPerVoxel(int nx) { return 2 + 2 + VoxelMask::bytesPerVoxel(nx); }
 
-/** Whether any voxel within \p r steps along \p axis is set (outside the grid: not set).
- *  Along x by running counts per row; along y and z by OR-ing whole rows or planes, so that
- *  memory is read in order. */
-std::vector<std::uint8_t> dilateAlong(const std::vector<std::uint8_t>& in, const Eigen::Vector3i& n, int axis, int r) {
-  std::vector<std::uint8_t> out(in.size(), 0);
-  const int len = n(axis);
-  if (axis == 0) {
-    std::vector<int> prefix(std::size_t(len) + 1);
-    for (std::size_t base = 0; base < in.size(); base += std::size_t(len)) {
-      for (int t = 0; t < len; ++t) prefix[std::size_t(t) + 1] = prefix[std::size_t(t)] + (in[base + t] != 0);
-      for (int t = 0; t < len; ++t)
-        out[base + t] = prefix[std::size_t(std::min(len, t + r + 1))] > prefix[std::size_t(std::max(0, t - r))];
-    }
-    return out;
-  }
-  const std::size_t inner = axis == 1 ? std::size_t(n.x()) : std::size_t(n.x()) * n.y();
-  const std::size_t block = inner * std::size_t(len);
-  for (std::size_t o = 0; o < in.size(); o += block)
-    for (int t = 0; t < len; ++t) {
-      std::uint8_t* dst = out.data() + o + std::size_t(t) * inner;
-      for (int d = std::max(0, t - r); d <= std::min(len - 1, t + r); ++d) {
-        const std::uint8_t* src = in.data() + o + std::size_t(d) * inner;
-        for (std::size_t e = 0; e < inner; ++e) dst[e] |= src[e];
-      }
-    }
-  return out;
+/** \p count zeros of T that take memory only where written: calloc takes a block this large
+ *  fresh from the system (an anonymous mapping, zero by definition) and, in glibc, does not
+ *  touch it, so that the voxels of the bounding box the sweep never reaches cost nothing. */
+template <class T>
+std::unique_ptr<T[], void (*)(void*)> zeros(std::size_t count) {
+  std::unique_ptr<T[], void (*)(void*)> p(static_cast<T*>(std::calloc(std::max<std::size_t>(count, 1), sizeof(T))),
+                                          &std::free);
+  if (!p) throw std::bad_alloc();
+  return p;
 }
 
-/** The morphological closing of \p mask by a cube of side 2r + 1 (the grid's outside counts
- *  as set for the erosion, so that the border is not eaten). */
-std::vector<std::uint8_t> closing(const std::vector<std::uint8_t>& mask, const Eigen::Vector3i& n, int r) {
-  std::vector<std::uint8_t> m = mask;
-  for (int a = 0; a < 3; ++a) m = dilateAlong(m, n, a, r);
-  for (auto& x : m) x = !x;
-  for (int a = 0; a < 3; ++a) m = dilateAlong(m, n, a, r);
-  for (auto& x : m) x = !x;
-  return m;
+/** The grid being filled: its size, strides, and the running means and weights of its voxels. */
+struct Accumulator {
+  Eigen::Vector3i n;
+  std::size_t sy, sz, count;
+  std::unique_ptr<std::uint16_t[], void (*)(void*)> mean, weight;
+
+  explicit Accumulator(const Eigen::Vector3i& size)
+      : n(size),
+        sy(std::size_t(size.x())),
+        sz(std::size_t(size.x()) * std::size_t(size.y())),
+        count(sz * std::size_t(size.z())),
+        mean(zeros<std::uint16_t>(count)),
+        weight(zeros<std::uint16_t>(count)) {}
+  std::size_t index(int i, int j, int l) const { return std::size_t(l) * sz + std::size_t(j) * sy + std::size_t(i); }
+};
+
+/** The pixels of the valid frames splatted into the planes k ∈ [k_begin, k_end) of \p acc, in
+ *  frame, row, then a fixed column order. Each voxel's sequence of additions is the same whatever the planes'
+ *  split among threads (a pixel's voxel coordinates are computed the same way by every one),
+ *  so the result is bit-identical for any number of threads. */
+void splatPlanes(const TrackedSequence& seq, SplatKind splat, const Eigen::Vector3d& lo, double s_mm, int k_begin,
+                 int k_end, Accumulator& acc) {
+  const Eigen::Vector3i& n = acc.n;
+  // The planes a pixel at voxel z-coordinate z touches: round(z) (nearest), floor(z) and
+  // floor(z) + 1 (trilinear); rows are searched for the pixels with z in [z_min, z_max].
+  const double z_min = k_begin - 1.0, z_max = k_end;
+  for (std::size_t k = 0; k < seq.frames.size(); ++k) {
+    const TrackedFrame& f = seq.frames[k];
+    if (!f.valid) continue;
+    // Voxel coordinates of pixel (u, v): q0 + u·du + v·dv.
+    const Eigen::Vector3d du = f.rMi.block<3, 1>(0, 0) / s_mm, dv = f.rMi.block<3, 1>(0, 1) / s_mm;
+    const Eigen::Vector3d q0 = (f.rMi.block<3, 1>(0, 3) - lo) / s_mm;
+    const std::uint8_t* pixels = seq.frame(k);
+    // Pixels `stride` apart are at least 2 voxels apart along some axis (|du|·stride ≥ 2√3).
+    const int stride = int(std::clamp(std::ceil(3.5 / du.norm()), 1.0, 64.0));
+    for (int v = 0; v < seq.height; ++v) {
+      const Eigen::Vector3d row = q0 + dv * v;
+      // The columns whose z may fall in [z_min, z_max] (one column of margin either side).
+      int u_begin = 0, u_end = seq.width;
+      if (du.z() != 0) {
+        const double a = (z_min - row.z()) / du.z(), b = (z_max - row.z()) / du.z();
+        u_begin = int(std::clamp(std::floor(std::min(a, b)) - 1, 0.0, double(seq.width)));
+        u_end = int(std::clamp(std::ceil(std::max(a, b)) + 2, 0.0, double(seq.width)));
+      } else if (row.z() < z_min || row.z() > z_max) {
+        continue;
+      }
+      // The columns in a fixed order, `stride` apart (then the next residue): pixels one
+      // after the other splat onto disjoint voxels, whose updates the processor overlaps
+      // (next-door pixels share voxels, each update waiting on the one before). The order
+      // is a function of the column alone, the same in every thread.
+      for (int residue = 0; residue < stride; ++residue)
+        for (int u = u_begin + ((residue - u_begin) % stride + stride) % stride; u < u_end; u += stride) {
+          // Every pixel lies in the bounding box (q ≥ 0): the clamp undoes the rounding that
+          // would put a corner of the box just outside and drop it.
+          const Eigen::Vector3d q = (row + du * u).cwiseMax(0.0);
+          const std::uint32_t grey = pixels[std::size_t(v) * seq.width + u];
+          if (splat == SplatKind::nearest) {
+            const long i = std::lround(q.x()), j = std::lround(q.y()), l = std::lround(q.z());
+            if (i < 0 || j < 0 || l < k_begin || i >= n.x() || j >= n.y() || l >= k_end) continue;
+            const std::size_t at = acc.index(int(i), int(j), int(l));
+            FixedPointMean::add(acc.mean[at], acc.weight[at], FixedPointMean::kOne, grey);
+            continue;
+          }
+          const double fx = std::floor(q.x()), fy = std::floor(q.y()), fz = std::floor(q.z());
+          const int i = int(fx), j = int(fy), l = int(fz);
+          if (i < 0 || j < 0 || l < 0 || i + 1 >= n.x() || j + 1 >= n.y() || l + 1 >= n.z()) continue;
+          if (l + 1 < k_begin || l >= k_end) continue;
+          const float ax = float(q.x() - fx), ay = float(q.y() - fy), az = float(q.z() - fz);
+          const float wx[2] = {1 - ax, ax}, wy[2] = {1 - ay, ay}, wz[2] = {1 - az, az};
+          for (int c = 0; c < 8; ++c) {
+            const int cz = l + (c >> 2);
+            if (cz < k_begin || cz >= k_end) continue;
+            const std::uint32_t w = FixedPointMean::quantisedWeight(wx[c & 1] * wy[(c >> 1) & 1] * wz[c >> 2]);
+            if (w == 0) continue;
+            const std::size_t at = acc.index(i + (c & 1), j + ((c >> 1) & 1), cz);
+            FixedPointMean::add(acc.mean[at], acc.weight[at], w, grey);
+          }
+        }
+    }
+  }
+}
+
+/** Plane boundaries k_0 = 0 < k_1 < ... < k_t = n_z splitting the frames' pixels about evenly
+ *  (counted on every 4th row and column), for \p threads threads. */
+std::vector<int> planeSplit(const TrackedSequence& seq, const Eigen::Vector3d& lo, double s_mm, int nz, int threads) {
+  std::vector<double> per_plane(std::size_t(nz), 0.0);
+  double total = 0;
+  for (std::size_t k = 0; k < seq.frames.size(); ++k) {
+    const TrackedFrame& f = seq.frames[k];
+    if (!f.valid) continue;
+    for (int v = 0; v < seq.height; v += 4)
+      for (int u = 0; u < seq.width; u += 4) {
+        const double z = ((f.rMi * Eigen::Vector4d(u, v, 0, 1)).z() - lo.z()) / s_mm;
+        per_plane[std::size_t(std::clamp(int(z), 0, nz - 1))] += 1;
+        total += 1;
+      }
+  }
+  std::vector<int> bounds{0};
+  double running = 0;
+  for (int l = 0; l < nz && int(bounds.size()) < threads; ++l) {
+    running += per_plane[std::size_t(l)];
+    if (running >= total * double(bounds.size()) / threads && l + 1 < nz && l + 1 > bounds.back())
+      bounds.push_back(l + 1);
+  }
+  bounds.push_back(nz);
+  return bounds;
+}
+
+/** One pass of hole filling: every voxel of \p holes with a filled neighbour (of the 26;
+ *  filled: weight > 0) takes their mean, rounded; it is then filled (weight 1) and leaves
+ *  \p holes. Every voxel reads the values of the previous pass: the new values of a plane are
+ *  held aside until the next plane is done (the only one after it that reads them).
+ *  \return the number of voxels filled. */
+std::size_t fillPass(Accumulator& acc, VoxelMask& holes) {
+  const Eigen::Vector3i& n = acc.n;
+  std::vector<std::uint16_t> held[2] = {std::vector<std::uint16_t>(acc.sz), std::vector<std::uint16_t>(acc.sz)};
+  std::vector<std::size_t> held_at[2];
+  std::size_t filled = 0;
+  auto commit = [&](int plane) {
+    const int b = plane & 1;
+    for (const std::size_t at : held_at[b]) {
+      const std::size_t q = std::size_t(plane) * acc.sz + at;
+      acc.mean[q] = held[b][at];
+      acc.weight[q] = 1;
+      holes.clear(int(at % acc.sy), int(at / acc.sy), plane);
+    }
+    filled += held_at[b].size();
+    held_at[b].clear();
+  };
+  for (int l = 0; l < n.z(); ++l) {
+    const int b = l & 1;
+    for (int j = 0; j < n.y(); ++j) {
+      const std::uint64_t* words = holes.row(j, l);
+      for (int e = 0; e < holes.rowWords(); ++e)
+        for (std::uint64_t w = words[e]; w; w &= w - 1) {
+          const int i = e * 64 + __builtin_ctzll(w);
+          std::uint32_t total = 0, neighbours = 0;
+          for (int c = std::max(0, l - 1); c <= std::min(n.z() - 1, l + 1); ++c)
+            for (int bj = std::max(0, j - 1); bj <= std::min(n.y() - 1, j + 1); ++bj)
+              for (int a = std::max(0, i - 1); a <= std::min(n.x() - 1, i + 1); ++a) {
+                const std::size_t p = acc.index(a, bj, c);
+                if (acc.weight[p]) total += acc.mean[p], ++neighbours;
+              }
+          if (!neighbours) continue;
+          const std::size_t at = std::size_t(j) * acc.sy + std::size_t(i);
+          held[b][at] = std::uint16_t((total + neighbours / 2) / neighbours);
+          held_at[b].push_back(at);
+        }
+    }
+    if (l > 0) commit(l - 1);
+  }
+  commit(n.z() - 1);
+  return filled;
 }
 
 }  // namespace
@@ -100,98 +234,48 @@ Volume reconstructVolume(const TrackedSequence& seq, const ReconstructionOptions
   }
   g.spacing_m = Eigen::Vector3d::Constant(s_mm * 1e-3);
   g.origin_m = lo * 1e-3;
-  checkVolumeSize(g, options.max_bytes, source, kBytesPerVoxel);
-  const std::size_t count = g.voxelCount();
-  const Eigen::Vector3i& n = g.size;
-  const std::size_t sy = std::size_t(n.x()), sz = std::size_t(n.x()) * n.y();
-  std::vector<float> sum(count, 0.f), weight(count, 0.f);
+  checkVolumeSize(g, options.max_bytes, source, bytesPerVoxel(g.size.x()));
   ReconstructionReport r;
-  for (std::size_t k = 0; k < seq.frames.size(); ++k) {
-    const TrackedFrame& f = seq.frames[k];
-    if (!f.valid) {
-      ++r.frames_skipped;
-      continue;
-    }
-    ++r.frames_used;
-    // Voxel coordinates of pixel (u, v): q0 + u·du + v·dv.
-    const Eigen::Vector3d du = f.rMi.block<3, 1>(0, 0) / s_mm, dv = f.rMi.block<3, 1>(0, 1) / s_mm;
-    const Eigen::Vector3d q0 = (f.rMi.block<3, 1>(0, 3) - lo) / s_mm;
-    const std::uint8_t* pixels = seq.frame(k);
-    for (int v = 0; v < seq.height; ++v) {
-      const Eigen::Vector3d row = q0 + dv * v;
-      for (int u = 0; u < seq.width; ++u) {
-        const Eigen::Vector3d q = row + du * u;
-        const float grey = pixels[std::size_t(v) * seq.width + u];
-        if (options.splat == SplatKind::nearest) {
-          const long i = std::lround(q.x()), j = std::lround(q.y()), l = std::lround(q.z());
-          if (i < 0 || j < 0 || l < 0 || i >= n.x() || j >= n.y() || l >= n.z()) continue;
-          const std::size_t at = std::size_t(l) * sz + std::size_t(j) * sy + std::size_t(i);
-          sum[at] += grey;
-          weight[at] += 1.f;
-          continue;
-        }
-        const double fx = std::floor(q.x()), fy = std::floor(q.y()), fz = std::floor(q.z());
-        const int i = int(fx), j = int(fy), l = int(fz);
-        if (i < 0 || j < 0 || l < 0 || i + 1 >= n.x() || j + 1 >= n.y() || l + 1 >= n.z()) continue;
-        const float ax = float(q.x() - fx), ay = float(q.y() - fy), az = float(q.z() - fz);
-        const std::size_t at = std::size_t(l) * sz + std::size_t(j) * sy + std::size_t(i);
-        const float wx[2] = {1 - ax, ax}, wy[2] = {1 - ay, ay}, wz[2] = {1 - az, az};
-        for (int c = 0; c < 8; ++c) {
-          const float w = wx[c & 1] * wy[(c >> 1) & 1] * wz[c >> 2];
-          const std::size_t q8 = at + std::size_t(c & 1) + ((c >> 1) & 1) * sy + (c >> 2) * sz;
-          sum[q8] += w * grey;
-          weight[q8] += w;
-        }
-      }
-    }
-  }
-  // Normalise; the sweep's region; the holes in it, filled pass by pass from their filled
-  // neighbours (each pass reads the previous one's values).
-  // Each work array is released as soon as it has served, to bound the peak memory.
-  std::vector<std::uint8_t> filled(count);
-  std::vector<float>& value = sum;
-  for (std::size_t q = 0; q < count; ++q) {
-    filled[q] = weight[q] > 0.f;
-    value[q] = filled[q] ? sum[q] / weight[q] : 0.f;
-  }
-  std::vector<float>().swap(weight);
-  std::vector<std::size_t> holes;
+  for (const TrackedFrame& f : seq.frames) ++(f.valid ? r.frames_used : r.frames_skipped);
+  Accumulator acc(g.size);
   {
-    const std::vector<std::uint8_t> region = closing(filled, n, options.fill_radius);
-    for (std::size_t q = 0; q < count; ++q) {
-      r.swept_voxels += region[q];
-      if (region[q] && !filled[q]) holes.push_back(q);
-    }
+    const int threads = std::max(1, options.threads > 0 ? options.threads : int(std::thread::hardware_concurrency()));
+    const std::vector<int> bounds = planeSplit(seq, lo, s_mm, g.size.z(), threads);
+    std::vector<std::thread> workers;
+    for (std::size_t t = 1; t + 1 < bounds.size(); ++t)
+      workers.emplace_back(splatPlanes, std::cref(seq), options.splat, lo, s_mm, bounds[t], bounds[t + 1],
+                           std::ref(acc));
+    splatPlanes(seq, options.splat, lo, s_mm, bounds[0], bounds[1], acc);
+    for (std::thread& w : workers) w.join();
   }
-  r.hole_fraction_before = r.swept_voxels ? double(holes.size()) / double(r.swept_voxels) : 0.0;
-  std::vector<std::pair<std::size_t, float>> found;
-  for (int pass = 0; pass <= 2 * options.fill_radius + 1 && !holes.empty(); ++pass) {
-    found.clear();
-    std::vector<std::size_t> left;
-    for (const std::size_t q : holes) {
-      const int i = int(q % sy), j = int((q / sy) % std::size_t(n.y())), l = int(q / sz);
-      float total = 0.f;
-      int neighbours = 0;
-      for (int dl = -1; dl <= 1; ++dl)
-        for (int dj = -1; dj <= 1; ++dj)
-          for (int di = -1; di <= 1; ++di) {
-            const int a = i + di, b = j + dj, c = l + dl;
-            if (a < 0 || b < 0 || c < 0 || a >= n.x() || b >= n.y() || c >= n.z()) continue;
-            const std::size_t p = std::size_t(c) * sz + std::size_t(b) * sy + std::size_t(a);
-            if (filled[p]) total += value[p], ++neighbours;
-          }
-      if (neighbours)
-        found.emplace_back(q, total / float(neighbours));
-      else
-        left.push_back(q);
+  // The sweep's region: the splatted voxels closed by a cube; its holes, filled pass by pass
+  // from their filled neighbours (each pass reads the previous one's values).
+  {
+    VoxelMask holes(g.size);
+    for (int l = 0; l < g.size.z(); ++l)
+      for (int j = 0; j < g.size.y(); ++j)
+        for (int i = 0; i < g.size.x(); ++i)
+          if (acc.weight[acc.index(i, j, l)]) holes.set(i, j, l);
+    const std::size_t splatted = holes.count();
+    holes.close(options.fill_radius);
+    r.swept_voxels = holes.count();
+    for (int l = 0; l < g.size.z(); ++l)
+      for (int j = 0; j < g.size.y(); ++j)
+        for (int i = 0; i < g.size.x(); ++i)
+          if (acc.weight[acc.index(i, j, l)]) holes.clear(i, j, l);
+    std::size_t left = r.swept_voxels - splatted;
+    r.hole_fraction_before = r.swept_voxels ? double(left) / double(r.swept_voxels) : 0.0;
+    for (int pass = 0; pass <= 2 * options.fill_radius + 1 && left > 0; ++pass) {
+      const std::size_t filled = fillPass(acc, holes);
+      if (!filled) break;
+      left -= filled;
     }
-    for (const auto& [q, v] : found) value[q] = v, filled[q] = 1;
-    holes.swap(left);
+    r.hole_fraction = r.swept_voxels ? double(left) / double(r.swept_voxels) : 0.0;
   }
-  r.hole_fraction = r.swept_voxels ? double(holes.size()) / double(r.swept_voxels) : 0.0;
-  std::vector<std::uint8_t>& grey = filled;  // each voxel's grey replaces its flag, in place
-  for (std::size_t q = 0; q < count; ++q)
-    grey[q] = filled[q] ? std::uint8_t(std::min(255l, std::lround(value[q]))) : std::uint8_t(0);
+  // Voxels neither splatted nor filled kept mean 0, grey 0: the weights are no longer needed.
+  acc.weight.reset();
+  std::vector<std::uint8_t> grey(acc.count);
+  for (std::size_t q = 0; q < grey.size(); ++q) grey[q] = FixedPointMean::grey(acc.mean[q]);
   if (report) *report = r;
   return Volume(g, std::move(grey));
 }

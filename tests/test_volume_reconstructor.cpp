@@ -2,6 +2,7 @@
 // sequence metafile, read back and reconstructed, matches the volume where the sweep covers it.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -190,6 +191,124 @@ TEST(VolumeReconstructor, RefusesAGridOverTheMemoryBound) {
   options.spacing_m = 0.01e-3;
   options.max_bytes = 64 * 1048576.0;
   EXPECT_NE(errorOf([&] { reconstructVolume(seq, options, file.string()); }).find("max_memory_mb"), std::string::npos);
+  // The bound is 4 bytes per voxel (mean and weight) and the region mask's bit, rows padded
+  // to whole 64-bit words: a grid of exactly that many bytes passes, one byte less is refused.
+  options.spacing_m = 1e-3;
+  options.max_bytes = kMax;
+  const Eigen::Vector3i n = reconstructVolume(seq, options, file.string()).geometry().size;
+  options.max_bytes = double(n.prod()) * 4 + 8.0 * ((n.x() + 63) / 64) * n.y() * n.z();
+  EXPECT_NO_THROW(reconstructVolume(seq, options, file.string()));
+  options.max_bytes -= 1;
+  EXPECT_NE(errorOf([&] { reconstructVolume(seq, options, file.string()); }).find("max_memory_mb"), std::string::npos);
+}
+
+namespace {
+
+/** The splatting in double precision, without quantised weights or a running mean: for each
+ *  voxel Σw·g, Σw, the number of pixels and the range of their greys. */
+struct ExactSplat {
+  std::vector<double> sum_wg, sum_w;
+  std::vector<int> count, lo, hi;
+};
+
+ExactSplat exactSplat(const TrackedSequence& seq, const VolumeGeometry& g, SplatKind splat) {
+  const std::size_t voxels = g.voxelCount();
+  ExactSplat e{std::vector<double>(voxels), std::vector<double>(voxels), std::vector<int>(voxels),
+               std::vector<int>(voxels, 255), std::vector<int>(voxels, 0)};
+  const double s_mm = g.spacing_m.x() * 1e3;
+  const Eigen::Vector3i& n = g.size;
+  for (std::size_t k = 0; k < seq.frames.size(); ++k) {
+    if (!seq.frames[k].valid) continue;
+    const Eigen::Matrix4d& rMi = seq.frames[k].rMi;
+    for (int v = 0; v < seq.height; ++v)
+      for (int u = 0; u < seq.width; ++u) {
+        // In the grid's box (≥ 0) but for rounding at its corner.
+        const Eigen::Vector3d q =
+            (((rMi * Eigen::Vector4d(u, v, 0, 1)).head<3>() - g.origin_m * 1e3) / s_mm).cwiseMax(0.0);
+        const int grey = seq.frame(k)[std::size_t(v) * seq.width + u];
+        auto add = [&](int i, int j, int l, double w) {
+          const std::size_t at = (std::size_t(l) * n.y() + j) * n.x() + i;
+          e.sum_wg[at] += w * grey, e.sum_w[at] += w, ++e.count[at];
+          e.lo[at] = std::min(e.lo[at], grey), e.hi[at] = std::max(e.hi[at], grey);
+        };
+        if (splat == SplatKind::nearest) {
+          const long i = std::lround(q.x()), j = std::lround(q.y()), l = std::lround(q.z());
+          if (i >= 0 && j >= 0 && l >= 0 && i < n.x() && j < n.y() && l < n.z()) add(int(i), int(j), int(l), 1.0);
+          continue;
+        }
+        const Eigen::Vector3d f = q.array().floor();
+        const int i = int(f.x()), j = int(f.y()), l = int(f.z());
+        if (i < 0 || j < 0 || l < 0 || i + 1 >= n.x() || j + 1 >= n.y() || l + 1 >= n.z()) continue;
+        const Eigen::Vector3d a = q - f;
+        for (int c = 0; c < 8; ++c)
+          add(i + (c & 1), j + ((c >> 1) & 1), l + (c >> 2),
+              (c & 1 ? a.x() : 1 - a.x()) * ((c >> 1) & 1 ? a.y() : 1 - a.y()) * (c >> 2 ? a.z() : 1 - a.z()));
+      }
+  }
+  return e;
+}
+
+}  // namespace
+
+TEST(VolumeReconstructor, MatchesTheExactDoublePrecisionMeanWithinTheFixedPointBound) {
+  const Sweep s;
+  const fs::path file = scratch("exact") / "sweep.seq.mha";
+  writeSequence(file, s.image, s.frames, s.rMi, s.status);
+  const TrackedSequence seq = readTrackedSequence(file.string(), "ImageToReference", GreyWindow{}, kMax);
+  for (const SplatKind splat : {SplatKind::nearest, SplatKind::trilinear}) {
+    ReconstructionOptions options;
+    options.splat = splat;
+    options.spacing_m = 0.7e-3;
+    const Volume v = reconstructVolume(seq, options, file.string());
+    const ExactSplat e = exactSplat(seq, v.geometry(), splat);
+    double total = 0, worst = 0;
+    std::size_t compared = 0, off_by_one = 0;
+    for (std::size_t q = 0; q < e.sum_w.size(); ++q) {
+      // Voxels whose pixels weigh at least half a pixel: lighter ones may round to no weight.
+      if (e.sum_w[q] < 0.5) continue;
+      const double exact = e.sum_wg[q] / e.sum_w[q], n = e.count[q];
+      const double dev = std::max(e.hi[q] - exact, exact - e.lo[q]);
+      // FixedPointMean.h: rounding n/512, weights n·dev/(2·Σr), Σr ≥ 256·Σw − n/2; then the 8-bit rounding.
+      const double bound = 0.5 + n / 512.0 + n * dev / (2 * (256 * e.sum_w[q] - n / 2));
+      const double err = std::abs(double(v.data()[q]) - exact);
+      ASSERT_LE(err, bound) << "voxel " << q << ", splat " << int(splat) << " exact " << exact << " n " << n << " w "
+                            << e.sum_w[q] << " dev " << dev << " got " << int(v.data()[q]);
+      off_by_one += v.data()[q] != std::lround(exact);
+      total += err, worst = std::max(worst, err);
+      ++compared;
+    }
+    ASSERT_GT(compared, 5000u);
+    // The 8-bit output is the exact mean rounded but for a few voxels near a half.
+    EXPECT_LT(double(off_by_one) / double(compared), 0.02) << "splat " << int(splat);
+    EXPECT_LT(total / double(compared), 0.3) << "splat " << int(splat);  // 0.25 from the 8-bit rounding alone
+    RecordProperty(splat == SplatKind::nearest ? "off_by_one_nearest" : "off_by_one_trilinear",
+                   std::to_string(double(off_by_one) / double(compared)));
+  }
+}
+
+TEST(VolumeReconstructor, IsBitIdenticalForAnyNumberOfThreads) {
+  const Sweep s;
+  const fs::path file = scratch("threads") / "sweep.seq.mha";
+  writeSequence(file, s.image, s.frames, s.rMi, s.status);
+  const TrackedSequence seq = readTrackedSequence(file.string(), "ImageToReference", GreyWindow{}, kMax);
+  for (const SplatKind splat : {SplatKind::nearest, SplatKind::trilinear}) {
+    ReconstructionOptions options;
+    options.splat = splat;
+    options.threads = 1;
+    ReconstructionReport one_report;
+    const Volume one = reconstructVolume(seq, options, file.string(), &one_report);
+    const std::size_t voxels = one.geometry().voxelCount();
+    for (const int threads : {1, 2, 3, 7}) {
+      options.threads = threads;
+      ReconstructionReport report;
+      const Volume many = reconstructVolume(seq, options, file.string(), &report);
+      ASSERT_EQ(many.geometry(), one.geometry());
+      EXPECT_TRUE(std::equal(one.data(), one.data() + voxels, many.data())) << threads << " threads";
+      EXPECT_EQ(report.swept_voxels, one_report.swept_voxels);
+      EXPECT_EQ(report.hole_fraction_before, one_report.hole_fraction_before);
+      EXPECT_EQ(report.hole_fraction, one_report.hole_fraction);
+    }
+  }
 }
 
 TEST(TrackedSequence, RefusesUnparsableTransformsAndSequencesWithoutValidFrames) {

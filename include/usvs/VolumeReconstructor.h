@@ -23,7 +23,12 @@ struct ReconstructionOptions {
   /** Gaps narrower than 2·fill_radius + 1 voxels inside the sweep are filled (the sweep's
    *  region is the splatted voxels closed by a cube of that side). */
   int fill_radius = 3;
-  double max_bytes = 2048.0 * 1048576.0;  ///< bound on the output and its work space (9 bytes per voxel at the peak)
+  /** Bound on the output and its work space: 4⅛ bytes per voxel at the peak (a 16-bit mean and
+   *  weight, FixedPointMean, and a one-bit region mask). */
+  double max_bytes = 2048.0 * 1048576.0;
+  /** Threads splatting (each a slab of planes); 0: the hardware's. The volume is the same
+   *  for any number. */
+  int threads = 0;
 };
 
 /** What a reconstruction did. Fractions are of the sweep's region (swept_voxels). */
@@ -36,7 +41,8 @@ struct ReconstructionReport {
 
 /** The sweep's volume on a grid aligned with the reference axes (identity direction), its
  *  origin at the lowest corner of the valid frames' bounding box; voxels outside the sweep
- *  are 0. Grey of a voxel: Σ w·g / Σ w over the pixels splatted onto it (rounded).
+ *  are 0. Grey of a voxel: Σ w·g / Σ w over the pixels splatted onto it (rounded), kept as a
+ *  running mean in 16-bit fixed point (FixedPointMean.h states its rounding error).
  *  \throws InputError (where: \p source) for a grid over options.max_bytes, before allocating. */
 Volume reconstructVolume(const TrackedSequence& sequence, const ReconstructionOptions& options,
                          const std::string& source, ReconstructionReport* report = nullptr);
