@@ -49,16 +49,64 @@ struct Accumulator {
   std::size_t index(int i, int j, int l) const { return std::size_t(l) * sz + std::size_t(j) * sy + std::size_t(i); }
 };
 
+/** The pixels of one row that fall one after the other into the same grid cell (the voxel,
+ *  nearest; the 8 voxels around, trilinear), their weights and weighted greys summed per
+ *  voxel: each voxel takes one addition per run rather than one per pixel. A run ends where
+ *  the cell changes, at the end of the row, or at kMaxPixels (Σr ≤ 65280). */
+struct CellRun {
+  static constexpr int kMaxPixels = 255;
+  int pixels = 0;
+  int i = 0, j = 0, l = 0;
+  std::uint32_t r[8] = {}, s[8] = {};  ///< per voxel of the cell: Σ r_k, Σ r_k·256·g_k
+
+  bool continues(int ci, int cj, int cl) const {
+    return pixels && pixels < kMaxPixels && ci == i && cj == j && cl == l;
+  }
+  void add(int c, std::uint32_t w, std::uint32_t grey) { r[c] += w, s[c] += w * FixedPointMean::kOne * grey; }
+  /** Adds the run's voxels in the planes [k_begin, k_end) to \p acc; the run is empty after. */
+  template <class Acc>
+  void flush(Acc& acc, int k_begin, int k_end) {
+    for (int c = 0; c < 8 && pixels; ++c) {
+      const int cz = l + (c >> 2);
+      if (r[c] && cz >= k_begin && cz < k_end) {
+        const std::size_t at = acc.index(i + (c & 1), j + ((c >> 1) & 1), cz);
+        FixedPointMean::addSum(acc.mean[at], acc.weight[at], r[c], s[c]);
+      }
+      r[c] = s[c] = 0;
+    }
+    pixels = 0;
+  }
+};
+
+/** Columns ahead whose cell is fetched into the cache when a run starts: the accumulator is
+ *  read in no order a prefetcher would guess, and each voxel is visited once a frame or so. */
+constexpr int kAhead = 8;
+
+/** Asks the processor to fetch the 8 voxels of the cell at voxel coordinates \p q (no effect
+ *  on the result; outside the grid, nothing). */
+void prefetchCell(const Accumulator& acc, const Eigen::Vector3d& q) {
+  if (!(q.minCoeff() >= 0) || !(q.x() + 1 < acc.n.x()) || !(q.y() + 1 < acc.n.y()) || !(q.z() + 1 < acc.n.z())) return;
+  const int i = int(q.x()), j = int(q.y()), l = int(q.z());
+  for (int c = 0; c < 4; ++c) {
+    const std::size_t at = acc.index(i, j + (c & 1), l + (c >> 1));
+    __builtin_prefetch(acc.mean.get() + at, 1);
+    __builtin_prefetch(acc.weight.get() + at, 1);
+  }
+}
+
 /** The pixels of the valid frames splatted into the planes k ∈ [k_begin, k_end) of \p acc, in
- *  frame, row, then a fixed column order. Each voxel's sequence of additions is the same whatever the planes'
- *  split among threads (a pixel's voxel coordinates are computed the same way by every one),
- *  so the result is bit-identical for any number of threads. */
+ *  frame, row and column order, a run of pixels in one cell at once (CellRun). Each voxel's
+ *  sequence of additions is the same whatever the planes' split among threads (a pixel's voxel
+ *  coordinates are computed the same way by every one, and a thread whose planes a cell
+ *  touches reads every pixel of the cell's runs), so that the result is bit-identical for any
+ *  number of threads. */
 void splatPlanes(const TrackedSequence& seq, SplatKind splat, const Eigen::Vector3d& lo, double s_mm, int k_begin,
                  int k_end, Accumulator& acc) {
   const Eigen::Vector3i& n = acc.n;
   // The planes a pixel at voxel z-coordinate z touches: round(z) (nearest), floor(z) and
   // floor(z) + 1 (trilinear); rows are searched for the pixels with z in [z_min, z_max].
   const double z_min = k_begin - 1.0, z_max = k_end;
+  CellRun run;
   for (std::size_t k = 0; k < seq.frames.size(); ++k) {
     const TrackedFrame& f = seq.frames[k];
     if (!f.valid) continue;
@@ -66,8 +114,6 @@ void splatPlanes(const TrackedSequence& seq, SplatKind splat, const Eigen::Vecto
     const Eigen::Vector3d du = f.rMi.block<3, 1>(0, 0) / s_mm, dv = f.rMi.block<3, 1>(0, 1) / s_mm;
     const Eigen::Vector3d q0 = (f.rMi.block<3, 1>(0, 3) - lo) / s_mm;
     const std::uint8_t* pixels = seq.frame(k);
-    // Pixels `stride` apart are at least 2 voxels apart along some axis (|du|·stride ≥ 2√3).
-    const int stride = int(std::clamp(std::ceil(3.5 / du.norm()), 1.0, 64.0));
     for (int v = 0; v < seq.height; ++v) {
       const Eigen::Vector3d row = q0 + dv * v;
       // The columns whose z may fall in [z_min, z_max] (one column of margin either side).
@@ -79,38 +125,40 @@ void splatPlanes(const TrackedSequence& seq, SplatKind splat, const Eigen::Vecto
       } else if (row.z() < z_min || row.z() > z_max) {
         continue;
       }
-      // The columns in a fixed order, `stride` apart (then the next residue): pixels one
-      // after the other splat onto disjoint voxels, whose updates the processor overlaps
-      // (next-door pixels share voxels, each update waiting on the one before). The order
-      // is a function of the column alone, the same in every thread.
-      for (int residue = 0; residue < stride; ++residue)
-        for (int u = u_begin + ((residue - u_begin) % stride + stride) % stride; u < u_end; u += stride) {
-          // Every pixel lies in the bounding box (q ≥ 0): the clamp undoes the rounding that
-          // would put a corner of the box just outside and drop it.
-          const Eigen::Vector3d q = (row + du * u).cwiseMax(0.0);
-          const std::uint32_t grey = pixels[std::size_t(v) * seq.width + u];
-          if (splat == SplatKind::nearest) {
-            const long i = std::lround(q.x()), j = std::lround(q.y()), l = std::lround(q.z());
-            if (i < 0 || j < 0 || l < k_begin || i >= n.x() || j >= n.y() || l >= k_end) continue;
-            const std::size_t at = acc.index(int(i), int(j), int(l));
-            FixedPointMean::add(acc.mean[at], acc.weight[at], FixedPointMean::kOne, grey);
+      for (int u = u_begin; u < u_end; ++u) {
+        // Every pixel lies in the bounding box (q ≥ 0): the clamp undoes the rounding that
+        // would put a corner of the box just outside and drop it.
+        const Eigen::Vector3d q = (row + du * u).cwiseMax(0.0);
+        const std::uint32_t grey = pixels[std::size_t(v) * seq.width + u];
+        if (splat == SplatKind::nearest) {
+          const long i = std::lround(q.x()), j = std::lround(q.y()), l = std::lround(q.z());
+          if (i < 0 || j < 0 || l < k_begin || i >= n.x() || j >= n.y() || l >= k_end) {
+            run.flush(acc, k_begin, k_end);
             continue;
           }
-          const double fx = std::floor(q.x()), fy = std::floor(q.y()), fz = std::floor(q.z());
-          const int i = int(fx), j = int(fy), l = int(fz);
-          if (i < 0 || j < 0 || l < 0 || i + 1 >= n.x() || j + 1 >= n.y() || l + 1 >= n.z()) continue;
-          if (l + 1 < k_begin || l >= k_end) continue;
-          const float ax = float(q.x() - fx), ay = float(q.y() - fy), az = float(q.z() - fz);
-          const float wx[2] = {1 - ax, ax}, wy[2] = {1 - ay, ay}, wz[2] = {1 - az, az};
-          for (int c = 0; c < 8; ++c) {
-            const int cz = l + (c >> 2);
-            if (cz < k_begin || cz >= k_end) continue;
-            const std::uint32_t w = FixedPointMean::quantisedWeight(wx[c & 1] * wy[(c >> 1) & 1] * wz[c >> 2]);
-            if (w == 0) continue;
-            const std::size_t at = acc.index(i + (c & 1), j + ((c >> 1) & 1), cz);
-            FixedPointMean::add(acc.mean[at], acc.weight[at], w, grey);
-          }
+          if (!run.continues(int(i), int(j), int(l))) run.flush(acc, k_begin, k_end);
+          run.i = int(i), run.j = int(j), run.l = int(l), ++run.pixels;
+          run.add(0, FixedPointMean::kOne, grey);
+          continue;
         }
+        const double fx = std::floor(q.x()), fy = std::floor(q.y()), fz = std::floor(q.z());
+        const int i = int(fx), j = int(fy), l = int(fz);
+        if (i < 0 || j < 0 || l < 0 || i + 1 >= n.x() || j + 1 >= n.y() || l + 1 >= n.z() || l + 1 < k_begin ||
+            l >= k_end) {
+          run.flush(acc, k_begin, k_end);
+          continue;
+        }
+        if (!run.continues(i, j, l)) {
+          run.flush(acc, k_begin, k_end);
+          prefetchCell(acc, row + du * (u + kAhead));
+        }
+        run.i = i, run.j = j, run.l = l, ++run.pixels;
+        const float ax = float(q.x() - fx), ay = float(q.y() - fy), az = float(q.z() - fz);
+        const float wx[2] = {1 - ax, ax}, wy[2] = {1 - ay, ay}, wz[2] = {1 - az, az};
+        for (int c = 0; c < 8; ++c)
+          run.add(c, FixedPointMean::quantisedWeight(wx[c & 1] * wy[(c >> 1) & 1] * wz[c >> 2]), grey);
+      }
+      run.flush(acc, k_begin, k_end);
     }
   }
 }

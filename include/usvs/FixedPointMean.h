@@ -7,7 +7,8 @@
  *
  *  Adding grey g [0, 255] with weight r [1/256 pixel]: m ← round((a·m + r·256·g) / (a + r)),
  *  a ← a + r, in exact 32-bit integer arithmetic (a·m + r·256·g < 2³² since a + r ≤ 65535 and
- *  m ≤ 65280). Rounding error: after N additions without saturation, m/256 differs from the
+ *  m ≤ 65280); several greys may be added at once, with one rounding. Rounding error: after N
+ *  additions without saturation, m/256 differs from the
  *  exact mean of the added greys under the quantised weights, Σr·g / Σr, by at most N/512 grey
  *  (each rounding adds ≤ 1/512 grey, weighted by A_k/A_N ≤ 1 where A_k is the weight after
  *  addition k). Quantising a weight w ∈ [0, 1] to r = round(256·w) moves the mean from
@@ -28,9 +29,15 @@ struct FixedPointMean {
 
   /** Adds \p grey with weight \p r (1 ≤ r ≤ kOne) to the mean \p m and weight \p a. */
   static void add(std::uint16_t& m, std::uint16_t& a, std::uint32_t r, std::uint32_t grey) {
+    addSum(m, a, r, r * kOne * grey);
+  }
+
+  /** Adds greys g_k with weights r_k at once: \p r = Σ r_k (≤ 65280), \p s = Σ r_k·256·g_k
+   *  (one rounding for them all). */
+  static void addSum(std::uint16_t& m, std::uint16_t& a, std::uint32_t r, std::uint32_t s) {
     const std::uint32_t before = a + r > kMaxWeight ? kMaxWeight - r : a;
     const std::uint32_t after = before + r;
-    m = std::uint16_t((before * m + r * kOne * grey + after / 2) / after);
+    m = std::uint16_t((before * m + s + after / 2) / after);
     a = std::uint16_t(after);
   }
 
