@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <functional>
 #include <limits>
 #include <memory>
 #include <new>
@@ -189,6 +190,24 @@ std::vector<int> planeSplit(const TrackedSequence& seq, const Eigen::Vector3d& l
   return bounds;
 }
 
+/** \p threads slabs of about as many of the \p nz planes: their boundaries, 0 first, nz last. */
+std::vector<int> evenSplit(int nz, int threads) {
+  std::vector<int> bounds{0};
+  for (int t = 1; t < threads; ++t)
+    if (int(std::int64_t(nz) * t / threads) > bounds.back()) bounds.push_back(int(std::int64_t(nz) * t / threads));
+  bounds.push_back(nz);
+  return bounds;
+}
+
+/** body(k_begin, k_end) for each slab of planes between consecutive \p bounds, each on a
+ *  thread of its own (the first on the caller's). */
+void onSlabs(const std::vector<int>& bounds, const std::function<void(int, int)>& body) {
+  std::vector<std::thread> workers;
+  for (std::size_t t = 1; t + 1 < bounds.size(); ++t) workers.emplace_back(body, bounds[t], bounds[t + 1]);
+  body(bounds[0], bounds[1]);
+  for (std::thread& w : workers) w.join();
+}
+
 /** One pass of hole filling: every voxel of \p holes with a filled neighbour (of the 26;
  *  filled: weight > 0) takes their mean, rounded; it is then filled (weight 1) and leaves
  *  \p holes. Every voxel reads the values of the previous pass: the new values of a plane are
@@ -286,31 +305,29 @@ Volume reconstructVolume(const TrackedSequence& seq, const ReconstructionOptions
   ReconstructionReport r;
   for (const TrackedFrame& f : seq.frames) ++(f.valid ? r.frames_used : r.frames_skipped);
   Accumulator acc(g.size);
-  {
-    const int threads = std::max(1, options.threads > 0 ? options.threads : int(std::thread::hardware_concurrency()));
-    const std::vector<int> bounds = planeSplit(seq, lo, s_mm, g.size.z(), threads);
-    std::vector<std::thread> workers;
-    for (std::size_t t = 1; t + 1 < bounds.size(); ++t)
-      workers.emplace_back(splatPlanes, std::cref(seq), options.splat, lo, s_mm, bounds[t], bounds[t + 1],
-                           std::ref(acc));
-    splatPlanes(seq, options.splat, lo, s_mm, bounds[0], bounds[1], acc);
-    for (std::thread& w : workers) w.join();
-  }
+  const int threads = std::max(1, options.threads > 0 ? options.threads : int(std::thread::hardware_concurrency()));
+  onSlabs(planeSplit(seq, lo, s_mm, g.size.z(), threads),
+          [&](int k_begin, int k_end) { splatPlanes(seq, options.splat, lo, s_mm, k_begin, k_end, acc); });
   // The sweep's region: the splatted voxels closed by a cube; its holes, filled pass by pass
   // from their filled neighbours (each pass reads the previous one's values).
+  const std::vector<int> even = evenSplit(g.size.z(), threads);
   {
     VoxelMask holes(g.size);
-    for (int l = 0; l < g.size.z(); ++l)
-      for (int j = 0; j < g.size.y(); ++j)
-        for (int i = 0; i < g.size.x(); ++i)
-          if (acc.weight[acc.index(i, j, l)]) holes.set(i, j, l);
+    // Whether each voxel of planes [k_begin, k_end) was splatted, into the mask (\p set) or
+    // out of it (planes are whole words of the mask: threads write apart).
+    auto mark = [&](bool set) {
+      onSlabs(even, [&](int k_begin, int k_end) {
+        for (int l = k_begin; l < k_end; ++l)
+          for (int j = 0; j < g.size.y(); ++j)
+            for (int i = 0; i < g.size.x(); ++i)
+              if (acc.weight[acc.index(i, j, l)]) set ? holes.set(i, j, l) : holes.clear(i, j, l);
+      });
+    };
+    mark(true);
     const std::size_t splatted = holes.count();
     holes.close(options.fill_radius);
     r.swept_voxels = holes.count();
-    for (int l = 0; l < g.size.z(); ++l)
-      for (int j = 0; j < g.size.y(); ++j)
-        for (int i = 0; i < g.size.x(); ++i)
-          if (acc.weight[acc.index(i, j, l)]) holes.clear(i, j, l);
+    mark(false);
     std::size_t left = r.swept_voxels - splatted;
     r.hole_fraction_before = r.swept_voxels ? double(left) / double(r.swept_voxels) : 0.0;
     for (int pass = 0; pass <= 2 * options.fill_radius + 1 && left > 0; ++pass) {
@@ -323,7 +340,10 @@ Volume reconstructVolume(const TrackedSequence& seq, const ReconstructionOptions
   // Voxels neither splatted nor filled kept mean 0, grey 0: the weights are no longer needed.
   acc.weight.reset();
   std::vector<std::uint8_t> grey(acc.count);
-  for (std::size_t q = 0; q < grey.size(); ++q) grey[q] = FixedPointMean::grey(acc.mean[q]);
+  onSlabs(even, [&](int k_begin, int k_end) {
+    for (std::size_t q = std::size_t(k_begin) * acc.sz; q < std::size_t(k_end) * acc.sz; ++q)
+      grey[q] = FixedPointMean::grey(acc.mean[q]);
+  });
   if (report) *report = r;
   return Volume(g, std::move(grey));
 }
