@@ -24,7 +24,8 @@ import SimpleITK as sitk
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "python_tests"))
 
-from test_volume_files import LIVER, liver_sweep, write_plus_sequence  # noqa: E402
+from test_volume_files import LIVER  # noqa: E402
+from usvs_tools.imf_sweep import read_sweep, write_plus_sequence  # noqa: E402
 
 
 def timed(argv: list[str]) -> tuple[float, float, str]:
@@ -64,7 +65,7 @@ def main() -> None:
                 f"| {wall:.2f} | {mib:.0f} | ≤ {limit:g} s | {'yes' if wall <= limit else 'no'} |"
             )
         if (LIVER / "liver_sweep.imf").is_file():
-            frames, rMi = liver_sweep()
+            frames, rMi = read_sweep(LIVER)
             write_plus_sequence(d / "liver.seq.mha", frames, rMi, ["OK"] * len(frames))
             for spacing in ("0.5", "0.8"):
                 argv = [str(args.usvs), "reconstruct", str(d / "liver.seq.mha"), "--out", str(d / "liver.nrrd")]

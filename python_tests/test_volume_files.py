@@ -7,7 +7,6 @@ reconstructed into a volume that reproduces a frame it was not given."""
 
 from __future__ import annotations
 
-import importlib.util
 import math
 import re
 from pathlib import Path
@@ -18,6 +17,7 @@ import SimpleITK as sitk
 from PIL import Image
 
 from usvs_tools import cli
+from usvs_tools.imf_sweep import read_sweep, write_plus_sequence
 
 LIVER = cli.SOURCE_ROOT.parent / "shared" / "data" / "real" / "liver_sweep_imfusion"
 
@@ -165,51 +165,6 @@ def test_slice_of_a_rotated_volume_is_the_slice_of_the_unrotated_one_with_the_po
 # Tracked sequences
 
 
-def write_plus_sequence(path: Path, frames: np.ndarray, rMi: np.ndarray, status: list[str]) -> None:
-    """A PLUS sequence metafile: frames (n, rows, cols) uint8, rMi (n, 4, 4) pixel → mm."""
-    n, rows, cols = frames.shape
-    header = [
-        "ObjectType = Image",
-        "NDims = 3",
-        "AnatomicalOrientation = RAI",
-        "BinaryData = True",
-        "BinaryDataByteOrderMSB = False",
-        "CompressedData = False",
-        f"DimSize = {cols} {rows} {n}",
-        "ElementSpacing = 1 1 1",
-        "Offset = 0 0 0",
-        "TransformMatrix = 1 0 0 0 1 0 0 0 1",
-        "ElementType = MET_UCHAR",
-        "UltrasoundImageOrientation = MF",
-    ]
-    for k in range(n):
-        key = f"Seq_Frame{k:04d}_"
-        header.append(f"{key}FrameNumber = {k}")
-        header.append(f"{key}ImageToReferenceTransform = " + " ".join(f"{v:.10g}" for v in rMi[k].ravel()))
-        header.append(f"{key}ImageToReferenceTransformStatus = {status[k]}")
-        header.append(f"{key}Timestamp = {0.034 * k:.3f}")
-    header.append("ElementDataFile = LOCAL")
-    with open(path, "wb") as f:
-        f.write(("\n".join(header) + "\n").encode())
-        f.write(np.ascontiguousarray(frames, dtype=np.uint8).tobytes())
-
-
-def liver_sweep() -> tuple[np.ndarray, np.ndarray]:
-    """The liver sweep's frames and their pixel → world [mm] matrices, decoded from the .imf
-    with the decoder beside it (the ImFusion matrices map image mm, origin at the image centre)."""
-    spec = importlib.util.spec_from_file_location("decode_imf_sweep", LIVER / "decode_imf_sweep.py")
-    assert spec and spec.loader
-    decoder = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(decoder)
-    frames, T = decoder.read_imf(str(LIVER / "liver_sweep.imf"))
-    rows, cols = frames.shape[1:]
-    s = 0.31481779  # mm per pixel (../shared/data/real/README.md)
-    pixel_to_image = np.array(
-        [[s, 0, 0, -(cols - 1) / 2 * s], [0, s, 0, -(rows - 1) / 2 * s], [0, 0, 1, 0], [0, 0, 0, 1]]
-    )
-    return frames, T @ pixel_to_image
-
-
 def sample_trilinear(volume: sitk.Image, points_mm: np.ndarray) -> np.ndarray:
     """The volume at world points (n, 3) by trilinear interpolation; NaN outside."""
     a = sitk.GetArrayFromImage(volume).astype(np.float64)  # z, y, x
@@ -233,7 +188,7 @@ def sample_trilinear(volume: sitk.Image, points_mm: np.ndarray) -> np.ndarray:
     not (LIVER / "liver_sweep.imf").is_file(), reason=f"no liver sweep at {LIVER} (../shared/data/real)"
 )
 def test_reconstructed_liver_sweep_reproduces_a_frame_it_was_not_given(usvs, tmp_path, record_property):
-    frames, rMi = liver_sweep()
+    frames, rMi = read_sweep(LIVER)
     left_out = 70
     status = ["OK"] * len(frames)
     status[left_out] = "INVALID"  # skipped: the volume must predict it from its neighbours
@@ -279,7 +234,7 @@ def test_reconstructed_liver_sweep_reproduces_a_frame_it_was_not_given(usvs, tmp
     not (LIVER / "liver_sweep.imf").is_file(), reason=f"no liver sweep at {LIVER} (../shared/data/real)"
 )
 def test_sequence_source_reconstructs_once_then_reads_the_cache(usvs, tmp_path):
-    frames, rMi = liver_sweep()
+    frames, rMi = read_sweep(LIVER)
     sequence = tmp_path / "liver.seq.mha"
     write_plus_sequence(sequence, frames[::4], rMi[::4], ["OK"] * len(frames[::4]))
     args = [
