@@ -124,6 +124,8 @@ contour:                      # polar Fourier active contour (paper eqs. 4-7) th
     noise_floor: 1.5          # weights 1/(|mu| + noise_floor * contrast)^2: the speckle's sd, floored
   teach_seed_px: []           # the seed at probe.desired, as a click on the desired B-scan gives it: [u, v]
                               # (radius estimated) or [u, v, r] [px]; [] for the automatic initial circle
+  start: automatic            # the contour of the first frame after teaching starts from: automatic (the automatic
+                              # initial circle) | seed (the circle of teach_seed_px, as a click at the same place)
 
 faults:                       # faults injected into the acquisition, for robustness tests (all off here)
   drop_period: 0              # every Nth frame starts a drop (0: no drops)

@@ -456,6 +456,7 @@ void describeContour(Archive& ar, ContourConfig& c, double pixel_m) {
     ar.number("noise_floor", c.edge_fit.noise_floor, closed(0.0, 100.0));
   });
   ar.list("teach_seed_px", c.teach_seed_px, kNonNegative, {0, 2, 3});
+  ar.choice("start", c.start);
 }
 
 template <class Archive>
@@ -537,6 +538,9 @@ void validate(const Config& c, const Reader& r) {
   if (c.contour.teach_seed_px.size() == 3 && !(c.contour.teach_seed_px[2] > 0))
     r.fail("contour.teach_seed_px", "[u, v] or [u, v, r] with a radius r > 0 px",
            std::to_string(c.contour.teach_seed_px[2]));
+  if (c.contour.start == ContourStart::seed && c.contour.teach_seed_px.empty())
+    r.fail("contour.start", "automatic when contour.teach_seed_px is [] (seed starts from that seed's circle)",
+           toString(c.contour.start));
   if (c.contour.samples < 4 * c.contour.harmonics)  // PolarContour's Fourier projection needs N ≥ 4h
     r.fail("contour.samples", "at least 4 × contour.harmonics = " + std::to_string(4 * c.contour.harmonics),
            std::to_string(c.contour.samples));

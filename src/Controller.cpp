@@ -60,10 +60,14 @@ bool Controller::teach(const BScan& image, const vpHomogeneousMatrix& wMp, std::
   t.image = BScan(image.pixels.clone(), image.geometry);
   t.image.scan = image.scan;
   tracker_.reset();
-  if (const std::vector<double>& seed = config_.contour.teach_seed_px; !seed.empty())
-    tracker_.startFrom(teachCircle(t.image, seed));
+  std::optional<Circle> seed_circle;
+  if (const std::vector<double>& seed = config_.contour.teach_seed_px; !seed.empty()) {
+    seed_circle = teachCircle(t.image, seed);
+    tracker_.startFrom(*seed_circle);
+  }
   t.measurement = tracker_.measure(t.image, wMp, model_);
   tracker_.reset();
+  if (config_.contour.start == ContourStart::seed && seed_circle) tracker_.startFrom(*seed_circle);
   taught_ = t.measurement.ok();
   if (!taught_) {
     if (why) *why = std::string(toString(t.measurement.report.status)) + ": " + t.measurement.report.message;

@@ -32,6 +32,7 @@ enum class IntensityKind { power, envelope, log };                      ///< con
 enum class ContrastKind { automatic, dark, bright };                    ///< contour.contrast ("auto" in files)
 enum class TeachKind { on_command, first_frame };                       ///< servo.teach
 enum class PoseSource { image, transform };                             ///< igtl.pose_source
+enum class ContourStart { automatic, seed };                            ///< contour.start
 
 template <class E>
 struct ChoiceNames;
@@ -54,6 +55,10 @@ struct ChoiceNames<InteractionKind> {
 template <>
 struct ChoiceNames<DropKind> {
   static constexpr std::array<const char*, 2> names{"black", "frozen"};
+};
+template <>
+struct ChoiceNames<ContourStart> {
+  static constexpr std::array<const char*, 2> names{"automatic", "seed"};
 };
 template <>
 struct ChoiceNames<IntensityKind> {
@@ -301,6 +306,11 @@ struct ContourConfig {
   /** Key teach_seed_px: the seed at probe.desired as a click gives it, [u, v] or [u, v, r]
    *  [px of the desired B-scan]; empty: the automatic initial circle. */
   std::vector<double> teach_seed_px;
+  /** Key start: where the contour of the first frame after teaching starts: automatic (the
+   *  automatic initial circle) or seed (the circle of teach_seed_px, as a click at the same
+   *  place of the first image gives it; for objects the automatic circle misses, as in real
+   *  tissue, and starts near the desired pose). */
+  ContourStart start = ContourStart::automatic;
 
   /** The contour's parameters for B-scans of \p pixel_m [m] square pixels. */
   ContourParameters inPixels(double pixel_m) const;
