@@ -8,12 +8,22 @@ from pathlib import Path
 from typing import Any
 
 import pytest
+import yaml
 
 from usvs_tools import cli
 
 DEFAULT_CONFIG = cli.SOURCE_ROOT / "config" / "egg_simulation.yaml"
-#: The shipped configs by name; each must converge.
-CONFIGS = {p.stem: p for p in sorted((cli.SOURCE_ROOT / "config").glob("*.yaml"))}
+
+
+def simulated(config: Path) -> bool:
+    """Whether a shipped config servos in a synthetic volume (no volume.source, or synthetic)."""
+    volume = yaml.safe_load(config.read_text()).get("volume") or {}
+    return bool(volume.get("source", "synthetic") == "synthetic")
+
+
+#: The shipped configs of simulated scenes by name; each must converge (config/liver_sweep.yaml
+#: servos on real data and has its own test, test_liver_servo.py).
+CONFIGS = {p.stem: p for p in sorted((cli.SOURCE_ROOT / "config").glob("*.yaml")) if simulated(p)}
 
 
 @pytest.fixture(scope="session")

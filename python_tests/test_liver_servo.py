@@ -1,0 +1,145 @@
+"""Servoing on real tissue: config/liver_sweep.yaml teaches on a hepatic vessel of the volume
+reconstructed from the real liver sweep (../shared/data/real, written as a PLUS sequence at test
+time) and converges with model.kind online from random starts within ±3 mm and ±5° of the
+desired pose. There is no ground truth: each run is judged by its final feature errors
+(converged: every one within servo.convergence) and by the final B-scan against the desired one,
+normalised cross-correlation over the box of the desired contour (docs/liver.md)."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from concurrent.futures import ThreadPoolExecutor
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+from PIL import Image
+
+from usvs_tools import cli
+from usvs_tools.imf_sweep import read_sweep, write_plus_sequence
+from usvs_tools.logs import read_summary
+from usvs_tools.poses import ProbePose, perturbed, rotation_from_thetau, thetau_from_rotation
+
+LIVER = cli.SOURCE_ROOT.parent / "shared" / "data" / "real" / "liver_sweep_imfusion"
+CONFIG = cli.SOURCE_ROOT / "config" / "liver_sweep.yaml"
+STARTS = 5
+MAX_MM, MAX_DEG = 3.0, 5.0
+NCC_REQUIRED = 0.8
+#: The session's usvs runner (conftest.py).
+Usvs = Callable[..., cli.UsvsResult]
+
+pytestmark = pytest.mark.skipif(
+    not (LIVER / "liver_sweep.imf").is_file(), reason=f"no liver sweep at {LIVER} (../shared/data/real)"
+)
+
+
+def desired_pose() -> ProbePose:
+    d = yaml.safe_load(CONFIG.read_text())["probe"]["desired"]
+    (x, y, z), (rx, ry, rz) = d["position_mm"], d["rotation_deg"]
+    return ProbePose((x, y, z), (rx, ry, rz))
+
+
+def random_starts(desired: ProbePose, count: int, seed: int) -> list[ProbePose]:
+    """Poses drawn uniformly within ±MAX_MM (world) and ±MAX_DEG (θu about the probe's axes)."""
+    rng = np.random.default_rng(seed)
+    return [
+        perturbed(desired, rng.uniform(-MAX_MM, MAX_MM, 3), rng.uniform(-MAX_DEG, MAX_DEG, 3)) for _ in range(count)
+    ]
+
+
+def pose_of(si: list[float]) -> ProbePose:
+    """A summary.json pose (t [m], θu [rad]) as a ProbePose [mm, deg]."""
+    x, y, z, rx, ry, rz = si
+    return ProbePose((1e3 * x, 1e3 * y, 1e3 * z), (float(np.degrees(rx)), float(np.degrees(ry)), float(np.degrees(rz))))
+
+
+def rotation_matrix(pose: ProbePose) -> np.ndarray:
+    return rotation_from_thetau(np.radians(pose.rotation_deg))
+
+
+def ncc(a: np.ndarray, b: np.ndarray) -> float:
+    a, b = a.astype(np.float64) - a.mean(), b.astype(np.float64) - b.mean()
+    return float((a * b).sum() / np.sqrt((a * a).sum() * (b * b).sum()))
+
+
+@pytest.fixture(scope="module")
+def sweep(tmp_path_factory: pytest.TempPathFactory) -> list[str]:
+    """The --set arguments that point the config at the sweep, written as a PLUS sequence."""
+    folder = tmp_path_factory.mktemp("liver")
+    frames, rMi = read_sweep(LIVER)
+    write_plus_sequence(folder / "liver_sweep.seq.mha", frames, rMi, ["OK"] * len(frames))
+    return ["--set", f"volume.path={folder / 'liver_sweep.seq.mha'}"]
+
+
+def bscan(usvs: Usvs, sweep: list[str], pose: ProbePose, out: Path) -> np.ndarray:
+    r = usvs("slice", CONFIG, *sweep, "--pose", pose.as_argument(), "--no-noise", "--out", out)
+    assert r.returncode == 0, r.stderr
+    return np.asarray(Image.open(out))
+
+
+def test_liver_vessel_servo_converges_from_random_starts(usvs, sweep, tmp_path, record_property):
+    desired = desired_pose()
+    # The desired B-scan (this reconstructs the sweep once, for the runs to read from the cache)
+    # and the box of the contour taught on it, from the config's seed.
+    desired_image = bscan(usvs, sweep, desired, tmp_path / "desired.png")
+    seed = yaml.safe_load(CONFIG.read_text())["contour"]["teach_seed_px"]
+    pixel_mm = yaml.safe_load(CONFIG.read_text())["image"]["pixel_mm"]
+    seg = tmp_path / "taught"
+    r = usvs(
+        "segment",
+        tmp_path / "desired.png",
+        "--config",
+        CONFIG,
+        "--set",
+        f"image.pixel_mm={pixel_mm}",
+        "--init",
+        ",".join(str(v) for v in seed),
+        "--out",
+        seg,
+    )
+    assert r.returncode == 0, r.stderr
+    contour = np.loadtxt(seg / "contour.csv", delimiter=",", skiprows=1)
+    u0, v0 = np.floor(contour.min(axis=0)).astype(int)
+    u1, v1 = np.ceil(contour.max(axis=0)).astype(int) + 1
+    box = (slice(max(v0, 0), v1), slice(max(u0, 0), u1))
+
+    starts = random_starts(desired, STARTS, seed=2026)
+
+    def run(k: int) -> cli.UsvsResult:
+        out = tmp_path / f"start{k}"
+        result: cli.UsvsResult = usvs(
+            "run", CONFIG, *sweep, "--out", out, "--no-plots", "--set", f"probe.initial={starts[k].as_config()}"
+        )
+        return result
+
+    with ThreadPoolExecutor(max_workers=2) as pool:
+        results = list(pool.map(run, range(STARTS)))
+    failures = []
+    for k, r in enumerate(results):
+        summary = read_summary(tmp_path / f"start{k}" / "summary.json")
+        final = pose_of(summary["final_pose"])
+        final_image = bscan(usvs, sweep, final, tmp_path / f"final{k}.png")
+        score = ncc(final_image[box], desired_image[box])
+        e = summary["final_error"]
+        dt = np.subtract(final.position_mm, desired.position_mm)
+        R = rotation_matrix(desired).T @ rotation_matrix(final)
+        record_property(
+            f"start{k}",
+            {
+                "status": summary["status"],
+                "iterations": summary["iterations"],
+                "final_error": e,
+                "ncc": score,
+                "pose_offset_mm": float(np.linalg.norm(dt)),
+                "pose_offset_deg": float(np.degrees(np.linalg.norm(thetau_from_rotation(R)))),
+            },
+        )
+        print(
+            f"start {k}: {summary['status']} after {summary['iterations']} iterations; final errors "
+            f"xg {1e3 * e[0]:.3f} mm, yg {1e3 * e[1]:.3f} mm, alpha {np.degrees(e[2]):.2f} deg, "
+            f"area {1e6 * e[3]:.2f} mm2, l1 {1e3 * e[4]:.3f} mm; NCC {score:.3f}"
+        )
+        if r.returncode != 0 or score < NCC_REQUIRED:
+            failures.append(f"start {k} {starts[k]}: {summary['status']} {summary.get('message', '')} NCC {score:.3f}")
+    assert not failures, "\n".join(failures)
