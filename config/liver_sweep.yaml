@@ -15,12 +15,13 @@ volume:
   path: liver_sweep.seq.mha
   sequence_spacing_mm: 0.5
 
-# The desired plane is that of frame 40 of the sweep, where the vessel is cut obliquely into a
-# closed dark lens (about 20 x 8 mm) between a faint upper wall and a bright lower one. The
-# virtual probe's face sits in that plane, 82 mm under the skin and 19 mm above the vessel.
+# The desired plane is that of frame 40 of the sweep moved 6 mm along its normal, where the
+# vessel is cut obliquely into a closed dark lens (about 25 x 8 mm) between two bright walls
+# (at frame 40's own plane a branch joins it at some nearby poses). The virtual probe's face
+# sits in that plane, about 19 mm above the vessel.
 probe:
   desired: {position_mm: [-10.094, -20.109, 122.045], rotation_deg: [-8.762, 9.547, -13.925]}
-  initial: {position_mm: [-9.186, -22.389, 117.197], rotation_deg: [-5.762, 12.547, -11.925]}
+  initial: {position_mm: [-10.408, -20.918, 120.217], rotation_deg: [-8.069, 8.64, -15.94]}   # start 4 of the test
 
 image:                        # 57.6 x 48 mm around the vessel
   width_px: 192
