@@ -13,6 +13,7 @@ const char* toString(RunStatus status) {
     case RunStatus::stale_frame: return "stale_frame";
     case RunStatus::connection_lost: return "connection_lost";
     case RunStatus::bad_message: return "bad_message";
+    case RunStatus::end_of_sequence: return "end_of_sequence";
   }
   return "unknown";
 }

@@ -16,6 +16,7 @@ enum class RunStatus {
   stale_frame,        ///< a frame older than igtl.max_frame_age_ms (local receive time): zero velocity sent
   connection_lost,    ///< the OpenIGTLink connection closed or could not be made
   bad_message,        ///< a malformed OpenIGTLink message or an unsupported header version
+  end_of_sequence,    ///< a replayed sequence has no frame left (`usvs replay`): its normal end
 };
 const char* toString(RunStatus status);
 
