@@ -36,5 +36,6 @@ void addSegmentCommand(CLI::App& app, Action& action);
 void addVolumeCommand(CLI::App& app, Action& action);
 void addReconstructCommand(CLI::App& app, Action& action);
 void addServeCommand(CLI::App& app, Action& action);
+void addReplayCommand(CLI::App& app, Action& action);
 
 }  // namespace usvs::app

@@ -43,6 +43,7 @@ int main(int argc, char** argv) {
   addVolumeCommand(app, action);
   addReconstructCommand(app, action);
   addServeCommand(app, action);
+  addReplayCommand(app, action);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
