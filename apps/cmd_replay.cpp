@@ -48,6 +48,7 @@ class ReplayLog : public ServoObserver {
     nlohmann::json j;
     j["frames_measured"] = measured_;
     j["frames_dropped"] = dropped_;
+    j["features"] = nlohmann::json::object();
     const auto names = Features::names();
     for (std::size_t i = 0; i < names.size() && measured_ > 0; ++i)
       j["features"][names[i]] = {{"min", min_(i)}, {"max", max_(i)}, {"mean", sum_(i) / measured_}};

@@ -5,6 +5,7 @@ features` at those poses; the real liver sweep replayed to its end; bad inputs r
 from __future__ import annotations
 
 import json
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -47,20 +48,27 @@ def egg_poses(count: int) -> list[ProbePose]:
     ]
 
 
-def test_replay_of_a_sliced_sweep_logs_the_features_usvs_features_measures_at_its_poses(usvs, tmp_path):
-    poses = egg_poses(7)
-    status = ["OK", "OK", "INVALID", "OK", "OK", "OK", "OK"]
+def egg_sweep(usvs: Callable[..., cli.UsvsResult], folder: Path, poses: list[ProbePose], status: list[str]) -> Path:
+    """The egg's B-scans at poses (`usvs slice`, frame k as frame{k}.png in folder) written as a PLUS
+    sequence, with their image-to-reference matrices and transform statuses."""
     pixel_mm = yaml.safe_load(DEFAULT_CONFIG.read_text())["image"]["pixel_mm"]
     frames = []
     for k, pose in enumerate(poses):
-        png = tmp_path / f"frame{k}.png"
+        png = folder / f"frame{k}.png"
         r = usvs("slice", DEFAULT_CONFIG, "--pose", pose.as_argument(), "--no-noise", "--out", png)
         assert r.returncode == 0, r.stderr
         frames.append(np.asarray(Image.open(png)))
     width = frames[0].shape[1]
-    sequence = tmp_path / "egg.seq.mha"
+    sequence = folder / "egg.seq.mha"
     rMi = np.stack([image_to_reference(p, pixel_mm, width) for p in poses])
     write_plus_sequence(sequence, np.stack(frames), rMi, status)
+    return sequence
+
+
+def test_replay_of_a_sliced_sweep_logs_the_features_usvs_features_measures_at_its_poses(usvs, tmp_path):
+    poses = egg_poses(7)
+    status = ["OK", "OK", "INVALID", "OK", "OK", "OK", "OK"]
+    sequence = egg_sweep(usvs, tmp_path, poses, status)
 
     out = tmp_path / "replay"
     r = usvs("replay", sequence, DEFAULT_CONFIG, *NO_NOISE, "--out", out)
@@ -102,6 +110,28 @@ def test_replay_of_a_sliced_sweep_logs_the_features_usvs_features_measures_at_it
         np.testing.assert_allclose(
             [log["tux"][row], log["tuy"][row], log["tuz"][row]], np.radians(pose.rotation_deg), atol=1e-8
         )
+
+
+def test_replay_learns_s_star_from_a_saved_desired_bscan(usvs, tmp_path):
+    # The desired B-scan is the middle frame's: s* is what the replay measures there, and the
+    # first frame's error is the path's 2 mm offset, not zero.
+    poses = egg_poses(5)
+    sequence = egg_sweep(usvs, tmp_path, poses, ["OK"] * 5)
+    out = tmp_path / "replay"
+    desired = f"servo.desired_image={tmp_path / 'frame2.png'}"
+    r = usvs("replay", sequence, DEFAULT_CONFIG, *NO_NOISE, "--set", desired, "--out", out)
+    assert r.returncode == 0, r.stderr
+    log = read_log(out / "log.csv")
+    assert len(log["iter"]) == 5
+    # The contours of the teaching and of the replay start from different circles (as in `features`).
+    for name, tolerance in {"xg": 5e-5, "yg": 5e-5, "alpha": 0.01}.items():
+        assert log[f"{name}_d"][0] == pytest.approx(log[name][2], abs=tolerance), name
+    for name in ("area", "l1"):
+        assert log[f"{name}_d"][0] == pytest.approx(log[name][2], rel=0.01), name
+    assert abs(log["area"][0] - log["area_d"][0]) > 0.02 * log["area_d"][0]
+    assert read_summary(out / "summary.json")["desired_pose"][:3] == pytest.approx(
+        [log["tx"][0], log["ty"][0], log["tz"][0]]
+    )
 
 
 @pytest.mark.skipif(
