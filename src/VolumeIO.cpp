@@ -32,7 +32,7 @@ void checkVolumeSize(const VolumeGeometry& g, double max_bytes, const std::strin
   if (bytes > max_bytes) {
     std::ostringstream os;
     os << g.size.x() << "×" << g.size.y() << "×" << g.size.z() << " voxels (" << bytes / 1048576.0 << " MiB";
-    if (bytes_per_voxel != 1.0) os << " at " << bytes_per_voxel << " bytes per voxel while reading";
+    if (bytes_per_voxel != 1.0) os << " at " << bytes_per_voxel << " bytes per voxel of work space";
     os << ")";
     throw InputError(where,
                      "a volume of at most volume.max_memory_mb = " + std::to_string(max_bytes / 1048576.0) + " MiB",
