@@ -6,11 +6,13 @@
 
 #include <visp3/core/vpHomogeneousMatrix.h>
 
+#include "input_error.h"
 #include "usvs/Error.h"
 #include "usvs/Pose.h"
 #include "usvs/SequenceReplay.h"
 
 using namespace usvs;
+using usvs::test::errorOf;
 
 namespace {
 
@@ -46,15 +48,6 @@ TrackedSequence sequence(const std::vector<bool>& valid, bool timestamps = true)
     s.frames.push_back(f);
   }
   return s;
-}
-
-std::string errorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
 }
 
 }  // namespace

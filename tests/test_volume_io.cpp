@@ -9,12 +9,14 @@
 #include <Eigen/Geometry>
 #include <opencv2/imgcodecs.hpp>
 
+#include "input_error.h"
 #include "scratch.h"
 #include "usvs/Error.h"
 #include "usvs/Simulator.h"
 #include "usvs/VolumeIO.h"
 
 using namespace usvs;
+using usvs::test::errorOf;
 namespace fs = std::filesystem;
 
 namespace {
@@ -38,15 +40,6 @@ void expectSame(const Volume& a, const Volume& b, double tolerance = 1e-12) {
   EXPECT_LT((a.geometry().origin_m - b.geometry().origin_m).norm(), tolerance);
   EXPECT_LT((a.geometry().direction - b.geometry().direction).norm(), tolerance);
   EXPECT_TRUE(std::equal(a.data(), a.data() + a.geometry().voxelCount(), b.data()));
-}
-
-std::string errorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
 }
 
 constexpr double kMax = 1e9;

@@ -11,6 +11,7 @@
 
 #include <visp3/core/vpHomogeneousMatrix.h>
 
+#include "input_error.h"
 #include "scratch.h"
 #include "usvs/Error.h"
 #include "usvs/Pose.h"
@@ -19,6 +20,7 @@
 #include "usvs/VolumeReconstructor.h"
 
 using namespace usvs;
+using usvs::test::errorOf;
 namespace fs = std::filesystem;
 
 namespace {
@@ -96,15 +98,6 @@ void writeSequence(const fs::path& path, const ImageGeometry& image, const std::
   out << "ElementDataFile = LOCAL\n";
   for (const BScan& f : frames)
     for (int v = 0; v < image.height; ++v) out.write(reinterpret_cast<const char*>(f.pixels.ptr(v)), image.width);
-}
-
-std::string errorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
 }
 
 struct Sweep {
