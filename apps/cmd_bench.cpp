@@ -93,6 +93,9 @@ void addBenchCommand(CLI::App& app, Action& action) {
       for (const Stage stage : kStages)
         if (timer.has(stage))
           j["stages"][toString(stage)] = {{"median_ms", timer.median(stage)}, {"p95_ms", timer.quantile(stage, 0.95)}};
+      j["reply"] = {{"median_ms", quantile(result.reply_ms, 0.5)},
+                    {"p95_ms", quantile(result.reply_ms, 0.95)},
+                    {"p99_ms", quantile(result.reply_ms, 0.99)}};
       j["iterations"] = result.iterations;
       j["status"] = toString(result.status);
       j["image_px"] = {config.image.width, config.image.height};

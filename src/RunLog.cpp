@@ -107,6 +107,8 @@ nlohmann::json runSummary(const Config& config, const Teaching& teaching, const 
   for (const Stage stage : kStages)
     if (timer.has(stage)) timing[toString(stage)] = timer.median(stage);
   j["timing_ms"] = timing;
+  j["reply_ms"] = {{"median", quantile(result.reply_ms, 0.5)}, {"p99", quantile(result.reply_ms, 0.99)}};
+  j["out_of_order_frames"] = result.out_of_order_frames;
   j["warnings"] = result.warnings;
   return j;
 }

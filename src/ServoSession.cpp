@@ -34,7 +34,9 @@ RunResult servo(Controller& controller, ImageSource& source, ProbeHolder& holder
     }
     // The control stage: the step and the command, without the measurement's own stages.
     const auto commanded = StageTimer::Clock::now();
-    timer.add(Stage::control, std::chrono::duration<double, std::milli>(commanded - t).count() - c.measure_ms);
+    const double reply_ms = std::chrono::duration<double, std::milli>(commanded - t).count();
+    timer.add(Stage::control, reply_ms - c.measure_ms);
+    result.reply_ms.push_back(reply_ms);
     t = commanded;
 
     IterationRecord r;

@@ -14,11 +14,14 @@ StageTimer::Clock::time_point StageTimer::lap(Stage stage, Clock::time_point sta
 }
 
 double StageTimer::quantile(Stage stage, double q) const {
-  if (!has(stage)) return 0.0;
-  std::vector<double> v = samples_[static_cast<std::size_t>(stage)];
-  const std::size_t rank = std::min(v.size() - 1, std::size_t(std::ceil(q * v.size())) - (q > 0 ? 1 : 0));
-  std::nth_element(v.begin(), v.begin() + rank, v.end());
-  return v[rank];
+  return usvs::quantile(samples_[static_cast<std::size_t>(stage)], q);
+}
+
+double quantile(std::vector<double> samples, double q) {
+  if (samples.empty()) return 0.0;
+  const std::size_t rank = std::min(samples.size() - 1, std::size_t(std::ceil(q * samples.size())) - (q > 0 ? 1 : 0));
+  std::nth_element(samples.begin(), samples.begin() + rank, samples.end());
+  return samples[rank];
 }
 
 double peakRssMb() {

@@ -58,7 +58,8 @@ struct RunResult {
   RunStatus status = RunStatus::running;
   std::string message;
   int iterations = 0;
-  int out_of_order_frames = 0;  ///< frames dropped because older than the last one
+  int out_of_order_frames = 0;   ///< frames dropped because older than the last one
+  std::vector<double> reply_ms;  ///< per frame: from the frame in hand to its command issued (the latency) [ms]
   Eigen::Matrix<double, 5, 1> final_error = Eigen::Matrix<double, 5, 1>::Zero();
   Pose final_pose;
   double dice_final_vs_desired = -1;  ///< true sections at the final and desired poses (−1: no truth)
@@ -74,7 +75,8 @@ std::vector<std::string> teachingWarnings(const Teaching& teaching);
 /** Servos with \p controller (taught) from the frames of \p source, commands to \p holder, until
  *  the controller stops or the source ends (with the source's endStatus()); the holder's stop()
  *  is called last, once. Stage durations: slice (waiting for and receiving the frame), control,
- *  truth (the annotator), logging (the observer), iteration (the whole, less truth).
+ *  truth (the annotator), logging (the observer), iteration (the whole, less truth); and per
+ *  frame, RunResult::reply_ms (measurement and control: the frame in hand to its command issued).
  *  \param annotator the simulation's ground truth, or null */
 RunResult servo(Controller& controller, ImageSource& source, ProbeHolder& holder, ServoObserver* observer,
                 RecordAnnotator* annotator, StageTimer& timer);

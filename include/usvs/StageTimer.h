@@ -47,6 +47,9 @@ class StageTimer {
   std::array<std::vector<double>, kStageCount> samples_;
 };
 
+/** The q-quantile (0..1, nearest rank) of \p samples; 0 when there are none. */
+double quantile(std::vector<double> samples, double q);
+
 /** Peak resident memory of this process [MiB] (getrusage). */
 double peakRssMb();
 
