@@ -1,7 +1,8 @@
 // usvs serve: the simulator as an OpenIGTLink server, a simulated scanner on a simulated robot
 // (../shared/contract.md, "OpenIGTLink"; docs/igtl.md): it shows probe.desired and sends
-// teach, goes to probe.initial and sends start once the client reports taught, then moves to
-// each target pose it receives and sends the B-scan there.
+// teach, goes to probe.initial and sends start once the client reports taught, then executes
+// each command it receives and sends the B-scan there; one JSON object on stdout when it stops:
+// the frames answered and their round trips (IMAGE sent to command received, median and p99).
 #include <chrono>
 #include <iostream>
 #include <memory>
@@ -13,7 +14,9 @@
 #include "usvs/Error.h"
 #include "usvs/IgtlConnection.h"
 #include "usvs/IgtlImage.h"
+#include "usvs/SimulatedProbe.h"
 #include "usvs/Simulator.h"
+#include "usvs/StageTimer.h"
 
 namespace usvs::app {
 namespace {
@@ -22,24 +25,31 @@ constexpr double kAcceptTimeoutS = 60;  ///< for the client to connect
 constexpr double kReplyTimeoutS = 30;   ///< for the client's answer to a frame
 constexpr int kMaxTeachingFrames = 50;  ///< frames shown at probe.desired before giving up
 
-/** The server's side of one run; returns the exit status. */
-int serveOne(const Config& config, Simulator& simulator, IgtlConnection& client, bool realtime) {
+/** The server's side of one run; returns the exit status. The robot is the in-process run's
+ *  (SimulatedProbe: each command's v executed for one period, servo.latency_frames periods
+ *  late); \p round_trip_ms gets, per frame, the time from its IMAGE sent to the command for it
+ *  received [ms]. */
+int serveOne(const Config& config, Simulator& simulator, IgtlConnection& client, bool realtime,
+             std::vector<double>& round_trip_ms) {
+  using Clock = std::chrono::steady_clock;
   const double dt = 1.0 / config.servo.rate_hz;
   const vpHomogeneousMatrix tMp = config.igtl.image_to_probe.matrix();
-  vpHomogeneousMatrix wMp = config.probe.desired.matrix(), target = wMp;
+  SimulatedProbe robot(config.servo, config.probe.desired);
   BScan image(config.image);
   int k = 0;
-  const auto start = std::chrono::steady_clock::now();
+  const auto start = Clock::now();
+  auto sent_at = start;
   auto sendFrame = [&] {
     if (realtime) std::this_thread::sleep_until(start + std::chrono::duration<double>(k * dt));
+    const vpHomogeneousMatrix wMp = robot.wMp();
     simulator.slicer().acquire(wMp, image);
     const double timestamp_s = 1.0 + k * dt;  // the simulated clock; 0 would read as "no time stamp"
     ++k;
+    sent_at = Clock::now();
     return client.sendImage(config.igtl.image_device, image, imageMatrixOfProbe(wMp, config.image, tMp), timestamp_s);
   };
   bool servoing = false, sent = client.sendString(config.igtl.control_device, "teach") && sendFrame();
   int teaching_frames = 1;
-  std::string status;
   while (sent) {
     IgtlMessage m;
     std::string why;
@@ -49,12 +59,12 @@ int serveOne(const Config& config, Simulator& simulator, IgtlConnection& client,
       return 1;
     }
     if (r == IgtlReceive::closed) break;
-    if (m.kind == IgtlMessage::Kind::transform && sameDevice(m.device, config.igtl.target_device)) target = m.matrix;
     if (m.kind == IgtlMessage::Kind::string && sameDevice(m.device, "UsvsStatus")) {
       std::cerr << "usvs: the client stopped: " << m.text << std::endl;
       return 0;
     }
     if (m.kind != IgtlMessage::Kind::string || !sameDevice(m.device, config.igtl.command_device)) continue;
+    round_trip_ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - sent_at).count());
     const nlohmann::json command = nlohmann::json::parse(m.text, nullptr, false);
     const std::string state = command.is_object() ? command.value("state", "") : "";
     if (state == "teaching" && !servoing) {
@@ -65,10 +75,15 @@ int serveOne(const Config& config, Simulator& simulator, IgtlConnection& client,
       sent = sendFrame();
     } else if (state == "taught" && !servoing) {
       servoing = true;
-      wMp = config.probe.initial.matrix();
+      robot.place(config.probe.initial.matrix());
       sent = client.sendString(config.igtl.control_device, "start") && sendFrame();
     } else if (state == "servoing") {
-      wMp = target;
+      const auto v = command.value("v", std::vector<double>{});
+      if (v.size() != 6) {
+        std::cerr << "usvs: a command without its six velocities: " << m.text << std::endl;
+        return 1;
+      }
+      robot.command(command.value("iteration", 0), Eigen::Map<const Screw>(v.data()), robot.wMp());
       sent = sendFrame();
     }
   }
@@ -107,7 +122,13 @@ void addServeCommand(CLI::App& app, Action& action) {
         std::cerr << "usvs: connection_lost: no client within " << kAcceptTimeoutS << " s" << std::endl;
         return 1;
       }
-      return serveOne(config, simulator, *client, *realtime);
+      std::vector<double> round_trip_ms;
+      const int status = serveOne(config, simulator, *client, *realtime, round_trip_ms);
+      const nlohmann::json timing = {
+          {"frames", round_trip_ms.size()},
+          {"round_trip_ms", {{"median", quantile(round_trip_ms, 0.5)}, {"p99", quantile(round_trip_ms, 0.99)}}}};
+      std::cout << timing.dump() << std::endl;
+      return status;
     };
   });
 }
