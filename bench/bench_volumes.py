@@ -24,7 +24,7 @@ import SimpleITK as sitk
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "python_tests"))
 
-from test_volume_files import LIVER  # noqa: E402
+from conftest import LIVER  # noqa: E402
 from usvs_tools.imf_sweep import read_sweep, write_plus_sequence  # noqa: E402
 
 

@@ -14,6 +14,18 @@ from usvs_tools import cli
 
 DEFAULT_CONFIG = cli.SOURCE_ROOT / "config" / "egg_simulation.yaml"
 
+#: The tracked liver sweep of ../shared/data/real (read in place, never copied), its config, and the
+#: frames a vessel is followed along with a circle [u, v, r px] inside it on the first (739 × 593 px of
+#: 0.315 mm), where it is a dark lens between two bright walls (docs/liver.md).
+LIVER = cli.SOURCE_ROOT.parent / "shared" / "data" / "real" / "liver_sweep_imfusion"
+LIVER_CONFIG = cli.SOURCE_ROOT / "config" / "liver_sweep.yaml"
+LIVER_FRAMES = (26, 35)
+LIVER_SEED = (470, 314, 9)
+#: Skips a test where the liver sweep is absent, saying so.
+needs_liver = pytest.mark.skipif(
+    not (LIVER / "liver_sweep.imf").is_file(), reason=f"no liver sweep at {LIVER} (../shared/data/real)"
+)
+
 
 def simulated(config: Path) -> bool:
     """Whether a shipped config servos in a synthetic volume (no volume.source, or synthetic)."""

@@ -16,13 +16,13 @@ import pytest
 import yaml
 from PIL import Image
 
+from conftest import LIVER, LIVER_CONFIG, needs_liver
 from usvs_tools import cli
 from usvs_tools.imf_sweep import read_sweep, write_plus_sequence
 from usvs_tools.logs import read_summary
 from usvs_tools.poses import ProbePose, perturbed, rotation_from_thetau, thetau_from_rotation
 
-LIVER = cli.SOURCE_ROOT.parent / "shared" / "data" / "real" / "liver_sweep_imfusion"
-CONFIG = cli.SOURCE_ROOT / "config" / "liver_sweep.yaml"
+CONFIG = LIVER_CONFIG
 STARTS = 5
 MAX_MM, MAX_DEG = 3.0, 5.0
 NCC_REQUIRED = 0.8
@@ -33,9 +33,7 @@ CONVERGED_FLOOR = 4
 #: The session's usvs runner (conftest.py).
 Usvs = Callable[..., cli.UsvsResult]
 
-pytestmark = pytest.mark.skipif(
-    not (LIVER / "liver_sweep.imf").is_file(), reason=f"no liver sweep at {LIVER} (../shared/data/real)"
-)
+pytestmark = needs_liver
 
 
 def desired_pose() -> ProbePose:

@@ -13,19 +13,13 @@ import pytest
 import yaml
 from PIL import Image
 
-from conftest import DEFAULT_CONFIG
+from conftest import DEFAULT_CONFIG, LIVER, LIVER_CONFIG, LIVER_FRAMES, LIVER_SEED, needs_liver
 from usvs_tools import cli
 from usvs_tools.imf_sweep import FRAME_PERIOD_S, PIXEL_MM, read_sweep, write_plus_sequence
 from usvs_tools.logs import CONTRACT_COLUMNS, read_log, read_summary
 from usvs_tools.poses import ProbePose, rotation_from_thetau
 
-LIVER = cli.SOURCE_ROOT.parent / "shared" / "data" / "real" / "liver_sweep_imfusion"
-LIVER_CONFIG = cli.SOURCE_ROOT / "config" / "liver_sweep.yaml"
 NO_NOISE = ["--set", "ultrasound.frame_noise_gray=0"]
-#: The frames of the liver sweep replayed, and a circle [u, v, r px] inside the vessel on the first
-#: (739 × 593 px of 0.315 mm), where it is a dark lens between two bright walls (docs/liver.md).
-LIVER_FRAMES = (26, 35)
-LIVER_SEED = (470, 314, 9)
 FEATURES = ("xg", "yg", "alpha", "area", "l1")
 
 
@@ -134,9 +128,7 @@ def test_replay_learns_s_star_from_a_saved_desired_bscan(usvs, tmp_path):
     )
 
 
-@pytest.mark.skipif(
-    not (LIVER / "liver_sweep.imf").is_file(), reason=f"no liver sweep at {LIVER} (../shared/data/real)"
-)
+@needs_liver
 def test_replay_of_the_liver_sweep_tracks_the_vessel_to_the_end(usvs, tmp_path):
     frames, rMi = read_sweep(LIVER)
     first, last = LIVER_FRAMES

@@ -16,10 +16,8 @@ import pytest
 import SimpleITK as sitk
 from PIL import Image
 
-from usvs_tools import cli
+from conftest import LIVER, needs_liver
 from usvs_tools.imf_sweep import read_sweep, write_plus_sequence
-
-LIVER = cli.SOURCE_ROOT.parent / "shared" / "data" / "real" / "liver_sweep_imfusion"
 
 #: Orientations: identity, a rotation about an oblique axis, and a flip (det −1) as LPS/RAS changes make.
 ORIENTATIONS = {
@@ -184,9 +182,7 @@ def sample_trilinear(volume: sitk.Image, points_mm: np.ndarray) -> np.ndarray:
     return out
 
 
-@pytest.mark.skipif(
-    not (LIVER / "liver_sweep.imf").is_file(), reason=f"no liver sweep at {LIVER} (../shared/data/real)"
-)
+@needs_liver
 def test_reconstructed_liver_sweep_reproduces_a_frame_it_was_not_given(usvs, tmp_path, record_property):
     frames, rMi = read_sweep(LIVER)
     left_out = 70
@@ -230,9 +226,7 @@ def test_reconstructed_liver_sweep_reproduces_a_frame_it_was_not_given(usvs, tmp
     assert mean_abs < 8 and ncc > 0.9, (mean_abs, ncc)
 
 
-@pytest.mark.skipif(
-    not (LIVER / "liver_sweep.imf").is_file(), reason=f"no liver sweep at {LIVER} (../shared/data/real)"
-)
+@needs_liver
 def test_sequence_source_reconstructs_once_then_reads_the_cache(usvs, tmp_path):
     frames, rMi = read_sweep(LIVER)
     sequence = tmp_path / "liver.seq.mha"
