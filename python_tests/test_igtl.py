@@ -9,6 +9,7 @@ import socket
 import struct
 import subprocess
 import time
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -17,8 +18,10 @@ import pytest
 import yaml
 from PIL import Image
 
-from conftest import DEFAULT_CONFIG
+from conftest import DEFAULT_CONFIG, LIVER, LIVER_CONFIG, LIVER_FRAMES, LIVER_SEED, needs_liver
 from usvs_tools import cli, read_summary
+from usvs_tools.imf_sweep import FRAME_PERIOD_S, PIXEL_MM, read_sweep, write_plus_sequence
+from usvs_tools.logs import read_log
 
 WAIT_S = 60  # every network wait of these tests ends within this
 
@@ -130,19 +133,53 @@ def test_a_pyigtl_client_receives_the_bscan_usvs_slice_draws(usvs, cache_dir, tm
     assert np.allclose(image.ijk_to_world_matrix[:3, :], image_to_world(wMp, width, height, pixel)[:3, :], atol=1e-4)
 
 
+CFG = yaml.safe_load(DEFAULT_CONFIG.read_text())
+DT_S = 1 / CFG["servo"]["rate_hz"]
+
+
+def sliced_frame(
+    usvs: Callable[..., cli.UsvsResult], folder: Path, wMp: np.ndarray, k: int, timestamp_s: float
+) -> pyigtl.ImageMessage:
+    """The IMAGE of the default config's B-scan at probe pose wMp (`usvs slice`), frame k."""
+    png = folder / f"frame{k}.png"
+    assert usvs("slice", DEFAULT_CONFIG, "--pose", pose_argument(wMp), "--out", png).returncode == 0
+    pixels = np.asarray(Image.open(png))[np.newaxis]
+    image = CFG["image"]
+    matrix = image_to_world(wMp, image["width_px"], image["height_px"], image["pixel_mm"])
+    return pyigtl.ImageMessage(pixels, matrix, timestamp=timestamp_s, device_name="Image_Reference")
+
+
+def config_pose(name: str) -> np.ndarray:
+    """probe.<name> of the default config as a 4×4 matrix [mm]."""
+    return pose_matrix(CFG["probe"][name]["position_mm"], CFG["probe"][name]["rotation_deg"])
+
+
+def wait_for_client(server: pyigtl.OpenIGTLinkServer) -> None:
+    deadline = time.time() + WAIT_S
+    while not server.is_connected() and time.time() < deadline:
+        time.sleep(0.01)
+
+
+def answer(server: pyigtl.OpenIGTLinkServer) -> tuple[np.ndarray, dict]:
+    """usvs's answer to a frame: its target pose [mm] and its command."""
+    # pyigtl keeps the last message of each device; a frame's TRANSFORM comes before its STRING
+    command = server.wait_for_message("UsvsCommand", timeout=WAIT_S)
+    target = server.wait_for_message("ProbeToReferenceTarg", timeout=WAIT_S)
+    assert target is not None and command is not None
+    return np.array(target.matrix, dtype=float), json.loads(command.string)
+
+
+def teach_and_start(server: pyigtl.OpenIGTLinkServer, frame: pyigtl.ImageMessage) -> None:
+    """Sends `teach` and the frame, waits for `taught`, then sends `start`."""
+    wait_for_client(server)
+    server.send_message(pyigtl.StringMessage("teach", device_name="UsvsControl"))
+    server.send_message(frame)
+    _, taught = answer(server)
+    assert taught["state"] == "taught", taught
+    server.send_message(pyigtl.StringMessage("start", device_name="UsvsControl"))
+
+
 def test_a_pyigtl_server_plays_frames_lock_step_and_records_the_commands(usvs, tmp_path):
-    cfg = yaml.safe_load(DEFAULT_CONFIG.read_text())
-    width, height, pixel = cfg["image"]["width_px"], cfg["image"]["height_px"], cfg["image"]["pixel_mm"]
-    dt = 1 / cfg["servo"]["rate_hz"]
-
-    def frame(wMp: np.ndarray, k: int) -> pyigtl.ImageMessage:
-        png = tmp_path / f"frame{k}.png"
-        assert usvs("slice", DEFAULT_CONFIG, "--pose", pose_argument(wMp), "--out", png).returncode == 0
-        pixels = np.asarray(Image.open(png))[np.newaxis]
-        return pyigtl.ImageMessage(
-            pixels, image_to_world(wMp, width, height, pixel), timestamp=1 + k * dt, device_name="Image_Reference"
-        )
-
     port = free_port()
     server = pyigtl.OpenIGTLinkServer(port=port, local_server=True)
     run = start_igtl_run(
@@ -150,25 +187,13 @@ def test_a_pyigtl_server_plays_frames_lock_step_and_records_the_commands(usvs, t
     )  # a frame takes a `usvs slice` here
     commands = []
     try:
-        deadline = time.time() + WAIT_S
-        while not server.is_connected() and time.time() < deadline:
-            time.sleep(0.01)
-        wMp = pose_matrix(cfg["probe"]["desired"]["position_mm"], cfg["probe"]["desired"]["rotation_deg"])
-        server.send_message(pyigtl.StringMessage("teach", device_name="UsvsControl"))
-        server.send_message(frame(wMp, 0))
-        taught = server.wait_for_message("UsvsCommand", timeout=WAIT_S)
-        assert taught is not None and json.loads(taught.string)["state"] == "taught"
-        assert server.wait_for_message("ProbeToReferenceTarg", timeout=WAIT_S) is not None  # the teaching's zero
-        wMp = pose_matrix(cfg["probe"]["initial"]["position_mm"], cfg["probe"]["initial"]["rotation_deg"])
-        server.send_message(pyigtl.StringMessage("start", device_name="UsvsControl"))
+        teach_and_start(server, sliced_frame(usvs, tmp_path, config_pose("desired"), 0, 1))
+        wMp = config_pose("initial")
         for k in range(1, 5):
-            server.send_message(frame(wMp, k))
-            # pyigtl keeps the last message of each device; a frame's TRANSFORM comes before its STRING
-            command = server.wait_for_message("UsvsCommand", timeout=WAIT_S)
-            target = server.wait_for_message("ProbeToReferenceTarg", timeout=WAIT_S)
-            assert target is not None and command is not None
-            commands.append((wMp, target.matrix, json.loads(command.string)))
-            wMp = np.array(target.matrix, dtype=float)
+            server.send_message(sliced_frame(usvs, tmp_path, wMp, k, 1 + k * DT_S))
+            target, command = answer(server)
+            commands.append((wMp, target, command))
+            wMp = target
     finally:
         server.stop()
         status = run.wait(WAIT_S)
@@ -176,10 +201,10 @@ def test_a_pyigtl_server_plays_frames_lock_step_and_records_the_commands(usvs, t
     for pose, target, c in commands:
         assert c["state"] == "servoing" and c["status"] == "running"
         v = np.array(c["v"])
-        assert np.all(np.isfinite(v)) and np.linalg.norm(v[:3]) <= cfg["servo"]["max_linear_speed_mm_s"] * 1e-3 + 1e-12
+        assert np.all(np.isfinite(v)) and np.linalg.norm(v[:3]) <= CFG["servo"]["max_linear_speed_mm_s"] * 1e-3 + 1e-12
         # target = pose ∘ exp(v·dt): to first order, the translation moves by R·v·dt [mm]
-        step = pose[:3, :3] @ v[:3] * dt * 1e3
-        assert np.allclose(np.array(target)[:3, 3] - pose[:3, 3], step, atol=2e-3 + 0.05 * np.linalg.norm(step))
+        step = pose[:3, :3] @ v[:3] * DT_S * 1e3
+        assert np.allclose(target[:3, 3] - pose[:3, 3], step, atol=2e-3 + 0.05 * np.linalg.norm(step))
     # the server went away mid-run: the run stops connection_lost, exit 1, its log complete
     assert status == 1
     summary = read_summary(tmp_path / "out" / "summary.json")
@@ -188,14 +213,43 @@ def test_a_pyigtl_server_plays_frames_lock_step_and_records_the_commands(usvs, t
     assert len(rows) == 1 + 4
 
 
-def start_igtl_run(port: int, out: Path, *extra: str) -> subprocess.Popen[str]:
-    """`usvs run` of the default config over OpenIGTLink to 127.0.0.1:port, writing to out, no
-    plots; extra arguments appended (e.g. "--set", KEY=VALUE); stderr piped."""
+def test_a_frame_older_than_the_last_is_dropped_with_zero_velocity_and_counted(usvs, tmp_path):
+    port = free_port()
+    server = pyigtl.OpenIGTLinkServer(port=port, local_server=True)
+    run = start_igtl_run(port, tmp_path / "out", "--set", "igtl.max_frame_age_ms=30000")
+    times = [1 + DT_S, 1 + 0.5 * DT_S, 1 + 3 * DT_S]  # the second frame was taken before the first
+    commands = []
+    try:
+        teach_and_start(server, sliced_frame(usvs, tmp_path, config_pose("desired"), 0, 1))
+        wMp = config_pose("initial")
+        for k, timestamp_s in enumerate(times, start=1):
+            server.send_message(sliced_frame(usvs, tmp_path, wMp, k, timestamp_s))
+            target, command = answer(server)
+            commands.append((wMp, target, command))
+            wMp = target
+    finally:
+        server.stop()
+        status = run.wait(WAIT_S)
+    assert [c["iteration"] for _, _, c in commands] == [0, 1, 2]
+    assert all(c["state"] == "servoing" and c["status"] == "running" for _, _, c in commands)
+    (_, _, first), (pose, target, late), (_, _, after) = commands
+    assert late["v"] == [0] * 6 and np.allclose(target, pose, atol=1e-4)  # the target is the pose: held
+    assert np.linalg.norm(first["v"]) > 0 and np.linalg.norm(after["v"]) > 0
+    assert status == 1
+    summary = read_summary(tmp_path / "out" / "summary.json")
+    assert summary["status"] == "connection_lost" and summary["out_of_order_frames"] == 1
+    log = read_log(tmp_path / "out" / "log.csv")
+    assert log["frame_dropped"].tolist() == [0, 1, 0] and log["contour_ok"].tolist() == [1, 0, 1]
+
+
+def start_igtl_run(port: int, out: Path, *extra: str, config: Path = DEFAULT_CONFIG) -> subprocess.Popen[str]:
+    """`usvs run` of config over OpenIGTLink to 127.0.0.1:port, writing to out, no plots; extra
+    arguments appended (e.g. "--set", KEY=VALUE); stderr piped."""
     return subprocess.Popen(
         [
             str(cli.binary()),
             "run",
-            str(DEFAULT_CONFIG),
+            str(config),
             "--igtl",
             f"127.0.0.1:{port}",
             "--out",
@@ -207,6 +261,11 @@ def start_igtl_run(port: int, out: Path, *extra: str) -> subprocess.Popen[str]:
         stderr=subprocess.PIPE,
         text=True,
     )
+
+
+def sets(assignments: list[str]) -> list[str]:
+    """--set arguments of KEY=VALUE assignments."""
+    return [a for s in assignments for a in ("--set", s)]
 
 
 def accept_raw(port_holder: socket.socket) -> socket.socket:
@@ -354,3 +413,82 @@ def test_an_unreadable_desired_bscan_is_bad_input(usvs, tmp_path):
     )
     assert r.returncode == 2
     assert "servo.desired_image" in r.stderr
+
+
+def test_serve_delays_the_commands_as_the_in_process_robot_does(usvs, cache_dir, tmp_path):
+    latency = ("--set", "servo.latency_frames=2")
+    local = usvs("run", DEFAULT_CONFIG, "--out", tmp_path / "local", "--no-plots", *latency)
+    port = free_port()
+    server = serve(cache_dir, port, *latency)
+    try:
+        remote = usvs(
+            "run", DEFAULT_CONFIG, "--igtl", f"127.0.0.1:{port}", "--out", tmp_path / "remote", "--no-plots", *latency
+        )
+        assert server.wait(WAIT_S) == 0
+    finally:
+        server.kill()
+    a, b = read_summary(tmp_path / "local" / "summary.json"), read_summary(tmp_path / "remote" / "summary.json")
+    assert (local.returncode, remote.returncode) == (0, 0), remote.stderr
+    assert abs(a["iterations"] - b["iterations"]) <= 0.05 * a["iterations"]
+    # Two frames of latency: the first move is the first command's, at the fourth frame.
+    log = read_log(tmp_path / "remote" / "log.csv")
+    position = np.column_stack([log["tx"], log["ty"], log["tz"]])
+    assert np.abs(position[1:3] - position[0]).max() < 1e-9 < np.abs(position[3] - position[0]).max()
+
+
+@needs_liver
+def test_a_pyigtl_server_plays_the_real_liver_sweep_and_usvs_answers_as_its_replay(usvs, tmp_path):
+    frames, rMi = read_sweep(LIVER)
+    first, last = LIVER_FRAMES
+    height, width = frames.shape[1:]
+    # Both learn s* from the first frame saved as the desired B-scan (with the vessel's seed) and
+    # servo from the next frame on, its contour started from the seed (contour.start: seed).
+    desired = tmp_path / "desired.png"
+    Image.fromarray(frames[first]).save(desired)
+    seed = "contour.teach_seed_px=[" + ", ".join(map(str, LIVER_SEED)) + "]"
+    teaching = [f"servo.desired_image={desired}", seed]
+    played = range(first + 1, last + 1)
+    sequence = tmp_path / "liver.seq.mha"
+    write_plus_sequence(sequence, frames, rMi, ["OK" if k in played else "INVALID" for k in range(len(frames))])
+    replay = usvs("replay", sequence, LIVER_CONFIG, *sets(teaching), "--out", tmp_path / "replay")
+    assert replay.returncode == 0, replay.stderr
+
+    geometry = [f"image.width_px={width}", f"image.height_px={height}", f"image.pixel_mm={PIXEL_MM}"]
+    port = free_port()
+    server = pyigtl.OpenIGTLinkServer(port=port, local_server=True)
+    run = start_igtl_run(
+        port, tmp_path / "igtl", *sets([*geometry, *teaching, "igtl.max_frame_age_ms=30000"]), config=LIVER_CONFIG
+    )
+    answers = []
+    try:
+        wait_for_client(server)
+        for k in played:
+            ijk_to_world = rMi[k].copy()  # PLUS's: pixel (0, 0) based; pyigtl sends OpenIGTLink's centre
+            ijk_to_world[:3, 2] = np.cross(rMi[k][:3, 0], rMi[k][:3, 1]) / PIXEL_MM
+            image = pyigtl.ImageMessage(
+                frames[k][np.newaxis], ijk_to_world, timestamp=1 + k * FRAME_PERIOD_S, device_name="Image_Reference"
+            )
+            server.send_message(image)
+            answers.append(answer(server))
+    finally:
+        server.stop()
+        status = run.wait(WAIT_S)
+    assert status == 1 and read_summary(tmp_path / "igtl" / "summary.json")["status"] == "connection_lost"
+    assert [c["state"] for _, c in answers] == ["servoing"] * len(played)
+    assert [c["iteration"] for _, c in answers] == list(range(len(played)))
+    ours, theirs = read_log(tmp_path / "igtl" / "log.csv"), read_log(tmp_path / "replay" / "log.csv")
+    assert np.all(ours["contour_ok"] == 1) and len(theirs["iter"]) == len(played)
+    # The pose of each frame: pyigtl's centre-based IMAGE matrix read back into the probe frame
+    # equals the replay's closed form from PLUS's matrix, to the float32 of the message.
+    for name in ("tx", "ty", "tz", "tux", "tuy", "tuz"):
+        np.testing.assert_allclose(ours[name], theirs[name], atol=1e-6, err_msg=name)
+    # The same pixels: the same contours and features, to the pixel size's rounding (the replay's
+    # from the matrices, ours the config's, PIXEL_MM).
+    for name in ("xg", "yg", "alpha", "area", "l1", "xg_d", "yg_d", "alpha_d", "area_d", "l1_d", "contour_iterations"):
+        np.testing.assert_allclose(ours[name], theirs[name], rtol=1e-8, atol=1e-12, err_msg=name)
+    # The commands the replay wrote down are those sent over OpenIGTLink, to the poses' float32.
+    replayed = np.genfromtxt(tmp_path / "replay" / "commands.csv", delimiter=",", names=True)
+    v = np.array([c["v"] for _, c in answers])
+    v_replay = np.column_stack([replayed[n] for n in ("vx", "vy", "vz", "wx", "wy", "wz")])
+    np.testing.assert_allclose(v, v_replay, rtol=1e-4, atol=1e-4 * np.abs(v_replay).max())
+    assert np.abs(v).max() > 0
