@@ -1,5 +1,9 @@
 #include "usvs/IgtlConnection.h"
 
+#include <netinet/in.h>
+#include <netinet/tcp.h>
+#include <sys/socket.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cstring>
@@ -20,9 +24,24 @@
 
 namespace usvs {
 
+namespace {
+
+/** The file descriptor of an igtl::Socket, which OpenIGTLink 1.11 keeps protected. */
+struct SocketDescriptor : igtl::Socket {
+  static int of(igtl::Socket& s) { return s.*(&SocketDescriptor::m_SocketDescriptor); }
+};
+
+}  // namespace
+
 class IgtlConnection::Socket {
  public:
-  explicit Socket(igtl::Socket::Pointer s) : socket(std::move(s)) {}
+  /** Sends without delay (TCP_NODELAY): a frame's answer is two small messages (TRANSFORM,
+   *  STRING), and Nagle's algorithm would hold the second until the peer acknowledged the
+   *  first, which its delayed acknowledgement puts off by up to tens of milliseconds. */
+  explicit Socket(igtl::Socket::Pointer s) : socket(std::move(s)) {
+    const int on = 1;
+    setsockopt(SocketDescriptor::of(*socket), IPPROTO_TCP, TCP_NODELAY, &on, sizeof on);
+  }
   igtl::Socket::Pointer socket;
 };
 
