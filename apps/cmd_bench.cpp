@@ -1,8 +1,6 @@
 // usvs bench: the cost of every stage of the loop, the volume build and load, peak memory.
 #include <unistd.h>
 
-#include <algorithm>
-#include <cmath>
 #include <filesystem>
 #include <iomanip>
 #include <iostream>
@@ -29,13 +27,7 @@ class ContourStepLog : public ServoObserver {
     if (r.measurement) steps_.push_back(r.measurement->report.iterations);
   }
   /** The q-quantile (0..1, nearest rank) of the steps per frame; 0 when none. */
-  int quantile(double q) const {
-    if (steps_.empty()) return 0;
-    std::vector<int> s = steps_;
-    const auto k = std::min(s.size() - 1, std::size_t(std::ceil(q * double(s.size()))) - (q > 0 ? 1 : 0));
-    std::nth_element(s.begin(), s.begin() + std::ptrdiff_t(k), s.end());
-    return s[k];
-  }
+  int quantile(double q) const { return int(usvs::quantile({steps_.begin(), steps_.end()}, q)); }
 
  private:
   CsvRunLog& log_;
