@@ -14,13 +14,19 @@ Moments Ellipse::moments() const {
   const double mu20 = a / 4 * (A * A * c * c + B * B * s * s);
   const double mu02 = a / 4 * (A * A * s * s + B * B * c * c);
   const double mu11 = a / 4 * (A * A - B * B) * s * c;
+  const double x = center.x(), y = center.y();
   Moments m;
   m.m00 = a;
-  m.m10 = a * center.x();
-  m.m01 = a * center.y();
-  m.m20 = mu20 + a * center.x() * center.x();
-  m.m02 = mu02 + a * center.y() * center.y();
-  m.m11 = mu11 + a * center.x() * center.y();
+  m.m10 = a * x;
+  m.m01 = a * y;
+  m.m20 = mu20 + a * x * x;
+  m.m02 = mu02 + a * y * y;
+  m.m11 = mu11 + a * x * y;
+  // The centred moments of order 3 of an ellipse vanish (central symmetry).
+  m.m30 = 3 * x * mu20 + a * x * x * x;
+  m.m21 = 2 * x * mu11 + y * mu20 + a * x * x * y;
+  m.m12 = 2 * y * mu11 + x * mu02 + a * x * y * y;
+  m.m03 = 3 * y * mu02 + a * y * y * y;
   return m;
 }
 

@@ -178,24 +178,25 @@ std::vector<Eigen::Vector2d> FourierCurve::pointsProbe(const ImageGeometry& geom
 
 Moments FourierCurve::momentsAbout(const Eigen::Vector2d& origin, double scale) const {
   // About the centre, in polar coordinates: M_pq = ∮ ρ^(p+q+2)/(p+q+2) cos^p ψ sin^q ψ dψ.
-  // The integrands are trigonometric polynomials of degree ≤ 4h + 2 < 4N: the rectangle
-  // rule on the 4N dense samples is exact.
+  // The integrands are trigonometric polynomials of degree ≤ 5h + 3 < 4N (order p + q ≤ 3,
+  // N ≥ 4h): the rectangle rule on the 4N dense samples is exact.
   const Eigen::ArrayXd r = (dense_ * q_).array() * scale;
   const Eigen::ArrayXd c = dense_.col(1).array(), s = dense_.col(h_ + 1).array();
-  const Eigen::ArrayXd r2 = r.square(), r3 = r2 * r, r4 = r2 * r2;
+  const Eigen::ArrayXd r2 = r.square(), r3 = r2 * r, r4 = r2 * r2, r5 = r4 * r;
   const double d = 2 * M_PI / double(r.size());
-  const double M00 = d * r2.sum() / 2, M10 = d * (r3 * c).sum() / 3, M01 = d * (r3 * s).sum() / 3;
-  const double M20 = d * (r4 * c * c).sum() / 4, M11 = d * (r4 * c * s).sum() / 4, M02 = d * (r4 * s * s).sum() / 4;
+  Moments about;  // about the centre
+  about.m00 = d * r2.sum() / 2;
+  about.m10 = d * (r3 * c).sum() / 3;
+  about.m01 = d * (r3 * s).sum() / 3;
+  about.m20 = d * (r4 * c * c).sum() / 4;
+  about.m11 = d * (r4 * c * s).sum() / 4;
+  about.m02 = d * (r4 * s * s).sum() / 4;
+  about.m30 = d * (r5 * c * c * c).sum() / 5;
+  about.m21 = d * (r5 * c * c * s).sum() / 5;
+  about.m12 = d * (r5 * c * s * s).sum() / 5;
+  about.m03 = d * (r5 * s * s * s).sum() / 5;
   // Raw moments about the origin of the frame in which the centre is at `origin`.
-  const double x = origin.x(), y = origin.y();
-  Moments m;
-  m.m00 = M00;
-  m.m10 = M10 + x * M00;
-  m.m01 = M01 + y * M00;
-  m.m20 = M20 + 2 * x * M10 + x * x * M00;
-  m.m11 = M11 + x * M01 + y * M10 + x * y * M00;
-  m.m02 = M02 + 2 * y * M01 + y * y * M00;
-  return m;
+  return about.translated(origin);
 }
 
 Moments FourierCurve::momentsPx() const { return momentsAbout(centre_, 1.0); }

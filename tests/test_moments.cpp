@@ -1,8 +1,11 @@
 /** Tests of the moments and features (Moments.h): polygon moments by Green's theorem
- *  against closed forms and against pixel coverage, and the features' conventions
- *  (α of a rotated ellipse, l1 with the outer square root, α wrapping). */
+ *  against closed forms and against pixel coverage, order 3 included; the Fourier curve's
+ *  closed-form moments against a fine polygon of the curve; the features' conventions
+ *  (α of a rotated ellipse, l1 with the outer square root, α wrapping) and the sixth
+ *  feature's invariances. */
 #include <algorithm>
 #include <cmath>
+#include <iostream>
 #include <random>
 #include <vector>
 
@@ -10,6 +13,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "usvs/Ellipsoid.h"
+#include "usvs/FourierCurve.h"
 #include "usvs/GroundTruth.h"
 #include "usvs/Moments.h"
 #include "usvs/ObjectShape.h"
@@ -54,6 +58,20 @@ void expectMomentsNear(const Moments& m, const Moments& ref, double relative) {
   EXPECT_NEAR(m.mu02(), ref.mu02(), relative * mu);
 }
 
+/** The centred moments of order 3 on the scale s^(5/2) of the region (s = m00). */
+void expectThirdOrderNear(const Moments& m, const Moments& ref, double relative) {
+  const double scale = std::pow(ref.m00, 2.5);
+  for (const auto& [p, q] : {std::pair{3, 0}, {2, 1}, {1, 2}, {0, 3}})
+    EXPECT_NEAR(m.mu(p, q), ref.mu(p, q), relative * scale) << "mu" << p << q;
+}
+
+/** Centred moments of order 3 below \p relative of a^(5/2): a centrally symmetric region. */
+void expectNoThirdOrder(const Moments& m, double relative) {
+  const double scale = std::pow(m.m00, 2.5);
+  for (const auto& [p, q] : {std::pair{3, 0}, {2, 1}, {1, 2}, {0, 3}})
+    EXPECT_NEAR(m.mu(p, q), 0.0, relative * scale) << "mu" << p << q;
+}
+
 TEST(Moments, RectangleHasItsClosedForm) {
   // [x0, x1] × [y0, y1]: m_ij = (x1^{i+1} − x0^{i+1})(y1^{j+1} − y0^{j+1}) / ((i+1)(j+1)).
   const double x0 = -0.004, x1 = 0.006, y0 = 0.030, y1 = 0.037;
@@ -66,6 +84,26 @@ TEST(Moments, RectangleHasItsClosedForm) {
   EXPECT_NEAR(m.m20, I(x0, x1, 2) * I(y0, y1, 0), tol);
   EXPECT_NEAR(m.m11, I(x0, x1, 1) * I(y0, y1, 1), tol);
   EXPECT_NEAR(m.m02, I(x0, x1, 0) * I(y0, y1, 2), tol);
+  const double tol3 = 1e-18;  // m_ij of order 3 are ~1e-10 m⁵ here
+  EXPECT_NEAR(m.m30, I(x0, x1, 3) * I(y0, y1, 0), tol3);
+  EXPECT_NEAR(m.m21, I(x0, x1, 2) * I(y0, y1, 1), tol3);
+  EXPECT_NEAR(m.m12, I(x0, x1, 1) * I(y0, y1, 2), tol3);
+  EXPECT_NEAR(m.m03, I(x0, x1, 0) * I(y0, y1, 3), tol3);
+  // A rectangle is centrally symmetric: no centred moment of order 3, no skew.
+  expectNoThirdOrder(m, 1e-12);
+  EXPECT_NEAR(skewInvariant(m), 0.0, 1e-10);
+}
+
+TEST(Moments, TranslatedIsTheMomentOfTheMovedPolygon) {
+  std::vector<Eigen::Vector2d> xy{{-0.010, 0.025}, {0.008, 0.025},  {0.008, 0.031},
+                                  {-0.003, 0.031}, {-0.003, 0.046}, {-0.010, 0.046}};
+  const Eigen::Vector2d t(0.004, -0.012);
+  const Moments moved = Moments::ofPolygon(xy).translated(t);
+  for (Eigen::Vector2d& p : xy) p += t;
+  const Moments ref = Moments::ofPolygon(xy);
+  for (int i = 0; i <= 3; ++i)
+    for (int j = 0; i + j <= 3; ++j)
+      EXPECT_NEAR(moved.raw(i, j), ref.raw(i, j), 1e-12 * std::abs(ref.raw(i, j)) + 1e-20) << "m" << i << j;
 }
 
 TEST(Moments, PolygonOrientationDoesNotMatter) {
@@ -80,6 +118,8 @@ TEST(Moments, FinePolygonOnAnEllipseHasTheEllipseMoments) {
   const Ellipse e{{-0.003, 0.041}, 0.015, 0.006, -1.1};
   // An inscribed N-gon lacks a fraction ≈ (2π/N)²/6 of the area: 1.6e-6 at N = 2000.
   expectMomentsNear(Moments::ofPolygon(polygonOf(e, 2000)), e.moments(), 1e-5);
+  expectThirdOrderNear(Moments::ofPolygon(polygonOf(e, 2000)), e.moments(), 1e-9);
+  expectNoThirdOrder(e.moments(), 1e-12);  // central symmetry: μ_pq = 0 for p + q = 3
 }
 
 TEST(Moments, PolygonMatchesCoverageOfTheTrueSection) {
@@ -107,6 +147,68 @@ TEST(Moments, NonConvexPolygonMatchesItsRasterisedCoverage) {
   const ImageGeometry image;
   // Measured: area 6e-6, centred second moments 3e-5 relative.
   expectMomentsNear(Moments::ofCoverage(rasterise(xy, image, 8)), Moments::ofPolygon(xy), 2e-4);
+  // The L is skewed (ς = 0.032): its order-3 moments as well.
+  const Moments polygon = Moments::ofPolygon(xy), coverage = Moments::ofCoverage(rasterise(xy, image, 8));
+  std::cout << "L-shape: skew " << skewInvariant(polygon) << " (polygon), " << skewInvariant(coverage)
+            << " (coverage)\n";
+  expectThirdOrderNear(coverage, polygon, 2e-4);
+  EXPECT_NEAR(skewInvariant(coverage), skewInvariant(polygon), 2e-3 * skewInvariant(polygon));
+}
+
+/** A curve with several harmonics (an egg-like, 3-lobed section), h = 4, N = 64, in pixels. */
+FourierCurve lobedCurve() {
+  FourierCurve curve(4, 64);
+  Eigen::VectorXd q = Eigen::VectorXd::Zero(9);
+  q << 40, 3.0, 6.0, 4.0, 0.5, -2.0, 1.0, -1.5, 0.7;
+  curve.set({128.0, 140.0}, q);
+  return curve;
+}
+
+TEST(Moments, FourierCurveClosedFormEqualsAFinePolygonOfTheCurveUpToOrder3) {
+  const FourierCurve curve = lobedCurve();
+  std::vector<Eigen::Vector2d> fine;
+  const int n = 20000;
+  for (int k = 0; k < n; ++k) {
+    const double psi = 2 * M_PI * k / n;
+    fine.push_back(curve.centre() + curve.rho(psi) * Eigen::Vector2d(std::cos(psi), std::sin(psi)));
+  }
+  const Moments closed = curve.momentsPx(), polygon = Moments::ofPolygon(fine);
+  // The N-gon lacks ≈ (2π/N)²/6 = 1.6e-8 of the area.
+  expectMomentsNear(closed, polygon, 1e-7);
+  expectThirdOrderNear(closed, polygon, 1e-7);
+  EXPECT_GT(skewInvariant(closed), 1e-3);
+  EXPECT_NEAR(skewInvariant(closed), skewInvariant(polygon), 1e-6 * skewInvariant(closed));
+  // In the probe plane: the same region through x = (u − u0)·s, y = v·s.
+  const ImageGeometry g;
+  std::vector<Eigen::Vector2d> fine_m;
+  for (const Eigen::Vector2d& p : fine) fine_m.push_back(g.toProbe(p));
+  const Moments probe = curve.momentsProbe(g), probe_polygon = Moments::ofPolygon(fine_m);
+  expectThirdOrderNear(probe, probe_polygon, 1e-7);
+  EXPECT_NEAR(skewInvariant(probe), skewInvariant(closed), 1e-9);  // scale invariant
+}
+
+TEST(SkewInvariant, IsInvariantToInPlaneMotionsAndScaleAndZeroWhenCentrallySymmetric) {
+  const FourierCurve curve = lobedCurve();
+  std::vector<Eigen::Vector2d> xy;
+  for (int k = 0; k < 4000; ++k) {
+    const double psi = 2 * M_PI * k / 4000;
+    xy.push_back(curve.rho(psi) * Eigen::Vector2d(std::cos(psi), std::sin(psi)) * 1e-4);  // 0.1 mm px
+  }
+  const double skew = skewInvariant(Moments::ofPolygon(xy));
+  ASSERT_GT(skew, 1e-3);
+  for (const double angle : {0.3, 1.7, -2.9}) {
+    std::vector<Eigen::Vector2d> moved;
+    const Eigen::Rotation2Dd R(angle);
+    for (const Eigen::Vector2d& p : xy) moved.push_back(Eigen::Vector2d(0.003, 0.041) + 1.7 * (R * p));
+    EXPECT_NEAR(skewInvariant(Moments::ofPolygon(moved)), skew, 1e-10) << "rotation " << angle;
+  }
+  // ρ = 10 + 2 cos 2θ is centrally symmetric (ρ(θ + π) = ρ(θ)): ς = 0.
+  std::vector<Eigen::Vector2d> symmetric;
+  for (int k = 0; k < 4000; ++k) {
+    const double psi = 2 * M_PI * k / 4000;
+    symmetric.push_back((10 + 2 * std::cos(2 * psi)) * Eigen::Vector2d(std::cos(psi), std::sin(psi)));
+  }
+  EXPECT_NEAR(skewInvariant(Moments::ofPolygon(symmetric)), 0.0, 1e-12);
 }
 
 TEST(Features, RotatedEllipseHasItsAngleAxisAndArea) {

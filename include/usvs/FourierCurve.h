@@ -9,8 +9,8 @@
  *  - the N samples θ_n = 2πn/N (N ≥ 4h) the snake's force is projected on (basis N × (2h+1)
  *    with its first and second derivatives);
  *  - the 4N dense angles ψ_m = 2πm/(4N), on which every trigonometric polynomial in ρ of
- *    degree ≤ 4h + 2 < 4N integrates exactly by the rectangle rule: the moments
- *      M_pq = ∮ ρ^(p+q+2)/(p+q+2) cos^p ψ sin^q ψ dψ  (about c, p + q ≤ 2),
+ *    degree ≤ 5h + 3 < 4N integrates exactly by the rectangle rule: the moments
+ *      M_pq = ∮ ρ^(p+q+2)/(p+q+2) cos^p ψ sin^q ψ dψ  (about c, p + q ≤ 3),
  *    the centroid, the star-shape test and the resampling of recentre().
  *  Between frames the centre is moved to the curve's centroid and ρ resampled there
  *  (recentre): a curve star-shaped about its current centre (ρ > 0) is always usable; if it

@@ -23,11 +23,15 @@ namespace usvs {
  *  columns vx, vy, vz, ωx, ωy, ωz. */
 using FeaturesInteraction = Eigen::Matrix<double, 5, 6>;
 
-/** The 6×6 interaction matrix of the raw moments m00, m10, m01, m20, m11, m02 (rows,
- *  in that order; row k is the moment of order momentOrder(k)); same columns. */
-using MomentsInteraction = Eigen::Matrix<double, 6, 6>;
+/** The 10×6 interaction matrix of the raw moments m00, m10, m01, m20, m11, m02, m30, m21,
+ *  m12, m03 (rows, in that order; row k is the moment of order momentOrder(k)); same columns. */
+using MomentsInteraction = Eigen::Matrix<double, 10, 6>;
 
-/** (i, j) of row k of a MomentsInteraction: (0,0), (1,0), (0,1), (2,0), (1,1), (0,2). */
+/** One row of an interaction matrix, columns (vx, vy, vz, ωx, ωy, ωz). */
+using InteractionRow = Eigen::Matrix<double, 1, 6>;
+
+/** (i, j) of row k of a MomentsInteraction: (0,0), (1,0), (0,1), (2,0), (1,1), (0,2), (3,0),
+ *  (2,1), (1,2), (0,3). */
 std::pair<int, int> momentOrder(int k);
 
 /** Default grazing threshold: a contour point grazes when sqrt(nx² + ny²) < 1e-2, i.e.
@@ -54,18 +58,36 @@ SurfaceSlopes surfaceSlopes(const std::vector<Eigen::Vector2d>& contour, const v
  *  The other columns are zero. */
 MomentsInteraction inPlaneMomentsInteraction(const Moments& m);
 
+/** Tangent elements d_k ≈ x'(t_k) Δt of a closed contour, oriented to a positive signed
+ *  area, one per point [m]: the trapezoidal rule's ½(p_{k+1} − p_{k−1}) (the paper's L;
+ *  accurate to ~(2πk/N)²/6 on harmonic k of the curve). */
+std::vector<Eigen::Vector2d> centralTangents(const std::vector<Eigen::Vector2d>& contour);
+
+/** The same from the derivative of the contour's trigonometric interpolant (DFT): exact for
+ *  a curve that is a trigonometric polynomial of degree < N/2 in a parameter the points
+ *  sample regularly, as the snake's x(θ_n) (degree h + 1), spectrally accurate on any smooth
+ *  curve so sampled; not for polygons with corners. */
+std::vector<Eigen::Vector2d> spectralTangents(const std::vector<Eigen::Vector2d>& contour);
+
 /** The out-of-plane columns (vz, ωx, ωy) of the moments' interaction as contour integrals,
  *  f = x^i y^j, along the contour oriented to a positive signed area:
  *  m_vz = −∮ f (Kx dy − Ky dx),  m_ωx = −∮ f y (Kx dy − Ky dx),  m_ωy = ∮ f x (Kx dy − Ky dx),
- *  by the trapezoidal rule on the closed polygon (spectrally accurate on a smooth curve
- *  sampled regularly). \p slopes has one K per contour point. The other columns are zero. */
+ *  by the trapezoidal rule on the closed contour with the tangent elements \p d
+ *  (centralTangents() or spectralTangents()). \p slopes has one K per contour point. The
+ *  other columns are zero. */
 MomentsInteraction outOfPlaneMomentsInteraction(const std::vector<Eigen::Vector2d>& contour,
-                                                const SurfaceSlopes& slopes);
+                                                const SurfaceSlopes& slopes, const std::vector<Eigen::Vector2d>& d);
 
 /** The centred moments' rows (μ20, μ11, μ02) from the raw moments' rows (chain rule):
  *  L_μ20 = L_m20 − 2 xg L_m10 + xg² L_m00,  L_μ02 = L_m02 − 2 yg L_m01 + yg² L_m00,
  *  L_μ11 = L_m11 − yg L_m10 − xg L_m01 + xg yg L_m00. */
 Eigen::Matrix<double, 3, 6> centredMomentsInteraction(const Moments& m, const MomentsInteraction& Lm);
+
+/** The row of any centred moment μ_pq, p + q ≤ 3, from the raw moments' rows (chain rule of
+ *  μ_pq = Σ C(p,k) C(q,l) (−xg)^(p−k) (−yg)^(q−l) m_kl, ∂μ_pq/∂xg = −p μ_(p−1,q)):
+ *  L_μpq = Σ C(p,k) C(q,l) (−xg)^(p−k) (−yg)^(q−l) L_mkl − p μ_(p−1,q) L_xg − q μ_(p,q−1) L_yg.
+ *  For p + q = 2 the last two terms vanish (μ10 = μ01 = 0): centredMomentsInteraction(). */
+InteractionRow L_mu(const Moments& m, const MomentsInteraction& Lm, int p, int q);
 
 /** L_xg = (L_m10 − xg L_m00) / a  (and L_yg likewise with m01, yg). */
 Eigen::Matrix<double, 1, 6> L_xg(const Moments& m, const MomentsInteraction& Lm);
@@ -82,6 +104,13 @@ Eigen::Matrix<double, 1, 6> L_alpha(const Moments& m, const Eigen::Matrix<double
 Eigen::Matrix<double, 1, 6> L_l1(const Moments& m, const MomentsInteraction& Lm,
                                  const Eigen::Matrix<double, 3, 6>& Lmu);
 
+/** The sixth feature ς = r / a^(5/2), r = √(P² + Q²), P = μ30 + μ12, Q = μ21 + μ03
+ *  (skewInvariant(), docs/sixth_feature.md):
+ *  L_ς = (P L_P + Q L_Q) / (r a^(5/2)) − (5/2) ς L_a / a.
+ *  Zero where r = 0 (a centrally symmetric section, e.g. any ellipse), where ς = |c21| / a^(5/2)
+ *  has no derivative. Units [1/m] per m/s, [1] per rad/s. */
+InteractionRow L_skew(const Moments& m, const MomentsInteraction& Lm);
+
 /** The features' interaction from the moments and their interaction (chain rule). */
 FeaturesInteraction featuresInteraction(const Moments& m, const MomentsInteraction& Lm);
 
@@ -94,6 +123,10 @@ struct InteractionDiagnostics {
 /** An interaction matrix and its diagnostics. */
 struct Interaction {
   FeaturesInteraction L = FeaturesInteraction::Zero();
+  /** Row of the sixth feature ς (servo.features: six), with spectralTangents(): a small
+   *  difference of order-3 moments, it amplifies the central tangents' error (at the snake's
+   *  64 samples up to 150 % on the egg, docs/sixth_feature.md). */
+  InteractionRow L_skew = InteractionRow::Zero();
   InteractionDiagnostics diagnostics;
 };
 
@@ -116,9 +149,12 @@ Interaction interactionMatrix(const Moments& m, const std::vector<Eigen::Vector2
                               const vpHomogeneousMatrix& wMp, const SurfaceNormalModel& model,
                               double tau = kDefaultGrazingThreshold);
 
-/** cond(L) = σ_max / σ_min of the 5 singular values of the 5×6 L (SI units as in this
+/** The rows of the first \p count (5 or 6) features: L, then L_skew for 6. */
+Eigen::MatrixXd featureRows(const Interaction& interaction, int count);
+
+/** cond(L) = σ_max / σ_min of the singular values of L, 5×6 or 6×6 (SI units as in this
  *  file; the value depends on them). +∞ when σ_min = 0. */
-double conditionNumber(const FeaturesInteraction& L);
+double conditionNumber(const Eigen::MatrixXd& L);
 
 /** Default threshold of nearSingular(), on cond(L) in SI units. On the paper's object
  *  (semi-axes 20, 12, 10 mm) sections tilted by a few degrees give 4·10³ to 4·10⁴: the
