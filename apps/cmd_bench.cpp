@@ -81,7 +81,7 @@ void addBenchCommand(CLI::App& app, Action& action) {
       RunResult result;
       int steps_median = 0, steps_p95 = 0;
       {
-        CsvRunLog log(log_path.string(), taught.measurement.s);
+        CsvRunLog log(log_path.string(), taught.measurement.s, featureCount(config.servo.features));
         ContourStepLog steps(log);
         result = loop.run(&steps);
         steps_median = steps.quantile(0.5);

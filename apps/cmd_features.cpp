@@ -13,15 +13,19 @@
 namespace usvs::app {
 namespace {
 
-nlohmann::json toJson(const Features& f) { return {f.xg, f.yg, f.alpha, f.a, f.l1}; }
+/** The first \p count (5 or 6) features, in the order of Features::names(count). */
+nlohmann::json toJson(const Features& f, int count) {
+  const Eigen::VectorXd s = f.vector(count);
+  return std::vector<double>(s.data(), s.data() + s.size());
+}
 
 }  // namespace
 
 void addFeaturesCommand(CLI::App& app, Action& action) {
   auto* cmd = app.add_subcommand("features",
                                  "print as JSON the features s measured by segmenting the B-scan at a "
-                                 "pose, the true ones s_true, L (5x6) and cond(L); exit 1 when the "
-                                 "segmentation fails");
+                                 "pose, the true ones s_true, L (5x6, 6x6 with servo.features six) and "
+                                 "cond(L); exit 1 when the segmentation fails");
   auto options = std::make_shared<ConfigOptions>();
   auto pose = std::make_shared<std::string>();
   options->add(*cmd);
@@ -39,14 +43,15 @@ void addFeaturesCommand(CLI::App& app, Action& action) {
       const auto model = makeNormalModel(config.model, simulator.object());
       const SectionMeasurement m = tracker.measure(image, wMp, *model);
       nlohmann::json j;
-      j["feature_names"] = Features::names();
+      const int count = featureCount(config.servo.features);
+      j["feature_names"] = Features::names(count);
       j["columns"] = {"vx", "vy", "vz", "wx", "wy", "wz"};
       j["segmentation"] = {{"status", toString(m.report.status)}, {"message", m.report.message}};
       if (m.ok()) {
-        j["s"] = toJson(m.s);
-        const FeaturesInteraction& L = m.interaction.L;
+        j["s"] = toJson(m.s, count);
+        const Eigen::MatrixXd L = featureRows(m.interaction, count);
         j["L"] = nlohmann::json::array();
-        for (int i = 0; i < 5; ++i) {
+        for (int i = 0; i < count; ++i) {
           std::vector<double> row(6);
           for (int c = 0; c < 6; ++c) row[c] = L(i, c);
           j["L"].push_back(row);
@@ -60,7 +65,7 @@ void addFeaturesCommand(CLI::App& app, Action& action) {
       }
       if (const ObjectShape* object = simulator.object()) {
         const TrueSection truth = trueSection(*object, wMp, config.image);
-        j["s_true"] = truth.cuts ? toJson(truth.features) : nlohmann::json(nullptr);
+        j["s_true"] = truth.cuts ? toJson(truth.features, count) : nlohmann::json(nullptr);
       } else {
         j["s_true"] = nullptr;
       }

@@ -26,7 +26,9 @@ namespace {
  *  the measured features' range for summary.json. */
 class ReplayLog : public ServoObserver {
  public:
-  explicit ReplayLog(CsvRunLog& log) : log_(log) {}
+  /** \param count features summarised: 5, or 6 with servo.features six */
+  ReplayLog(CsvRunLog& log, int count)
+      : log_(log), count_(count), min_(Eigen::VectorXd::Zero(count)), max_(min_), sum_(min_) {}
 
   void onIteration(const IterationRecord& r) override {
     IterationRecord still = r;
@@ -35,7 +37,7 @@ class ReplayLog : public ServoObserver {
     log_.onIteration(still);
     if (r.frame_dropped) ++dropped_;
     if (!r.measurement || !r.measurement->ok()) return;
-    const Eigen::Matrix<double, 5, 1> s = r.measurement->s.vector();
+    const Eigen::VectorXd s = r.measurement->s.vector(count_);
     if (measured_ == 0) min_ = max_ = s;
     min_ = min_.cwiseMin(s);
     max_ = max_.cwiseMax(s);
@@ -49,7 +51,7 @@ class ReplayLog : public ServoObserver {
     j["frames_measured"] = measured_;
     j["frames_dropped"] = dropped_;
     j["features"] = nlohmann::json::object();
-    const auto names = Features::names();
+    const auto names = Features::names(count_);
     for (std::size_t i = 0; i < names.size() && measured_ > 0; ++i)
       j["features"][names[i]] = {{"min", min_(i)}, {"max", max_(i)}, {"mean", sum_(i) / measured_}};
     return j;
@@ -57,8 +59,9 @@ class ReplayLog : public ServoObserver {
 
  private:
   CsvRunLog& log_;
+  int count_;
   int measured_ = 0, dropped_ = 0;
-  Eigen::Matrix<double, 5, 1> min_ = Eigen::Matrix<double, 5, 1>::Zero(), max_ = min_, sum_ = min_;
+  Eigen::VectorXd min_, max_, sum_;
 };
 
 /** The config the replay runs with: the image section is the sequence's geometry, and neither
@@ -136,8 +139,8 @@ void addReplayCommand(CLI::App& app, Action& action) {
       RunResult result;
       nlohmann::json frames;
       {
-        CsvRunLog csv((dir / "log.csv").string(), taught.measurement.s);
-        ReplayLog log(csv);
+        CsvRunLog csv((dir / "log.csv").string(), taught.measurement.s, featureCount(rc.servo.features));
+        ReplayLog log(csv, featureCount(rc.servo.features));
         StillProbe still((dir / "commands.csv").string());
         result = servo(controller, replay, still, &log, nullptr, timer);
         frames = log.summary();

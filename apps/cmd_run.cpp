@@ -128,7 +128,7 @@ int runOverIgtl(const Config& config, const fs::path& dir, const std::string& ig
   const Teaching& taught = controller.teaching();
   std::ofstream(dir / "config.yaml") << toYaml(config);
   {
-    CsvRunLog log((dir / "log.csv").string(), taught.measurement.s);
+    CsvRunLog log((dir / "log.csv").string(), taught.measurement.s, featureCount(config.servo.features));
     if (video.empty()) {
       result = servo(controller, scanner, robot, &log, nullptr, timer);
     } else {
@@ -193,7 +193,7 @@ void addRunCommand(CLI::App& app, Action& action) {
                   << ": near-singular desired section" << std::endl;
       RunResult result;
       {
-        CsvRunLog log((dir / "log.csv").string(), taught.measurement.s);
+        CsvRunLog log((dir / "log.csv").string(), taught.measurement.s, featureCount(config.servo.features));
         if (video->empty()) {
           result = loop.run(&log);
         } else {

@@ -75,6 +75,8 @@ servo:
   gain: 0.3                   # lambda [1/s]
   interaction: current        # L^ of v = -lambda L^+ (s - s*), vpServo's types: current L(s) (the paper's law) |
                               # desired L* (constant, learnt at probe.desired) | mean (L + L*)/2; not with model.kind online
+  features: five              # five: s = (xg, yg, alpha, a, l1), the paper's (one motion left free) | six: and the skew
+                              # invariant of the order-3 moments, for the sixth DOF (docs/sixth_feature.md)
   rate_hz: 25
   max_iterations: 2000
   max_linear_speed_mm_s: 10   # velocity limits of the probe holder: the screw is scaled down to them
@@ -87,6 +89,7 @@ servo:
     alpha_deg: 0.5
     area_percent: 1           # of the desired area a*
     l1_mm: 0.1
+    skew: 0.0001              # of the sixth feature (servo.features: six), dimensionless; 0.0028 at probe.desired
     hold_frames: 10
 
 contour:                      # polar Fourier active contour (paper eqs. 4-7) that segments each B-scan

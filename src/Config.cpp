@@ -395,6 +395,7 @@ template <class Archive>
 void describeServo(Archive& ar, ServoConfig& c) {
   ar.number("gain", c.gain, kPositive);
   ar.choice("interaction", c.interaction);
+  ar.choice("features", c.features);
   ar.number("rate_hz", c.rate_hz, closed(0.1, 10000.0));
   ar.integer("max_iterations", c.max_iterations, 1, 10000000);
   ar.number("max_linear_speed_mm_s", c.max_linear_speed_m_s, kPositive, kMm);
@@ -408,6 +409,7 @@ void describeServo(Archive& ar, ServoConfig& c) {
     ar.number("alpha_deg", t.alpha_rad, kPositive, kDeg);
     ar.number("area_percent", t.area_fraction, kPositive, 0.01);
     ar.number("l1_mm", t.l1_m, kPositive, kMm);
+    ar.number("skew", t.skew, kPositive);
     ar.integer("hold_frames", t.hold_frames, 1, 100000);
   });
   ar.choice("teach", c.teach);

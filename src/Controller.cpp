@@ -41,6 +41,9 @@ Controller::Controller(const Config& config, SurfaceNormalModel& model, StageTim
       model_(model),
       timer_(timer),
       tracker_(config.contour.inPixels(config.image.pixel_m)),
+      count_(featureCount(config.servo.features)),
+      s_(count_),
+      s_star_(count_),
       dither_(config.model.online, 1.0 / config.servo.rate_hz) {}
 
 Circle Controller::teachCircle(const BScan& image, const std::vector<double>& seed_px) const {
@@ -74,13 +77,14 @@ bool Controller::teach(const BScan& image, const vpHomogeneousMatrix& wMp, std::
     return false;
   }
   if (config_.model.kind != ModelKind::online) {  // an online estimate has seen no motion yet: known at the end
-    t.cond_L = conditionNumber(t.measurement.interaction.L);
+    t.cond_L = conditionNumber(featureRows(t.measurement.interaction, count_));
     t.near_singular = nearSingular(t.cond_L);
   }
   teaching_ = std::move(t);
 
-  s_star_.build(teaching_.measurement.s, teaching_.measurement.interaction.L);
-  const RowWeights w = commensurateWeights(teaching_.measurement.s);  // rows in metres for vpServo's pseudo-inverse
+  s_star_.build(teaching_.measurement.s, featureRows(teaching_.measurement.interaction, count_));
+  const RowWeights w =
+      commensurateWeights(teaching_.measurement.s, count_);  // rows in metres for vpServo's pseudo-inverse
   s_.setWeights(w);
   s_star_.setWeights(w);
   task_.kill();
@@ -97,11 +101,12 @@ bool Controller::teach(const BScan& image, const vpHomogeneousMatrix& wMp, std::
   return true;
 }
 
-bool Controller::withinTolerance(const Eigen::Matrix<double, 5, 1>& e) const {
+bool Controller::withinTolerance(const Eigen::VectorXd& e) const {
   const ConvergenceConfig& c = config_.servo.convergence;
   const double a_star = teaching_.measurement.s.a;
   return std::abs(e(0)) < c.xg_m && std::abs(e(1)) < c.yg_m && std::abs(e(2)) < c.alpha_rad &&
-         std::abs(e(3)) < c.area_fraction * a_star && std::abs(e(4)) < c.l1_m;
+         std::abs(e(3)) < c.area_fraction * a_star && std::abs(e(4)) < c.l1_m &&
+         (e.size() <= Features::size || std::abs(e(5)) < c.skew);
 }
 
 Screw Controller::saturate(const Screw& v, bool& saturated) const {
@@ -122,9 +127,10 @@ void Controller::stop(RunStatus status, std::string message, ControlStep& c) {
 
 Screw Controller::control(ControlStep& c) {
   const SectionMeasurement& m = c.measurement;
-  s_.build(m.s, m.interaction.L);
-  c.error = featureError(m.s, teaching_.measurement.s);
-  c.cond_L = conditionNumber(m.interaction.L);
+  const Eigen::MatrixXd L = featureRows(m.interaction, count_);
+  s_.build(m.s, L);
+  c.error = featureError(m.s, teaching_.measurement.s, count_);
+  c.cond_L = conditionNumber(L);
   const vpColVector v = task_.computeControlLaw();
   Screw screw;
   for (int i = 0; i < 6; ++i) screw(i) = v[i];

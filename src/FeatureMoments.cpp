@@ -2,26 +2,24 @@
 
 #include <cmath>
 #include <iostream>
+#include <string>
 
 #include <visp3/visual_features/vpFeatureException.h>
 
 namespace usvs {
 
-namespace {
-constexpr unsigned int kDimension = Features::size;
-}  // namespace
-
-RowWeights commensurateWeights(const Features& s_star) {
-  RowWeights w = RowWeights::Ones();
+RowWeights commensurateWeights(const Features& s_star, int count) {
+  RowWeights w = RowWeights::Ones(count);
   w(2) = s_star.l1;
   w(3) = 1.0 / (2.0 * std::sqrt(s_star.a));
+  if (count > Features::size) w(5) = s_star.l1;
   return w;
 }
 
-FeatureMoments::FeatureMoments() { init(); }
+FeatureMoments::FeatureMoments(int count) : count_(count), w_(RowWeights::Ones(count)) { init(); }
 
 void FeatureMoments::init() {
-  dim_s = kDimension;
+  dim_s = static_cast<unsigned int>(count_);
   nbParameters = 1;  // the one parameter: whether build() gave s and L
   s.resize(dim_s);
   L_.resize(dim_s, 6);
@@ -30,14 +28,18 @@ void FeatureMoments::init() {
   resetFlags();
 }
 
-void FeatureMoments::build(const Features& current, const FeaturesInteraction& L) {
-  const Eigen::Matrix<double, 5, 1> v = current.vector();
+void FeatureMoments::build(const Features& current, const Eigen::MatrixXd& L) {
+  const Eigen::VectorXd v = current.vector(count_);
   for (unsigned int i = 0; i < dim_s; ++i) s[i] = v(i);
   L_ = toVisp(L);
   flags[0] = true;
 }
 
-Features FeatureMoments::features() const { return {s[0], s[1], s[2], s[3], s[4]}; }
+Features FeatureMoments::features() const {
+  Features f{s[0], s[1], s[2], s[3], s[4]};
+  if (dim_s > Features::size) f.skew = s[5];
+  return f;
+}
 
 vpMatrix FeatureMoments::interaction(unsigned int select) {
   if (!flags[0])
@@ -51,7 +53,8 @@ vpMatrix FeatureMoments::interaction(unsigned int select) {
 
 vpColVector FeatureMoments::error(const vpBasicFeature& s_star, unsigned int select) {
   if (s_star.getDimension() != dim_s)
-    throw vpFeatureException(vpFeatureException::sizeMismatchError, "FeatureMoments::error: s* must have dimension 5");
+    throw vpFeatureException(vpFeatureException::sizeMismatchError,
+                             "FeatureMoments::error: s* must have dimension " + std::to_string(dim_s));
   vpColVector e;
   for (unsigned int i = 0; i < dim_s; ++i) {
     if (!(FEATURE_LINE[i] & select)) continue;
@@ -64,7 +67,7 @@ vpColVector FeatureMoments::error(const vpBasicFeature& s_star, unsigned int sel
 void FeatureMoments::print(unsigned int select) const {
   std::cout << "FeatureMoments:";
   for (unsigned int i = 0; i < dim_s; ++i)
-    if (FEATURE_LINE[i] & select) std::cout << ' ' << Features::names()[i] << '=' << s[i];
+    if (FEATURE_LINE[i] & select) std::cout << ' ' << Features::names(count_)[i] << '=' << s[i];
   std::cout << '\n';
 }
 

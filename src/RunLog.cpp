@@ -25,22 +25,24 @@ nlohmann::json number(double x) { return std::isfinite(x) ? nlohmann::json(x) : 
 
 }  // namespace
 
-std::vector<std::string> CsvRunLog::columns() {
+std::vector<std::string> CsvRunLog::columns(int count) {
+  const std::vector<const char*> names = Features::names(count);
   std::vector<std::string> c{"iter", "time_s"};
-  for (const char* n : Features::names()) c.push_back(n);
-  for (const char* n : Features::names()) c.push_back(std::string(n) + "_d");
+  for (const char* n : names) c.push_back(n);
+  for (const char* n : names) c.push_back(std::string(n) + "_d");
   for (const char* n : {"vx", "vy", "vz", "wx", "wy", "wz", "tx", "ty", "tz", "tux", "tuy", "tuz"}) c.push_back(n);
-  for (const char* n : Features::names()) c.push_back(std::string(n) + "_true");
+  for (const char* n : names) c.push_back(std::string(n) + "_true");
   for (const char* n : {"dice_segmented", "cond_L", "grazing_points", "saturated", "contour_iterations", "contour_ok",
                         "frame_dropped", "fallback_points", "normal_error"})
     c.push_back(n);
   return c;
 }
 
-CsvRunLog::CsvRunLog(const std::string& path, const Features& s_star) : out_(path), s_star_(s_star) {
+CsvRunLog::CsvRunLog(const std::string& path, const Features& s_star, int count)
+    : out_(path), s_star_(s_star), count_(count) {
   if (!out_) throw std::runtime_error("cannot write " + path);
   out_.precision(std::numeric_limits<double>::max_digits10);  // exact round trip
-  const auto c = columns();
+  const auto c = columns(count_);
   for (std::size_t i = 0; i < c.size(); ++i) out_ << (i ? "," : "") << c[i];
   out_ << std::endl;
 }
@@ -48,13 +50,13 @@ CsvRunLog::CsvRunLog(const std::string& path, const Features& s_star) : out_(pat
 void CsvRunLog::onIteration(const IterationRecord& r) {
   const bool ok = r.measurement && r.measurement->ok();
   std::vector<double> row{double(r.iteration), r.time_s};
-  const Eigen::Matrix<double, 5, 1> s = ok ? r.measurement->s.vector() : Eigen::Matrix<double, 5, 1>::Constant(kNan);
+  const Eigen::VectorXd s = ok ? r.measurement->s.vector(count_) : Eigen::VectorXd::Constant(count_, kNan);
   for (double x : toVector(s)) row.push_back(x);
-  for (double x : toVector(s_star_.vector())) row.push_back(x);
+  for (double x : toVector(s_star_.vector(count_))) row.push_back(x);
   for (double x : toVector(r.v)) row.push_back(x);
   for (double x : toVector(r.pose_after)) row.push_back(x);
-  const Eigen::Matrix<double, 5, 1> st =
-      r.truth && r.truth->cuts ? r.truth->features.vector() : Eigen::Matrix<double, 5, 1>::Constant(kNan);
+  const Eigen::VectorXd st =
+      r.truth && r.truth->cuts ? r.truth->features.vector(count_) : Eigen::VectorXd::Constant(count_, kNan);
   for (double x : toVector(st)) row.push_back(x);
   row.push_back(r.dice_segmented >= 0 ? r.dice_segmented : kNan);
   row.push_back(ok ? r.cond_L : kNan);
@@ -94,8 +96,9 @@ nlohmann::json runSummary(const Config& config, const Teaching& teaching, const 
   j["final_pose"] = toVector(result.final_pose);
   j["desired_pose"] = toVector(config.probe.desired);
   j["initial_pose"] = toVector(config.probe.initial);
-  j["s_desired"] = toVector(teaching.measurement.s.vector());
-  j["feature_names"] = Features::names();
+  const int count = featureCount(config.servo.features);
+  j["s_desired"] = toVector(teaching.measurement.s.vector(count));
+  j["feature_names"] = Features::names(count);
   // An online model has no normals at the desired pose before moving: there, the cond(L) at
   // the last frame (where s = s* once converged) stands for it.
   j["cond_L_desired"] = number(config.model.kind == ModelKind::online ? result.cond_L_final : teaching.cond_L);

@@ -73,6 +73,16 @@ TEST(Config, ChoicesParseToTheirEnumsAndBack) {
   expectChoiceRoundTrip<IntensityKind>("contour.intensity", [](const Config& c) { return c.contour.intensity; });
   expectChoiceRoundTrip<DropKind>("faults.drop_kind", [](const Config& c) { return c.faults.drop_kind; });
   expectChoiceRoundTrip<ShapeKind>("object.shape", [](const Config& c) { return c.object.shape; });
+  expectChoiceRoundTrip<FeatureSet>("servo.features", [](const Config& c) { return c.servo.features; });
+}
+
+TEST(Config, FeaturesAreFiveByDefaultAndSixOnRequest) {
+  const Config five = loadConfig(defaultConfigPath());
+  EXPECT_EQ(five.servo.features, FeatureSet::five);
+  EXPECT_EQ(featureCount(five.servo.features), 5);
+  const Config six = loadConfig(defaultConfigPath(), {"servo.features=six", "servo.convergence.skew=0.002"});
+  EXPECT_EQ(featureCount(six.servo.features), 6);
+  EXPECT_DOUBLE_EQ(six.servo.convergence.skew, 0.002);
 }
 
 TEST(Config, ContourLengthsAreInMillimetresAndTheFormerPixelKeysAreAliases) {
@@ -174,6 +184,14 @@ INSTANTIATE_TEST_SUITE_P(
                 std::string(kModel) + "servo: {interaction: inverse}\n",
                 {},
                 {"servo.interaction", "current desired mean", "inverse"}},
+        BadCase{"bad_features",
+                std::string(kModel) + "servo: {features: seven}\n",
+                {},
+                {"servo.features", "five six", "seven"}},
+        BadCase{"zero_skew_tolerance",
+                std::string(kModel) + "servo: {convergence: {skew: 0}}\n",
+                {},
+                {"servo.convergence.skew", "> 0"}},
         BadCase{"desired_interaction_online",
                 "model: {kind: online}\nservo: {interaction: desired}\n",
                 {},

@@ -1,5 +1,6 @@
 /** Tests of FeatureMoments (FeatureMoments.h) inside ViSP's vpServo: the control law is
- *  −λ L⁺ (s − s*) with α wrapped, the select mask restricts rows, and a servo loop on
+ *  −λ L⁺ (s − s*) with α wrapped, −λ L⁻¹ (s − s*) with six features, the select mask
+ *  restricts rows, and a servo loop on
  *  exact ellipsoid sections converges in the image. */
 #include <cmath>
 #include <memory>
@@ -10,6 +11,7 @@
 #include <visp3/visual_features/vpFeatureException.h>
 #include <visp3/visual_features/vpFeaturePoint.h>
 #include <visp3/vs/vpServo.h>
+#include <Eigen/LU>
 #include <Eigen/QR>
 
 #include "usvs/Ellipsoid.h"
@@ -79,6 +81,44 @@ TEST(FeatureMoments, ServoControlLawIsMinusLambdaLPlusWrappedError) {
   EXPECT_LE((v - expected).norm(), 1e-9 * expected.norm())
       << "v " << v.transpose() << "\nexpected " << expected.transpose();
   EXPECT_LE((toEigen(task.getError()) - e).norm(), 1e-15);
+}
+
+TEST(FeatureMoments, SixFeaturesGiveTheInverseOfTheSquareL) {
+  // Six features, a 6 × 6 L of full rank: v = −λ L⁻¹ (s − s*), whatever the row weights.
+  const Ellipsoid object = paperEllipsoid();
+  const vpHomogeneousMatrix wMp(0.001, 0.004, 0.003, 5 * kDeg, -4 * kDeg, 8 * kDeg);
+  const auto section = object.section(wMp);
+  ASSERT_TRUE(section.has_value());
+  const std::vector<Eigen::Vector2d> contour = polygonOf(*section);
+  Features current = Features::of(Moments::ofPolygon(contour));
+  current.skew = 0.03;
+  Eigen::Matrix<double, 6, 6> L;
+  L.topRows<5>() = interactionMatrix(contour, wMp, EllipsoidNormalModel(object)).L;
+  L.row(5) << 0.0, 0.0, 4.0, -30.0, 50.0, 0.0;  // an egg's ς row: no in-plane terms
+  Features desired = current;
+  desired.skew = 0.028;
+  desired.xg += 0.001;
+  FeatureMoments s(6), s_star(6);
+  s.build(current, L);
+  s_star.build(desired, Eigen::MatrixXd::Zero(6, 6));
+  const RowWeights w = commensurateWeights(desired, 6);
+  ASSERT_EQ(w.size(), 6);
+  EXPECT_DOUBLE_EQ(w(5), desired.l1);
+  s.setWeights(w);
+  s_star.setWeights(w);
+  EXPECT_DOUBLE_EQ(s.features().skew, 0.03);
+  vpServo task;
+  task.setServo(vpServo::EYEINHAND_CAMERA);
+  task.setInteractionMatrixType(vpServo::CURRENT);
+  task.setLambda(0.3);
+  task.addFeature(s, s_star);
+  const Eigen::VectorXd v = toEigen(task.computeControlLaw());
+  const Eigen::VectorXd e = featureError(current, desired, 6);
+  ASSERT_EQ(e.size(), 6);
+  const Eigen::Matrix<double, 6, 1> expected = -0.3 * L.fullPivLu().solve(e);
+  EXPECT_LE((v - expected).norm(), 1e-9 * expected.norm())
+      << "v " << v.transpose() << "\nexpected " << expected.transpose();
+  EXPECT_THROW(s.error(FeatureMoments()), vpFeatureException);  // a five-feature s*
 }
 
 TEST(FeatureMoments, SelectMaskRestrictsRowsOfLAndError) {
@@ -157,7 +197,8 @@ TEST(FeatureMoments, CommensurateWeightsLeaveAWellConditionedLawUnchanged) {
   const RowWeights w = commensurateWeights(desired);
   EXPECT_NEAR(w(2), desired.l1, 1e-15);
   EXPECT_NEAR(w(3) * 2 * std::sqrt(desired.a), 1.0, 1e-12);
-  const Eigen::Matrix<double, 6, 1> plain = weightedLaw(s.features(), L, desired, RowWeights::Ones(), 0.3);
+  const Eigen::Matrix<double, 6, 1> plain =
+      weightedLaw(s.features(), L, desired, RowWeights::Ones(Features::size), 0.3);
   const Eigen::Matrix<double, 6, 1> weighted = weightedLaw(s.features(), L, desired, w, 0.3);
   EXPECT_LE((weighted - plain).norm(), 1e-9 * plain.norm())
       << "weighted " << weighted.transpose() << "\nplain " << plain.transpose();
@@ -181,7 +222,7 @@ TEST(FeatureMoments, CommensurateWeightsKeepTheAreaDirectionOfAnIllDefinedAlpha)
   const double lambda = 0.07;
   const Eigen::Matrix<double, 5, 1> e = featureError(s, desired);
   ASSERT_GT(conditionNumber(L), 1e6);
-  const Eigen::Matrix<double, 6, 1> plain = weightedLaw(s, L, desired, RowWeights::Ones(), lambda);
+  const Eigen::Matrix<double, 6, 1> plain = weightedLaw(s, L, desired, RowWeights::Ones(Features::size), lambda);
   const Eigen::Matrix<double, 6, 1> weighted = weightedLaw(s, L, desired, commensurateWeights(desired), lambda);
   // ṡ = L v: the plain law leaves the area error nearly untouched, the weighted one is −λ e.
   EXPECT_LT(std::abs((L * plain)(3)), 0.05 * lambda * e(3)) << "plain v " << plain.transpose();

@@ -1,4 +1,6 @@
-// RunLog's drawing: contours drawn at their sub-pixel positions.
+// RunLog's drawing: contours drawn at their sub-pixel positions; log.csv's columns.
+#include <algorithm>
+
 #include <gtest/gtest.h>
 
 #include "usvs/RunLog.h"
@@ -31,4 +33,17 @@ TEST(RunLogDrawing, ContoursAreDrawnWhereTheyLie) {
   EXPECT_GT(colour(140, 120)[2], 100);             // red channel on the desired contour's top edge
   EXPECT_EQ(colour(80, 120), cv::Vec3b(0, 0, 0));  // inside the current square
   EXPECT_EQ(colour(30, 120), cv::Vec3b(0, 0, 0));
+}
+
+TEST(RunLogColumns, SixFeaturesAddSkewAfterL1AndKeepTheFiveFeatureColumnsOtherwise) {
+  const std::vector<std::string> five = CsvRunLog::columns(), six = CsvRunLog::columns(6);
+  ASSERT_EQ(six.size(), five.size() + 3);
+  auto after = [&](const std::string& name) { return *(std::find(six.begin(), six.end(), name) + 1); };
+  EXPECT_EQ(after("l1"), "skew");
+  EXPECT_EQ(after("l1_d"), "skew_d");
+  EXPECT_EQ(after("l1_true"), "skew_true");
+  std::vector<std::string> without;
+  for (const std::string& c : six)
+    if (c.rfind("skew", 0) != 0) without.push_back(c);
+  EXPECT_EQ(without, five);
 }

@@ -33,6 +33,7 @@ enum class ContrastKind { automatic, dark, bright };                    ///< con
 enum class TeachKind { on_command, first_frame };                       ///< servo.teach
 enum class PoseSource { image, transform };                             ///< igtl.pose_source
 enum class ContourStart { automatic, seed };                            ///< contour.start
+enum class FeatureSet { five, six };                                    ///< servo.features
 
 template <class E>
 struct ChoiceNames;
@@ -55,6 +56,10 @@ struct ChoiceNames<InteractionKind> {
 template <>
 struct ChoiceNames<DropKind> {
   static constexpr std::array<const char*, 2> names{"black", "frozen"};
+};
+template <>
+struct ChoiceNames<FeatureSet> {
+  static constexpr std::array<const char*, 2> names{"five", "six"};
 };
 template <>
 struct ChoiceNames<ContourStart> {
@@ -178,8 +183,12 @@ struct ConvergenceConfig {
   double alpha_rad = 0.5 * M_PI / 180;  ///< key alpha_deg
   double area_fraction = 0.01;          ///< key area_percent
   double l1_m = 0.1e-3;                 ///< key l1_mm
+  double skew = 1e-4;                   ///< key skew: of the sixth feature ς [1] (egg: ς* = 0.0028), servo.features six
   int hold_frames = 10;
 };
+
+/** The number of features of \p set: 5 or 6. */
+inline int featureCount(FeatureSet set) { return set == FeatureSet::six ? 6 : 5; }
 
 /** Visual servoing loop parameters. */
 struct ServoConfig {
@@ -187,6 +196,9 @@ struct ServoConfig {
   /** L̂ of the law, as vpServo's interaction-matrix types: current L(s) (the paper's law) |
    *  desired L* = L(s*), constant | mean (L + L*)/2. desired and mean need model.kind ellipsoid. */
   InteractionKind interaction = InteractionKind::current;
+  /** The features of the law: five (xg, yg, α, a, l1), the paper's, one degree of freedom
+   *  left free | six, with the skew invariant ς (docs/sixth_feature.md). */
+  FeatureSet features = FeatureSet::five;
   double rate_hz = 25.0;  ///< control and image rate
   int max_iterations = 2000;
   double max_linear_speed_m_s = 10e-3;               ///< key max_linear_speed_mm_s: the screw is scaled down to it

@@ -46,7 +46,7 @@ struct ControlStep {
   Screw v = Screw::Zero();         ///< to send, after saturation; zero when the frame is held or the run stops at once
   SectionMeasurement measurement;  ///< of this frame; not measured (report not ok) when dropped
   bool measured = false;           ///< the frame was segmented (not dropped, not stale, not out of order)
-  Eigen::Matrix<double, 5, 1> error = Eigen::Matrix<double, 5, 1>::Zero();  ///< s − s*, α wrapped
+  Eigen::VectorXd error = Eigen::VectorXd::Zero(Features::size);  ///< s − s*, α wrapped (5 or 6 features)
   double cond_L = 0;
   bool saturated = false;
   bool frame_dropped = false;       ///< black, frozen or out of order: not measured, zero velocity held
@@ -92,7 +92,7 @@ class Controller {
   /** The initial circle of the seed [u, v, r] as given, or of [u, v] with its radius
    *  estimated in \p image (seedCircle()). */
   Circle teachCircle(const BScan& image, const std::vector<double>& seed_px) const;
-  bool withinTolerance(const Eigen::Matrix<double, 5, 1>& e) const;
+  bool withinTolerance(const Eigen::VectorXd& e) const;
   /** v = −λ L⁺ (s − s*) through vpServo (rows weighted to metres), saturated; zero (and the run
    *  stopped numerical_failure) when not finite. Fills c.error, c.cond_L, c.saturated. */
   Screw control(ControlStep& c);
@@ -104,6 +104,7 @@ class Controller {
   SurfaceNormalModel& model_;
   StageTimer* timer_;
   SectionTracker tracker_;
+  int count_;  ///< features of the law: 5 or 6 (servo.features)
   Teaching teaching_;
   bool taught_ = false;
   FeatureMoments s_, s_star_;

@@ -17,7 +17,8 @@ namespace usvs {
 
 /** log.csv: one row per control iteration, SI units, header first, flushed every row, so
  *  that a run killed mid-way leaves every completed iteration readable. Columns:
- *  iter, time_s, the measured features, the desired ones (_d), the velocity sent in the
+ *  iter, time_s, the measured features (xg, yg, alpha, area, l1, and skew with
+ *  servo.features six), the desired ones (_d), the velocity sent in the
  *  probe frame (vx..wz), the probe pose after the motion (tx..tuz), then the true features
  *  (_true), the Dice of the segmented region against the true section, cond(L), the number
  *  of grazing contour points, whether the velocity was saturated, the contour's
@@ -27,14 +28,16 @@ namespace usvs {
 class CsvRunLog : public ServoObserver {
  public:
   /** \throws std::runtime_error when the file cannot be written */
-  CsvRunLog(const std::string& path, const Features& s_star);
+  /** \param count features logged: 5, or 6 with the skew invariant (servo.features six) */
+  CsvRunLog(const std::string& path, const Features& s_star, int count = Features::size);
   void onIteration(const IterationRecord& r) override;
-  /** The column names, in order. */
-  static std::vector<std::string> columns();
+  /** The column names, in order, for \p count features. */
+  static std::vector<std::string> columns(int count = Features::size);
 
  private:
   std::ofstream out_;
   Features s_star_;
+  int count_;
 };
 
 /** A video of the run: each frame's B-scan with the current (green) and desired (red)

@@ -23,10 +23,10 @@ struct IterationRecord {
   int iteration = 0;
   double time_s = 0;  ///< at the frame's acquisition
   const BScan* image = nullptr;
-  const SectionMeasurement* measurement = nullptr;                          ///< null for a dropped frame
-  Eigen::Matrix<double, 5, 1> error = Eigen::Matrix<double, 5, 1>::Zero();  ///< s − s*, α wrapped
-  Screw v = Screw::Zero();                                                  ///< sent to the robot, after saturation
-  Pose pose_measured;                                                       ///< where the frame was taken
+  const SectionMeasurement* measurement = nullptr;                ///< null for a dropped frame
+  Eigen::VectorXd error = Eigen::VectorXd::Zero(Features::size);  ///< s − s*, α wrapped (5 or 6 features)
+  Screw v = Screw::Zero();                                        ///< sent to the robot, after saturation
+  Pose pose_measured;                                             ///< where the frame was taken
   Pose pose_after;  ///< after this iteration's motion, as far as the probe holder knows it
   double cond_L = 0;
   bool saturated = false;
@@ -59,7 +59,7 @@ struct RunResult {
   std::string message;
   int iterations = 0;
   int out_of_order_frames = 0;  ///< frames dropped because older than the last one
-  Eigen::Matrix<double, 5, 1> final_error = Eigen::Matrix<double, 5, 1>::Zero();
+  Eigen::VectorXd final_error = Eigen::VectorXd::Zero(Features::size);  ///< 5 or 6 features
   Pose final_pose;
   double dice_final_vs_desired = -1;  ///< true sections at the final and desired poses (−1: no truth)
   double cond_L_final = 0;            ///< cond(L) at the last measured frame

@@ -4,7 +4,8 @@
 B-scans DIR/figures/{initial,final}.png that ``usvs run`` drew (current contour green,
 desired red) and writes into DIR/figures/:
 
-- ``errors.png``: the five feature errors s - s* against time, in mm, deg and % of a*;
+- ``errors.png``: the five feature errors s - s* against time, in mm, deg and % of a*, and
+  the sixth, the skew invariant, in thousandths when the run has it (servo.features: six);
 - ``velocities.png``: the six velocity components sent to the probe, in mm/s and deg/s;
 - ``run.png``: initial and final B-scans beside both plots, the page to read first.
 """
@@ -32,25 +33,35 @@ ERRORS = [
     ("area", "a (% of a*)"),
     ("l1", "l_1 (mm)"),
 ]
+#: The sixth feature's column and label, plotted when log.csv has it (servo.features: six).
+SKEW = ("skew", "skew ς (×10⁻³)")
 LINEAR = [("vx", "v_x"), ("vy", "v_y"), ("vz", "v_z")]
 ANGULAR = [("wx", "ω_x"), ("wy", "ω_y"), ("wz", "ω_z")]
 
 
+def error_columns(log: dict[str, np.ndarray]) -> list[tuple[str, str]]:
+    """(column, label) of the features the log has: ERRORS, and SKEW with six features."""
+    return ERRORS + ([SKEW] if SKEW[0] in log else [])
+
+
 def feature_errors(log: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
-    """s - s* per feature in the units of ERRORS, α wrapped into (-90°, 90°]."""
-    e = {name: log[name] - log[name + "_d"] for name, _ in ERRORS}
-    return {
+    """s - s* per feature in the units of error_columns(), α wrapped into (-90°, 90°]."""
+    e = {name: log[name] - log[name + "_d"] for name, _ in error_columns(log)}
+    errors = {
         "xg": e["xg"] * 1e3,
         "yg": e["yg"] * 1e3,
         "alpha": np.degrees((e["alpha"] + np.pi / 2) % np.pi - np.pi / 2),
         "area": 100 * e["area"] / log["area_d"],
         "l1": e["l1"] * 1e3,
     }
+    if SKEW[0] in e:
+        errors[SKEW[0]] = e[SKEW[0]] * 1e3
+    return errors
 
 
 def plot_errors(ax: Axes, log: dict[str, np.ndarray]) -> None:
     errors = feature_errors(log)
-    for name, label in ERRORS:
+    for name, label in error_columns(log):
         ax.plot(log["time_s"], errors[name], label=label)
     ax.axhline(0.0, color="k", lw=0.5)
     ax.set_xlabel("time (s)")
