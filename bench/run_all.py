@@ -792,6 +792,15 @@ def main():
     bounds_section(rep, config, roofs, stage_runs, scaling_rows)
     if not args.no_segmentation:
         segmentation_section(rep, args)
+    rep.add(
+        "## Other benchmarks",
+        "",
+        "Each written by its own script, apart from this report: [IGTL.md](IGTL.md) (`bench/bench_igtl.py`: the "
+        "OpenIGTLink path's latency, 256² and 1024², median and p99), [VOLUMES.md](VOLUMES.md) "
+        "(`bench/bench_volumes.py`: volume files and the reconstruction of a tracked sweep), [PEERS.md](PEERS.md) "
+        "(`bench/bench_peers.py`: the contour against tuned peers on real and independent images).",
+        "",
+    )
     rep.add("The report took %.0f s to generate." % (time.time() - started))
     rep.write(args.out)
     log("wrote %s" % args.out)

@@ -1,0 +1,145 @@
+#!/usr/bin/env python3
+"""The OpenIGTLink path's latency, printed and written to bench/IGTL.md: `usvs serve` (the
+simulated scanner and robot, lock-step) and `usvs run --igtl` over loopback, each pinned to
+a core of its own, against the same loop in process (`usvs bench`), at 256² and 1024² over the
+same field of view (51.2 mm: 0.2 and 0.05 mm pixels).
+
+- reply: from the frame in usvs's hands to its command issued (the measurement and the
+  control; over OpenIGTLink, with the TRANSFORM and STRING sent), usvs's clock;
+- round trip: from the IMAGE sent to the command for it received, serve's clock: the
+  latency a scanner and robot see, the message coding and both TCP hops included.
+
+The network path's cost is the round trip less the in-process reply. Frames are counted
+from the servo's start; the loop is held from converging so that every size runs as many.
+
+    PYTHONPATH=python .venv/bin/python bench/bench_igtl.py --usvs build/usvs
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import socket
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+from typing import Any
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "bench"))
+
+from run_all import image_sets  # noqa: E402
+
+CONFIG = ROOT / "config" / "egg_simulation.yaml"
+TARGET_MS = 1.0  # what the network path may add at 256²
+
+
+def free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return int(s.getsockname()[1])
+
+
+def settings(width: int, frames: int, cache: Path) -> list[str]:
+    """--set arguments: the image size over the default field, frames servo iterations held from converging."""
+    sets = [
+        *image_sets(None, width),
+        f"servo.max_iterations={frames}",
+        f"servo.convergence.hold_frames={frames + 1}",
+        f"volume.cache_dir={cache}",
+    ]
+    return [a for s in sets for a in ("--set", s)]
+
+
+def in_process(usvs: Path, width: int, frames: int, cache: Path) -> dict[str, Any]:
+    """`usvs bench` on core 1: its reply and iteration figures [ms]."""
+    cmd = ["taskset", "-c", "1", str(usvs), "bench", str(CONFIG), "--iterations", str(frames), "--skip-build"]
+    r = subprocess.run(cmd + settings(width, frames, cache), capture_output=True, text=True, check=True)
+    return dict(json.loads(r.stdout))
+
+
+def over_igtl(usvs: Path, width: int, frames: int, cache: Path, out: Path) -> tuple[dict[str, Any], dict[str, Any]]:
+    """serve on core 0, run --igtl on core 1: serve's round trips and the run's summary."""
+    port = free_port()
+    sets = settings(width, frames, cache)
+    server = subprocess.Popen(
+        ["taskset", "-c", "0", str(usvs), "serve", str(CONFIG), "--port", str(port), *sets],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    assert server.stderr is not None
+    for line in server.stderr:
+        if "serving on port" in line:
+            break
+    else:
+        raise SystemExit(f"bench_igtl: usvs serve did not start (exit {server.wait()})")
+    run = ["taskset", "-c", "1", str(usvs), "run", str(CONFIG), "--igtl", f"127.0.0.1:{port}"]
+    subprocess.run(run + ["--out", str(out), "--no-plots", *sets], capture_output=True, text=True, timeout=600)
+    stdout, _ = server.communicate(timeout=60)
+    summary = json.loads((out / "summary.json").read_text())
+    if summary["iterations"] < frames:
+        raise SystemExit(f"bench_igtl: the run over OpenIGTLink stopped early: {summary['message']}")
+    return json.loads(stdout.strip().splitlines()[-1]), summary
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--usvs", type=Path, default=ROOT / "build" / "usvs")
+    parser.add_argument("--frames", type=int, default=600, help="servo frames per run (default 600)")
+    parser.add_argument("--out", type=Path, default=ROOT / "bench" / "IGTL.md")
+    args = parser.parse_args()
+    load = os.getloadavg()[0]
+    rows = []
+    with tempfile.TemporaryDirectory() as scratch:
+        cache = Path(scratch) / "cache"
+        for width in (256, 1024):
+            local = in_process(args.usvs, width, args.frames, cache)
+            timing, summary = over_igtl(args.usvs, width, args.frames, cache, Path(scratch) / f"run{width}")
+            reply, round_trip = local["reply"], timing["round_trip_ms"]
+            rows.append(
+                [
+                    f"{width}²",
+                    f"{local['stages']['iteration']['median_ms']:.3f}",
+                    f"{reply['median_ms']:.3f} / {reply['p99_ms']:.3f}",
+                    f"{summary['reply_ms']['median']:.3f} / {summary['reply_ms']['p99']:.3f}",
+                    f"{round_trip['median']:.3f} / {round_trip['p99']:.3f}",
+                    f"{round_trip['median'] - reply['median_ms']:.3f} / {round_trip['p99'] - reply['p99_ms']:.3f}",
+                ]
+            )
+            print(" | ".join(rows[-1]), flush=True)
+    added_256 = float(rows[0][5].split(" / ")[0])
+    header = [
+        "image",
+        "in-process iteration, median ms",
+        "in-process reply, median / p99 ms",
+        "reply over OpenIGTLink, median / p99 ms",
+        "round trip, median / p99 ms",
+        "network path adds, median / p99 ms",
+    ]
+    lines = [
+        "# OpenIGTLink latency",
+        "",
+        f"Written by `bench/bench_igtl.py --frames {args.frames}` on 2 cores, load average {load:.2f} before the run: "
+        "`usvs serve` (lock-step) on core 0 and `usvs run --igtl` on core 1 over loopback, against `usvs bench` in "
+        "process on core 1; the egg's default config at each image size over the same 51.2 mm field. *Reply*: from "
+        "the frame in usvs's hands to its command issued (over OpenIGTLink, the TRANSFORM and the STRING sent), "
+        "usvs's clock. *Round trip*: from the IMAGE sent to the command for it received, serve's clock, coding and "
+        "both TCP hops included. The network path adds the round trip less the in-process reply.",
+        "",
+        "| " + " | ".join(header) + " |",
+        "| " + " | ".join("---" for _ in header) + " |",
+        *("| " + " | ".join(r) + " |" for r in rows),
+        "",
+        f"Target: the network path adds ≤ {TARGET_MS:g} ms at 256² (median): {added_256:.3f} ms, "
+        + ("met." if added_256 <= TARGET_MS else "not met."),
+        "",
+    ]
+    args.out.write_text("\n".join(lines))
+    print("\n".join(lines))
+
+
+if __name__ == "__main__":
+    main()
