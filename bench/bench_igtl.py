@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""The OpenIGTLink path's latency, printed and written to bench/IGTL.md: `usvs serve` (the
+"""The OpenIGTLink path's latency, printed (and a section of bench/RESULTS.md, bench/run_all.py): `usvs serve` (the
 simulated scanner and robot, lock-step) and `usvs run --igtl` over loopback, each pinned to
 a core of its own, against the same loop in process (`usvs bench`), at 256² and 1024² over the
 same field of view (51.2 mm: 0.2 and 0.05 mm pixels).
@@ -85,31 +85,28 @@ def over_igtl(usvs: Path, width: int, frames: int, cache: Path, out: Path) -> tu
     return json.loads(stdout.strip().splitlines()[-1]), summary
 
 
-def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--usvs", type=Path, default=ROOT / "build" / "usvs")
-    parser.add_argument("--frames", type=int, default=600, help="servo frames per run (default 600)")
-    parser.add_argument("--out", type=Path, default=ROOT / "bench" / "IGTL.md")
-    args = parser.parse_args()
-    load = os.getloadavg()[0]
+def measure(usvs: Path, frames: int, cache: Path, scratch: Path) -> list[list[str]]:
+    """One table row per image size: the figures, formatted [ms]."""
     rows = []
-    with tempfile.TemporaryDirectory() as scratch:
-        cache = Path(scratch) / "cache"
-        for width in (256, 1024):
-            local = in_process(args.usvs, width, args.frames, cache)
-            timing, summary = over_igtl(args.usvs, width, args.frames, cache, Path(scratch) / f"run{width}")
-            reply, round_trip = local["reply"], timing["round_trip_ms"]
-            rows.append(
-                [
-                    f"{width}²",
-                    f"{local['stages']['iteration']['median_ms']:.3f}",
-                    f"{reply['median_ms']:.3f} / {reply['p99_ms']:.3f}",
-                    f"{summary['reply_ms']['median']:.3f} / {summary['reply_ms']['p99']:.3f}",
-                    f"{round_trip['median']:.3f} / {round_trip['p99']:.3f}",
-                    f"{round_trip['median'] - reply['median_ms']:.3f} / {round_trip['p99'] - reply['p99_ms']:.3f}",
-                ]
-            )
-            print(" | ".join(rows[-1]), flush=True)
+    for width in (256, 1024):
+        local = in_process(usvs, width, frames, cache)
+        timing, summary = over_igtl(usvs, width, frames, cache, scratch / f"run{width}")
+        reply, round_trip = local["reply"], timing["round_trip_ms"]
+        rows.append(
+            [
+                f"{width}²",
+                f"{local['stages']['iteration']['median_ms']:.3f}",
+                f"{reply['median_ms']:.3f} / {reply['p99_ms']:.3f}",
+                f"{summary['reply_ms']['median']:.3f} / {summary['reply_ms']['p99']:.3f}",
+                f"{round_trip['median']:.3f} / {round_trip['p99']:.3f}",
+                f"{round_trip['median'] - reply['median_ms']:.3f} / {round_trip['p99'] - reply['p99_ms']:.3f}",
+            ]
+        )
+    return rows
+
+
+def section(rows: list[list[str]], frames: int) -> list[str]:
+    """The Markdown section of bench/RESULTS.md (bench/run_all.py) from measure()'s rows."""
     added_256 = float(rows[0][5].split(" / ")[0])
     header = [
         "image",
@@ -119,15 +116,15 @@ def main() -> None:
         "round trip, median / p99 ms",
         "network path adds, median / p99 ms",
     ]
-    lines = [
-        "# OpenIGTLink latency",
+    return [
+        "## OpenIGTLink latency",
         "",
-        f"Written by `bench/bench_igtl.py --frames {args.frames}` on 2 cores, load average {load:.2f} before the run: "
-        "`usvs serve` (lock-step) on core 0 and `usvs run --igtl` on core 1 over loopback, against `usvs bench` in "
-        "process on core 1; the egg's default config at each image size over the same 51.2 mm field. *Reply*: from "
-        "the frame in usvs's hands to its command issued (over OpenIGTLink, the TRANSFORM and the STRING sent), "
-        "usvs's clock. *Round trip*: from the IMAGE sent to the command for it received, serve's clock, coding and "
-        "both TCP hops included. The network path adds the round trip less the in-process reply.",
+        f"`bench/bench_igtl.py --frames {frames}`: `usvs serve` (lock-step) on core 0 and `usvs run --igtl` on core 1 "
+        "over loopback, against `usvs bench` in process on core 1; the egg's default config at each image size over "
+        "the same 51.2 mm field. *Reply*: from the frame in usvs's hands to its command issued (over OpenIGTLink, the "
+        "TRANSFORM and the STRING sent), usvs's clock. *Round trip*: from the IMAGE sent to the command for it "
+        "received, serve's clock, coding, CRC and both TCP hops included. The network path adds the round trip less "
+        "the in-process reply.",
         "",
         "| " + " | ".join(header) + " |",
         "| " + " | ".join("---" for _ in header) + " |",
@@ -137,8 +134,17 @@ def main() -> None:
         + ("met." if added_256 <= TARGET_MS else "not met."),
         "",
     ]
-    args.out.write_text("\n".join(lines))
-    print("\n".join(lines))
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--usvs", type=Path, default=ROOT / "build" / "usvs")
+    parser.add_argument("--frames", type=int, default=600, help="servo frames per run (default 600)")
+    args = parser.parse_args()
+    print(f"load average {os.getloadavg()[0]:.2f} before the run", flush=True)
+    with tempfile.TemporaryDirectory() as scratch:
+        rows = measure(args.usvs, args.frames, Path(scratch) / "cache", Path(scratch))
+    print("\n".join(section(rows, args.frames)))
 
 
 if __name__ == "__main__":

@@ -42,6 +42,7 @@ import math
 import platform
 import subprocess
 import sys
+import tempfile
 import time
 from pathlib import Path
 from typing import Any
@@ -681,6 +682,17 @@ def bounds_section(rep, config, roofs, stage_runs, scaling_rows):
     )
 
 
+def igtl_section(rep, args):
+    sys.path.insert(0, str(Path(__file__).resolve().parent))
+    import bench_igtl
+
+    frames = 100 if args.quick else 600
+    log("OpenIGTLink latency: %d frames per run" % frames)
+    with tempfile.TemporaryDirectory() as scratch:
+        rows = bench_igtl.measure(Path(args.usvs), frames, args.cache, Path(scratch))
+    rep.add(*bench_igtl.section(rows, frames))
+
+
 def segmentation_section(rep, args):
     sys.path.insert(0, str(Path(__file__).resolve().parent))
     import bench_segmentation  # scikit-image: bench/requirements.txt
@@ -790,13 +802,13 @@ def main():
     stage_runs = stages_section(rep, args)
     scaling_rows = scaling_section(rep, args, config)
     bounds_section(rep, config, roofs, stage_runs, scaling_rows)
+    igtl_section(rep, args)
     if not args.no_segmentation:
         segmentation_section(rep, args)
     rep.add(
         "## Other benchmarks",
         "",
-        "Each written by its own script, apart from this report: [IGTL.md](IGTL.md) (`bench/bench_igtl.py`: the "
-        "OpenIGTLink path's latency, 256² and 1024², median and p99), [VOLUMES.md](VOLUMES.md) "
+        "Each written by its own script, apart from this report: [VOLUMES.md](VOLUMES.md) "
         "(`bench/bench_volumes.py`: volume files and the reconstruction of a tracked sweep), [PEERS.md](PEERS.md) "
         "(`bench/bench_peers.py`: the contour against tuned peers on real and independent images).",
         "",
