@@ -8,8 +8,6 @@
 #include <limits>
 #include <memory>
 
-#include <opencv2/imgcodecs.hpp>
-
 #include "commands.h"
 #include "usvs/Error.h"
 #include "usvs/RunLog.h"
@@ -81,13 +79,8 @@ void teach(const Config& config, const std::string& sequence, SequenceReplay& re
   replay.next(first);
   replay.rewind();
   std::string why;
-  if (!config.servo.desired_image.empty()) {
-    const BScan desired(cv::imread(config.servo.desired_image, cv::IMREAD_GRAYSCALE), config.image);
-    if (desired.pixels.rows != config.image.height || desired.pixels.cols != config.image.width)
-      throw InputError(config.source_file + ": servo.desired_image",
-                       "a readable PNG of " + std::to_string(config.image.width) + "×" +
-                           std::to_string(config.image.height) + " pixels (the sequence's frames)",
-                       config.servo.desired_image);
+  const BScan desired = readDesiredImage(config, config.image, "the sequence's frames");
+  if (!desired.pixels.empty()) {
     if (!controller.teach(desired, first.wMp, &why))
       throw InputError(config.source_file + ": servo.desired_image", "an object to learn s* from", why);
     return;
@@ -145,15 +138,7 @@ void addReplayCommand(CLI::App& app, Action& action) {
         result = servo(controller, replay, still, &log, nullptr, timer);
         frames = log.summary();
       }
-      const fs::path figures = dir / "figures";
-      const auto& desired_px = taught.measurement.contour_px;
-      cv::imwrite((figures / "desired.png").string(), drawContours(taught.image, desired_px, desired_px));
-      if (!result.initial_image.pixels.empty())
-        cv::imwrite((figures / "initial.png").string(),
-                    drawContours(result.initial_image, result.initial_contour_px, desired_px));
-      if (!result.final_image.pixels.empty())
-        cv::imwrite((figures / "final.png").string(),
-                    drawContours(result.final_image, result.final_contour_px, desired_px));
+      writeBScanFigures(dir.string(), taught, result);
 
       nlohmann::json summary = runSummary(rc, taught, result, timer);
       const auto pose = taught.pose.vector();

@@ -6,8 +6,6 @@
 #include <iostream>
 #include <memory>
 
-#include <opencv2/imgcodecs.hpp>
-
 #include "commands.h"
 #include "usvs/DataPaths.h"
 #include "usvs/Error.h"
@@ -63,15 +61,7 @@ std::pair<std::string, int> endpoint(const std::string& text, const std::string&
 /** The outputs of a run that are the same in process and over OpenIGTLink. */
 int writeOutputs(const Config& config, const fs::path& dir, const Teaching& taught, const RunResult& result,
                  const StageTimer& timer, bool no_plots) {
-  const fs::path figures = dir / "figures";
-  if (!result.initial_image.pixels.empty())
-    cv::imwrite((figures / "initial.png").string(),
-                drawContours(result.initial_image, result.initial_contour_px, taught.measurement.contour_px));
-  cv::imwrite((figures / "desired.png").string(),
-              drawContours(taught.image, taught.measurement.contour_px, taught.measurement.contour_px));
-  if (!result.final_image.pixels.empty())
-    cv::imwrite((figures / "final.png").string(),
-                drawContours(result.final_image, result.final_contour_px, taught.measurement.contour_px));
+  writeBScanFigures(dir.string(), taught, result);
   nlohmann::json summary = runSummary(config, taught, result, timer);
   std::ofstream(dir / "summary.json") << summary.dump(2) << "\n";
   if (!no_plots && !drawTimePlots(dir)) {
@@ -90,15 +80,7 @@ int runOverIgtl(const Config& config, const fs::path& dir, const std::string& ig
     throw InputError(config.source_file + ": model.kind",
                      "ellipsoid or online with --igtl (ground_truth takes the normals of the simulated object)",
                      "ground_truth");
-  BScan desired;
-  if (!config.servo.desired_image.empty()) {
-    desired = BScan(cv::imread(config.servo.desired_image, cv::IMREAD_GRAYSCALE), config.image);
-    if (desired.pixels.rows != config.image.height || desired.pixels.cols != config.image.width)
-      throw InputError(config.source_file + ": servo.desired_image",
-                       "a readable PNG of " + std::to_string(config.image.width) + "×" +
-                           std::to_string(config.image.height) + " pixels (the image section)",
-                       config.servo.desired_image);
-  }
+  const BScan desired = readDesiredImage(config, config.image, "the image section");
   const auto [host, port] = endpoint(igtl, "--igtl");
   std::string why;
   std::unique_ptr<IgtlConnection> images = IgtlConnection::connect(host, port, 10.0, &why);

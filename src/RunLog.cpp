@@ -4,6 +4,7 @@
 #include <limits>
 #include <stdexcept>
 
+#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "usvs/Error.h"
@@ -114,6 +115,16 @@ nlohmann::json runSummary(const Config& config, const Teaching& teaching, const 
   j["out_of_order_frames"] = result.out_of_order_frames;
   j["warnings"] = result.warnings;
   return j;
+}
+
+void writeBScanFigures(const std::string& dir, const Teaching& teaching, const RunResult& result) {
+  const std::string figures = dir + "/figures/";
+  const auto& desired_px = teaching.measurement.contour_px;
+  cv::imwrite(figures + "desired.png", drawContours(teaching.image, desired_px, desired_px));
+  if (!result.initial_image.pixels.empty())
+    cv::imwrite(figures + "initial.png", drawContours(result.initial_image, result.initial_contour_px, desired_px));
+  if (!result.final_image.pixels.empty())
+    cv::imwrite(figures + "final.png", drawContours(result.final_image, result.final_contour_px, desired_px));
 }
 
 cv::Point drawPoint(const Eigen::Vector2d& p) {

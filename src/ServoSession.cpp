@@ -2,7 +2,22 @@
 
 #include <chrono>
 
+#include <opencv2/imgcodecs.hpp>
+
+#include "usvs/Error.h"
+
 namespace usvs {
+
+BScan readDesiredImage(const Config& config, const ImageGeometry& image, const std::string& frames) {
+  if (config.servo.desired_image.empty()) return {};
+  BScan desired(cv::imread(config.servo.desired_image, cv::IMREAD_GRAYSCALE), image);
+  if (desired.pixels.rows != image.height || desired.pixels.cols != image.width)
+    throw InputError(config.source_file + ": servo.desired_image",
+                     "a readable PNG of " + std::to_string(image.width) + "×" + std::to_string(image.height) +
+                         " pixels (" + frames + ")",
+                     config.servo.desired_image);
+  return desired;
+}
 
 std::vector<std::string> teachingWarnings(const Teaching& teaching) {
   if (!teaching.near_singular) return {};

@@ -60,6 +60,11 @@ class RunVideo : public ServoObserver {
 nlohmann::json runSummary(const Config& config, const Teaching& teaching, const RunResult& result,
                           const StageTimer& timer);
 
+/** figures/initial.png, desired.png and final.png in \p dir: the first and the last segmented
+ *  frames of \p result with their contours (green) and the taught one (red), and the taught
+ *  B-scan with its own; a frame the run did not have is not written. */
+void writeBScanFigures(const std::string& dir, const Teaching& teaching, const RunResult& result);
+
 /** Fractional bits of the sub-pixel coordinates given to OpenCV's drawing functions
  *  (their `shift` argument): a point (u, v) [px] is drawn at (u·2^kDrawShift, v·2^kDrawShift). */
 constexpr int kDrawShift = 4;

@@ -69,6 +69,12 @@ struct RunResult {
   std::vector<std::string> warnings;
 };
 
+/** servo.desired_image, the saved desired B-scan that teaching by showing can learn s* from
+ *  instead of a frame (`usvs run --igtl`, `usvs replay`), on the image section \p image;
+ *  empty when the key is empty. \p frames names the frames it must match in the message.
+ *  \throws InputError naming the key when it is not a readable 8-bit image of that size */
+BScan readDesiredImage(const Config& config, const ImageGeometry& image, const std::string& frames);
+
 /** The warning of a near-singular desired section, when \p teaching is one. */
 std::vector<std::string> teachingWarnings(const Teaching& teaching);
 
