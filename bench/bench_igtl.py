@@ -85,27 +85,42 @@ def over_igtl(usvs: Path, width: int, frames: int, cache: Path, out: Path) -> tu
     return json.loads(stdout.strip().splitlines()[-1]), summary
 
 
-def measure(usvs: Path, frames: int, cache: Path, scratch: Path) -> list[list[str]]:
-    """One table row per image size: the figures, formatted [ms]."""
+def measure(usvs: Path, frames: int, cache: Path, scratch: Path, repeat: int = 3) -> list[list[str]]:
+    """One table row per image size: each figure the least over `repeat` rounds [ms] (another
+    process sharing a core slows a run down, never speeds one up), formatted."""
     rows = []
     for width in (256, 1024):
-        local = in_process(usvs, width, frames, cache)
-        timing, summary = over_igtl(usvs, width, frames, cache, scratch / f"run{width}")
-        reply, round_trip = local["reply"], timing["round_trip_ms"]
+        figures = []
+        for k in range(repeat):
+            local = in_process(usvs, width, frames, cache)
+            timing, summary = over_igtl(usvs, width, frames, cache, scratch / f"run{width}_{k}")
+            reply, round_trip = local["reply"], timing["round_trip_ms"]
+            figures.append(
+                [
+                    local["stages"]["iteration"]["median_ms"],
+                    reply["median_ms"],
+                    reply["p99_ms"],
+                    summary["reply_ms"]["median"],
+                    summary["reply_ms"]["p99"],
+                    round_trip["median"],
+                    round_trip["p99"],
+                ]
+            )
+        f = [min(column) for column in zip(*figures, strict=True)]
         rows.append(
             [
                 f"{width}²",
-                f"{local['stages']['iteration']['median_ms']:.3f}",
-                f"{reply['median_ms']:.3f} / {reply['p99_ms']:.3f}",
-                f"{summary['reply_ms']['median']:.3f} / {summary['reply_ms']['p99']:.3f}",
-                f"{round_trip['median']:.3f} / {round_trip['p99']:.3f}",
-                f"{round_trip['median'] - reply['median_ms']:.3f} / {round_trip['p99'] - reply['p99_ms']:.3f}",
+                f"{f[0]:.3f}",
+                f"{f[1]:.3f} / {f[2]:.3f}",
+                f"{f[3]:.3f} / {f[4]:.3f}",
+                f"{f[5]:.3f} / {f[6]:.3f}",
+                f"{f[5] - f[1]:.3f} / {f[6] - f[2]:.3f}",
             ]
         )
     return rows
 
 
-def section(rows: list[list[str]], frames: int) -> list[str]:
+def section(rows: list[list[str]], frames: int, repeat: int) -> list[str]:
     """The Markdown section of bench/RESULTS.md (bench/run_all.py) from measure()'s rows."""
     added_256 = float(rows[0][5].split(" / ")[0])
     header = [
@@ -119,8 +134,9 @@ def section(rows: list[list[str]], frames: int) -> list[str]:
     return [
         "## OpenIGTLink latency",
         "",
-        f"`bench/bench_igtl.py --frames {frames}`: `usvs serve` (lock-step) on core 0 and `usvs run --igtl` on core 1 "
-        "over loopback, against `usvs bench` in process on core 1; the egg's default config at each image size over "
+        f"`bench/bench_igtl.py --frames {frames} --repeat {repeat}`, each figure the least of the rounds: `usvs serve` "
+        "(lock-step) on core 0 and `usvs run --igtl` on core 1 over loopback, against `usvs bench` in process on core "
+        "1; the egg's default config at each image size over "
         "the same 51.2 mm field. *Reply*: from the frame in usvs's hands to its command issued (over OpenIGTLink, the "
         "TRANSFORM and the STRING sent), usvs's clock. *Round trip*: from the IMAGE sent to the command for it "
         "received, serve's clock, coding, CRC and both TCP hops included. The network path adds the round trip less "
@@ -140,11 +156,12 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--usvs", type=Path, default=ROOT / "build" / "usvs")
     parser.add_argument("--frames", type=int, default=600, help="servo frames per run (default 600)")
+    parser.add_argument("--repeat", type=int, default=3, help="rounds, each figure the least of them (default 3)")
     args = parser.parse_args()
     print(f"load average {os.getloadavg()[0]:.2f} before the run", flush=True)
     with tempfile.TemporaryDirectory() as scratch:
-        rows = measure(args.usvs, args.frames, Path(scratch) / "cache", Path(scratch))
-    print("\n".join(section(rows, args.frames)))
+        rows = measure(args.usvs, args.frames, Path(scratch) / "cache", Path(scratch), args.repeat)
+    print("\n".join(section(rows, args.frames, args.repeat)))
 
 
 if __name__ == "__main__":

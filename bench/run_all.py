@@ -686,11 +686,11 @@ def igtl_section(rep, args):
     sys.path.insert(0, str(Path(__file__).resolve().parent))
     import bench_igtl
 
-    frames = 100 if args.quick else 600
-    log("OpenIGTLink latency: %d frames per run" % frames)
+    frames, repeat = (100, 1) if args.quick else (600, 3)
+    log("OpenIGTLink latency: %d frames per run, %d round(s)" % (frames, repeat))
     with tempfile.TemporaryDirectory() as scratch:
-        rows = bench_igtl.measure(Path(args.usvs), frames, args.cache, Path(scratch))
-    rep.add(*bench_igtl.section(rows, frames))
+        rows = bench_igtl.measure(Path(args.usvs), frames, args.cache, Path(scratch), repeat)
+    rep.add(*bench_igtl.section(rows, frames, repeat))
 
 
 def segmentation_section(rep, args):
