@@ -39,11 +39,11 @@ void addFeaturesCommand(CLI::App& app, Action& action) {
       const vpHomogeneousMatrix wMp = poseArgument(*pose, config).matrix();
       Simulator simulator(config, &std::cerr);
       const BScan image = simulator.slicer().acquire(wMp);
-      SectionTracker tracker(config.contour.inPixels(config.image.pixel_m));
+      const int count = featureCount(config.servo.features);
+      SectionTracker tracker(config.contour.inPixels(config.image.pixel_m), count);
       const auto model = makeNormalModel(config.model, simulator.object());
       const SectionMeasurement m = tracker.measure(image, wMp, *model);
       nlohmann::json j;
-      const int count = featureCount(config.servo.features);
       j["feature_names"] = Features::names(count);
       j["columns"] = {"vx", "vy", "vz", "wx", "wy", "wz"};
       j["segmentation"] = {{"status", toString(m.report.status)}, {"message", m.report.message}};

@@ -40,7 +40,7 @@ Controller::Controller(const Config& config, SurfaceNormalModel& model, StageTim
     : config_(config),
       model_(model),
       timer_(timer),
-      tracker_(config.contour.inPixels(config.image.pixel_m)),
+      tracker_(config.contour.inPixels(config.image.pixel_m), featureCount(config.servo.features)),
       count_(featureCount(config.servo.features)),
       s_(count_),
       s_star_(count_),

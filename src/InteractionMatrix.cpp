@@ -189,7 +189,8 @@ Interaction interactionMatrix(const std::vector<Eigen::Vector2d>& contour, const
 }
 
 Interaction interactionMatrix(const Moments& m, const std::vector<Eigen::Vector2d>& contour,
-                              const vpHomogeneousMatrix& wMp, const SurfaceNormalModel& model, double tau) {
+                              const vpHomogeneousMatrix& wMp, const SurfaceNormalModel& model, double tau,
+                              bool skew_row) {
   if (contour.size() < 3 || !(m.m00 > 0.0))
     throw std::invalid_argument("interactionMatrix: the contour must be a polygon of positive area");
   const SurfaceSlopes slopes = surfaceSlopes(contour, wMp, model, tau);
@@ -197,7 +198,8 @@ Interaction interactionMatrix(const Moments& m, const std::vector<Eigen::Vector2
   const MomentsInteraction Lm = in_plane + outOfPlaneMomentsInteraction(contour, slopes, centralTangents(contour));
   Interaction result;
   result.L = featuresInteraction(m, Lm);
-  result.L_skew = L_skew(m, in_plane + outOfPlaneMomentsInteraction(contour, slopes, spectralTangents(contour)));
+  if (skew_row)
+    result.L_skew = L_skew(m, in_plane + outOfPlaneMomentsInteraction(contour, slopes, spectralTangents(contour)));
   result.diagnostics.contour_points = contour.size();
   result.diagnostics.grazing_points = slopes.grazing_points;
   return result;

@@ -2,8 +2,8 @@
 
 namespace usvs {
 
-SectionTracker::SectionTracker(const ContourParameters& config)
-    : config_(config), preprocessor_(config), contour_(config) {}
+SectionTracker::SectionTracker(const ContourParameters& config, int features)
+    : config_(config), preprocessor_(config), contour_(config), features_(features) {}
 
 SectionMeasurement SectionTracker::measure(const BScan& image, const vpHomogeneousMatrix& wMp,
                                            SurfaceNormalModel& model, StageTimer* timer) {
@@ -46,7 +46,8 @@ SectionMeasurement SectionTracker::measure(const BScan& image, const vpHomogeneo
   m.s = Features::of(m.moments);
   if (timer) t = timer->lap(Stage::moments, t);
   model.update(m.contour_xy, wMp);
-  m.interaction = interactionMatrix(m.moments, m.contour_xy, wMp, model);
+  m.interaction =
+      interactionMatrix(m.moments, m.contour_xy, wMp, model, kDefaultGrazingThreshold, features_ > Features::size);
   if (timer) timer->lap(Stage::interaction, t);
   return m;
 }

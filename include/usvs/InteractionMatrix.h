@@ -144,10 +144,12 @@ Interaction interactionMatrix(const std::vector<Eigen::Vector2d>& contour, const
  *  (eq. 3) and the chain rule to the features then use the moments the features s are
  *  computed from, so that L's rows are those of this s (L_xg = (−1, 0, …, yg) with the same
  *  yg); the out-of-plane contour integral still runs over the polygon \p contour.
+ *  \param skew_row false: L_skew is left zero (five features), its spectral tangents not
+ *  computed
  *  \throws std::invalid_argument when the contour has fewer than 3 points or m has no area. */
 Interaction interactionMatrix(const Moments& m, const std::vector<Eigen::Vector2d>& contour,
                               const vpHomogeneousMatrix& wMp, const SurfaceNormalModel& model,
-                              double tau = kDefaultGrazingThreshold);
+                              double tau = kDefaultGrazingThreshold, bool skew_row = true);
 
 /** The rows of the first \p count (5 or 6) features: L, then L_skew for 6. */
 Eigen::MatrixXd featureRows(const Interaction& interaction, int count);

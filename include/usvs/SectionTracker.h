@@ -35,7 +35,8 @@ struct SectionMeasurement {
 /** Segments the object's section frame after frame and measures s and L. */
 class SectionTracker {
  public:
-  explicit SectionTracker(const ContourParameters& config);
+  /** \param features 5, or 6 for the skew invariant's row too (servo.features) */
+  explicit SectionTracker(const ContourParameters& config, int features = Features::size);
 
   /** Measures the section in \p image taken at probe pose \p wMp. The first call (and the
    *  first after reset()) starts cold from the automatic initial circle (or the circle of
@@ -63,6 +64,7 @@ class SectionTracker {
   ContourParameters config_;
   Preprocessor preprocessor_;
   PolarContour contour_;
+  int features_;  ///< 5 or 6 (servo.features): whether L_skew is computed
   bool tracking_ = false;
   std::optional<Circle> start_;  ///< the seed of the next cold start, when given
 };
