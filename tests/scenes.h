@@ -7,12 +7,14 @@
 #include <filesystem>
 #include <map>
 #include <memory>
+#include <sstream>
 #include <string>
 
 #include <opencv2/imgproc.hpp>
 
 #include "usvs/BScan.h"
 #include "usvs/Config.h"
+#include "usvs/Pose.h"
 #include "usvs/Simulator.h"
 
 namespace usvs::test {
@@ -51,6 +53,15 @@ inline BScan noisyDisc(int inside, int outside, double radius_px, std::uint64_t 
   f += noise;
   f.convertTo(img, CV_8U);
   return BScan(img, g);
+}
+
+/** A failing random case's pose, for the test's message. */
+inline std::string poseText(const vpHomogeneousMatrix& wMp) {
+  const auto p = Pose::fromMatrix(wMp).vector();
+  std::ostringstream os;
+  os << "wMp (t [m], θu [rad]) = (" << p[0] << ", " << p[1] << ", " << p[2] << ", " << p[3] << ", " << p[4] << ", "
+     << p[5] << ")";
+  return os.str();
 }
 
 }  // namespace usvs::test

@@ -15,6 +15,7 @@
 #include <Eigen/Geometry>
 #include <Eigen/LU>
 
+#include "scenes.h"
 #include "usvs/Ellipsoid.h"
 #include "usvs/InteractionMatrix.h"
 #include "usvs/Pose.h"
@@ -38,14 +39,6 @@ std::vector<Eigen::Vector2d> polygonOf(const Ellipse& e, int n = kContourPoints)
 Ellipsoid paperEllipsoid() {
   const Eigen::Matrix3d wRo = toEigen(vpRotationMatrix(vpThetaUVector(0.1, -0.2, 0.3)));
   return Ellipsoid({0.0, 0.040, 0.0}, {0.020, 0.012, 0.010}, wRo);
-}
-
-std::string poseText(const vpHomogeneousMatrix& wMp) {
-  const auto p = Pose::fromMatrix(wMp).vector();
-  std::ostringstream os;
-  os << "wMp (t [m], θu [rad]) = (" << p[0] << ", " << p[1] << ", " << p[2] << ", " << p[3] << ", " << p[4] << ", "
-     << p[5] << ")";
-  return os.str();
 }
 
 /** A random probe pose whose image plane cuts \p object through a random point inside
@@ -72,7 +65,7 @@ vpHomogeneousMatrix randomCuttingPose(std::mt19937& rng, const Ellipsoid& object
 /** The closed-form features of the section at wMp; asserts the plane cuts. */
 Eigen::Matrix<double, 5, 1> sectionFeatures(const Ellipsoid& object, const vpHomogeneousMatrix& wMp) {
   const auto section = object.section(wMp);
-  EXPECT_TRUE(section.has_value()) << poseText(wMp);
+  EXPECT_TRUE(section.has_value()) << test::poseText(wMp);
   return section ? Features::of(section->moments()).vector() : Eigen::Matrix<double, 5, 1>::Zero();
 }
 
@@ -140,8 +133,8 @@ TEST(InteractionMatrix, EqualsFiniteDifferenceOfExactSections) {
     const Eigen::Matrix<double, 5, 1> err = rowRelativeError(analytic.L, L_fd);
     worst = std::max(worst, err.maxCoeff());
     worst_entry = std::max(worst_entry, significantEntryRelativeError(analytic.L, L_fd));
-    EXPECT_EQ(analytic.diagnostics.grazing_points, 0u) << poseText(wMp);
-    EXPECT_LE(err.maxCoeff(), 1e-4) << poseText(wMp) << "\nrow errors " << err.transpose() << "\nL\n"
+    EXPECT_EQ(analytic.diagnostics.grazing_points, 0u) << test::poseText(wMp);
+    EXPECT_LE(err.maxCoeff(), 1e-4) << test::poseText(wMp) << "\nrow errors " << err.transpose() << "\nL\n"
                                     << analytic.L << "\nL_fd\n"
                                     << L_fd;
   }
@@ -158,7 +151,7 @@ TEST(InteractionMatrix, InPlaneBlockIsEquation3) {
     const FeaturesInteraction L = interactionMatrix(contour, wMp, model).L;
     const Features s = Features::of(Moments::ofPolygon(contour));
     const double tol = 1e-12;
-    SCOPED_TRACE(poseText(wMp));
+    SCOPED_TRACE(test::poseText(wMp));
     EXPECT_NEAR(L(0, 0), -1.0, tol);
     EXPECT_NEAR(L(0, 1), 0.0, tol);
     EXPECT_NEAR(L(0, 5), s.yg, tol);
@@ -220,11 +213,11 @@ TEST(InteractionMatrix, WrongModelKeepsTheSignPattern) {
   int compared = 0;
   for (const vpHomogeneousMatrix& wMp : paperLikePoses(object.center(), 8, 11u)) {
     const auto section = object.section(wMp);
-    ASSERT_TRUE(section.has_value()) << poseText(wMp);
+    ASSERT_TRUE(section.has_value()) << test::poseText(wMp);
     const std::vector<Eigen::Vector2d> contour = polygonOf(*section);
     const FeaturesInteraction L_true = interactionMatrix(contour, wMp, EllipsoidNormalModel(object)).L;
     const FeaturesInteraction L_wrong = interactionMatrix(contour, wMp, EllipsoidNormalModel(wrong)).L;
-    ASSERT_TRUE(L_wrong.allFinite()) << poseText(wMp);
+    ASSERT_TRUE(L_wrong.allFinite()) << test::poseText(wMp);
     for (int r = 0; r < 5; ++r) {
       // "Clearly nonzero": at least 30 % of the row's largest entry (rotation columns scaled by ℓ).
       // Not α's out-of-plane entries: parallel sections of an ellipsoid are homothetic, so α
@@ -237,7 +230,7 @@ TEST(InteractionMatrix, WrongModelKeepsTheSignPattern) {
         if (std::abs(scaled(c)) < 0.3 * big || (r == 2 && c >= 2 && c <= 4)) continue;
         ++compared;
         EXPECT_EQ(std::signbit(L_true(r, c)), std::signbit(L_wrong(r, c)))
-            << poseText(wMp) << " entry (" << r << ", " << c << ")\nL_true\n"
+            << test::poseText(wMp) << " entry (" << r << ", " << c << ")\nL_true\n"
             << L_true << "\nL_wrong\n"
             << L_wrong;
       }

@@ -16,6 +16,7 @@
 #include <Eigen/Geometry>
 #include <Eigen/SVD>
 
+#include "scenes.h"
 #include "usvs/Ellipsoid.h"
 #include "usvs/GroundTruth.h"
 #include "usvs/InteractionMatrix.h"
@@ -38,14 +39,6 @@ constexpr int kFeatureRays = 1024, kContourRays = 16384;
 /** The snake's contour samples (contour.samples of the shipped configs). */
 constexpr int kSnakeSamples = 64;
 constexpr double kMarchStep = 2.5e-4, kMaxRadius = 0.05;
-
-std::string poseText(const vpHomogeneousMatrix& wMp) {
-  const auto p = Pose::fromMatrix(wMp).vector();
-  std::ostringstream os;
-  os << "wMp (t [m], θu [rad]) = (" << p[0] << ", " << p[1] << ", " << p[2] << ", " << p[3] << ", " << p[4] << ", "
-     << p[5] << ")";
-  return os.str();
-}
 
 /** The section of \p object by the image plane of \p wMp, exact to rounding: rays from the
  *  in-plane point c nearest to the object's centre, each crossing of F = 0 bracketed by
@@ -117,7 +110,7 @@ SixRows finiteDifferenceL(const ObjectShape& object, const vpHomogeneousMatrix& 
     const auto plus = exactSection(object, wMp * vpExponentialMap::direct(v, 1.0), kFeatureRays);
     v[i] = -delta;
     const auto minus = exactSection(object, wMp * vpExponentialMap::direct(v, 1.0), kFeatureRays);
-    EXPECT_TRUE(plus && minus) << poseText(wMp);
+    EXPECT_TRUE(plus && minus) << test::poseText(wMp);
     if (!plus || !minus) return SixRows::Constant(std::nan(""));
     SixFeatures ds = sixFeatures(plus->moments) - sixFeatures(minus->moments);
     ds(2) = wrapAlpha(ds(2));
@@ -191,13 +184,13 @@ FiniteDifferenceResult compareWithFiniteDifferences(const ObjectShape& object, c
     if (analytic.diagnostics.grazing_points > 0) continue;
     const SixRows L_fd = finiteDifferenceL(object, wMp);
     const SixFeatures err = rowRelativeError(sixRows(analytic), L_fd);
-    EXPECT_LE(err.maxCoeff(), 1e-4) << poseText(wMp) << "\nrow errors " << err.transpose() << "\nL\n"
+    EXPECT_LE(err.maxCoeff(), 1e-4) << test::poseText(wMp) << "\nrow errors " << err.transpose() << "\nL\n"
                                     << sixRows(analytic) << "\nL_fd\n"
                                     << L_fd;
     // ς is invariant to the in-plane motions: its row has no vx, vy, ωz terms.
     EXPECT_LE(std::abs(analytic.L_skew(0)) + std::abs(analytic.L_skew(1)) + kLength * std::abs(analytic.L_skew(5)),
               1e-8 * analytic.L_skew.norm())
-        << poseText(wMp) << "\nL_skew " << analytic.L_skew;
+        << test::poseText(wMp) << "\nL_skew " << analytic.L_skew;
     // What the loop has: L from the snake's 64 samples of the same curve, exact moments.
     std::vector<Eigen::Vector2d> snake;
     for (int k = 0; k < kContourRays; k += kContourRays / kSnakeSamples) snake.push_back(section->contour[k]);
@@ -205,7 +198,7 @@ FiniteDifferenceResult compareWithFiniteDifferences(const ObjectShape& object, c
         rowRelativeError(sixRows(interactionMatrix(section->moments, snake, wMp, normals)), L_fd);
     // Its spectral tangents are exact for the snake's curve; here the curve is not a
     // trigonometric polynomial, and still the 64-sample skew row is within 1e-4.
-    EXPECT_LE(snake_err(5), 1e-4) << poseText(wMp) << "\nrow errors with 64 samples " << snake_err.transpose();
+    EXPECT_LE(snake_err(5), 1e-4) << test::poseText(wMp) << "\nrow errors with 64 samples " << snake_err.transpose();
     result.worst_snake_error = std::max(result.worst_snake_error, snake_err.head<5>().maxCoeff());
     result.worst_snake_skew_error = std::max(result.worst_snake_skew_error, snake_err(5));
     result.worst_row_error = std::max(result.worst_row_error, err.maxCoeff());
@@ -264,21 +257,21 @@ TEST(SixthFeature, OnTheEllipsoidTheRowVanishesAndSixRowsHaveRankFive) {
     std::vector<Eigen::Vector2d> contour;
     for (int k = 0; k < 2000; ++k) contour.push_back(section->point(2 * M_PI * k / 2000));
     const Moments m = section->moments();
-    EXPECT_NEAR(skewInvariant(m), 0.0, 1e-9) << poseText(wMp);
+    EXPECT_NEAR(skewInvariant(m), 0.0, 1e-9) << test::poseText(wMp);
     const Interaction analytic = interactionMatrix(m, contour, wMp, model);
     // Absolute: |L_ς D| against the scale 1/ℓ of a row of a dimensionless feature.
     Eigen::Matrix<double, 6, 1> d;
     d << 1, 1, 1, 1 / kLength, 1 / kLength, 1 / kLength;
     const double row = (analytic.L_skew * d.asDiagonal()).norm() * kLength;
-    EXPECT_LE(row, 1e-6) << poseText(wMp) << "\nL_skew " << analytic.L_skew;
+    EXPECT_LE(row, 1e-6) << test::poseText(wMp) << "\nL_skew " << analytic.L_skew;
     worst_row = std::max(worst_row, row);
     // Rank 5: the six rows, each scaled to unit norm where it is not zero.
     SixRows L = sixRows(analytic) * d.asDiagonal();
     for (int r = 0; r < 5; ++r) L.row(r).normalize();
     const Eigen::JacobiSVD<Eigen::MatrixXd> svd{Eigen::MatrixXd(L)};
     const auto& sv = svd.singularValues();
-    EXPECT_GT(sv(4) / sv(0), 1e-4) << poseText(wMp);
-    EXPECT_LE(sv(5) / sv(0), 1e-6) << poseText(wMp);
+    EXPECT_GT(sv(4) / sv(0), 1e-4) << test::poseText(wMp);
+    EXPECT_LE(sv(5) / sv(0), 1e-6) << test::poseText(wMp);
     worst_ratio = std::max(worst_ratio, sv(5) / sv(0));
     ++poses;
   }
