@@ -179,24 +179,38 @@ def teach_and_start(server: pyigtl.OpenIGTLinkServer, frame: pyigtl.ImageMessage
     server.send_message(pyigtl.StringMessage("start", device_name="UsvsControl"))
 
 
-def test_a_pyigtl_server_plays_frames_lock_step_and_records_the_commands(usvs, tmp_path):
-    port = free_port()
-    server = pyigtl.OpenIGTLinkServer(port=port, local_server=True)
-    run = start_igtl_run(
-        port, tmp_path / "out", "--set", "igtl.max_frame_age_ms=30000"
-    )  # a frame takes a `usvs slice` here
+def play_lock_step(
+    usvs: Callable[..., cli.UsvsResult],
+    folder: Path,
+    server: pyigtl.OpenIGTLinkServer,
+    run: subprocess.Popen[str],
+    times: list[float],
+) -> tuple[list[tuple[np.ndarray, np.ndarray, dict]], int]:
+    """Teaches at probe.desired, then from probe.initial sends a B-scan at each time stamp, each
+    at the target pose usvs answered the last with; stops the server. Returns (pose, target,
+    command) per frame and the run's exit status."""
     commands = []
     try:
-        teach_and_start(server, sliced_frame(usvs, tmp_path, config_pose("desired"), 0, 1))
+        teach_and_start(server, sliced_frame(usvs, folder, config_pose("desired"), 0, 1))
         wMp = config_pose("initial")
-        for k in range(1, 5):
-            server.send_message(sliced_frame(usvs, tmp_path, wMp, k, 1 + k * DT_S))
+        for k, timestamp_s in enumerate(times, start=1):
+            server.send_message(sliced_frame(usvs, folder, wMp, k, timestamp_s))
             target, command = answer(server)
             commands.append((wMp, target, command))
             wMp = target
     finally:
         server.stop()
         status = run.wait(WAIT_S)
+    return commands, status
+
+
+def test_a_pyigtl_server_plays_frames_lock_step_and_records_the_commands(usvs, tmp_path):
+    port = free_port()
+    server = pyigtl.OpenIGTLinkServer(port=port, local_server=True)
+    run = start_igtl_run(
+        port, tmp_path / "out", "--set", "igtl.max_frame_age_ms=30000"
+    )  # a frame takes a `usvs slice` here
+    commands, status = play_lock_step(usvs, tmp_path, server, run, [1 + k * DT_S for k in range(1, 5)])
     assert [c["iteration"] for _, _, c in commands] == [0, 1, 2, 3]
     for pose, target, c in commands:
         assert c["state"] == "servoing" and c["status"] == "running"
@@ -218,18 +232,7 @@ def test_a_frame_older_than_the_last_is_dropped_with_zero_velocity_and_counted(u
     server = pyigtl.OpenIGTLinkServer(port=port, local_server=True)
     run = start_igtl_run(port, tmp_path / "out", "--set", "igtl.max_frame_age_ms=30000")
     times = [1 + DT_S, 1 + 0.5 * DT_S, 1 + 3 * DT_S]  # the second frame was taken before the first
-    commands = []
-    try:
-        teach_and_start(server, sliced_frame(usvs, tmp_path, config_pose("desired"), 0, 1))
-        wMp = config_pose("initial")
-        for k, timestamp_s in enumerate(times, start=1):
-            server.send_message(sliced_frame(usvs, tmp_path, wMp, k, timestamp_s))
-            target, command = answer(server)
-            commands.append((wMp, target, command))
-            wMp = target
-    finally:
-        server.stop()
-        status = run.wait(WAIT_S)
+    commands, status = play_lock_step(usvs, tmp_path, server, run, times)
     assert [c["iteration"] for _, _, c in commands] == [0, 1, 2]
     assert all(c["state"] == "servoing" and c["status"] == "running" for _, _, c in commands)
     (_, _, first), (pose, target, late), (_, _, after) = commands
