@@ -42,7 +42,7 @@ def test_table_counts_successes_with_each_scenes_rule(tmp_path):
     # The egg needs Dice >= 0.98: one success; the heart only needs convergence: two.
     assert "1/3 = 33.3 %" in egg and "1 object_lost" in egg and "1 Dice < 0.98" in egg
     assert "2/3 = 66.7 %" in heart and "no model: online normals" in heart
-    assert "15.0 s" in egg  # median convergence time of the converged runs
+    assert "| 15.0 / 20.0 s |" in egg  # median convergence time of the converged runs
     assert not any(line.startswith("| ellipsoid |") for line in lines)  # a cell that has not run
     assert "commit abc123" in text
 
@@ -53,10 +53,10 @@ def test_table_names_each_cells_commit(tmp_path):
         write_rows(campaigns.cell_dir(tmp_path, scene, model) / "runs.csv", runs)
     cells = [("egg_simulation", "own"), ("egg_simulation", "online"), ("heart_exvivo", "online")]
     assert "Measured with usvs at commit abc123." in campaigns.table(tmp_path, cells, "abc123")
-    campaigns.record_commit(tmp_path, "egg_simulation", "online", "def456")
-    campaigns.record_commit(tmp_path, "heart_exvivo", "online", "def456")
-    campaigns.record_commit(tmp_path, "heart_exvivo", "online", "0a1b2c")  # resumed by another build
-    campaigns.record_commit(tmp_path, "heart_exvivo", "online", "0a1b2c")  # recorded once
+    campaigns.record_commit(tmp_path, campaigns.Cell("egg_simulation", "online"), "def456")
+    campaigns.record_commit(tmp_path, campaigns.Cell("heart_exvivo", "online"), "def456")
+    campaigns.record_commit(tmp_path, campaigns.Cell("heart_exvivo", "online"), "0a1b2c")  # resumed by another build
+    campaigns.record_commit(tmp_path, campaigns.Cell("heart_exvivo", "online"), "0a1b2c")  # recorded once
     text = campaigns.table(tmp_path, cells, "abc123")
     assert (
         "Measured with usvs at commit abc123 (egg own); def456 (egg online); def456 + 0a1b2c (lobed heart online)."
@@ -64,8 +64,10 @@ def test_table_names_each_cells_commit(tmp_path):
 
 
 def test_cells_share_the_seed_and_differ_only_in_the_model(tmp_path):
-    own = campaigns.sweep_args("egg_simulation", "own", 5, 7, tmp_path, ["--workers", "1"], tmp_path)
-    wrong = campaigns.sweep_args("egg_simulation", "wrong", 5, 7, tmp_path, ["--workers", "1"], tmp_path)
+    own = campaigns.sweep_args(campaigns.Cell("egg_simulation", "own"), 5, 7, tmp_path, ["--workers", "1"], tmp_path)
+    wrong = campaigns.sweep_args(
+        campaigns.Cell("egg_simulation", "wrong"), 5, 7, tmp_path, ["--workers", "1"], tmp_path
+    )
     executor = ["--workers", "1"]
     assert own[-2:] == wrong[-2:] == executor
     out = own.index("--out") + 1
@@ -78,7 +80,64 @@ def test_cells_share_the_seed_and_differ_only_in_the_model(tmp_path):
     assert own[own.index("--seed") + 1] == wrong[wrong.index("--seed") + 1] == "7"
 
 
-@pytest.mark.parametrize("only", ["egg_simulation:exact", "liver:own", "egg_simulation"])
+def test_six_feature_cells_differ_from_five_only_in_the_features_and_the_folder(tmp_path):
+    five = campaigns.sweep_args(campaigns.Cell("heart_exvivo", "wrong"), 5, 7, tmp_path, ["--workers", "1"], tmp_path)
+    six = campaigns.sweep_args(
+        campaigns.Cell("heart_exvivo", "wrong", "six"), 5, 7, tmp_path, ["--workers", "1"], tmp_path
+    )
+    out = five.index("--out") + 1
+    assert six[out] == str(tmp_path / "heart_exvivo" / "wrong_six")
+    del five[out], six[out]
+    assert six == five[:-2] + ["--set", "servo.features=six"] + five[-2:]
+
+
+def test_only_takes_each_feature_set_or_the_one_named():
+    both = campaigns._cells("egg_simulation:own,heart_exvivo:online:six", ["five", "six"])
+    assert both == [
+        ("egg_simulation", "own", "five"),
+        ("egg_simulation", "own", "six"),
+        ("heart_exvivo", "online", "six"),
+    ]
+    assert len(campaigns._cells(None, ["six"])) == len(campaigns.SCENES) * len(campaigns.MODELS)
+
+
+def pose_row(status, dice, pose_mm, pose_deg):
+    return {**row(status, dice, 10.0), "final_pose_error_mm": str(pose_mm), "final_pose_error_deg": str(pose_deg)}
+
+
+def test_table_counts_the_runs_at_the_learned_plane(tmp_path):
+    runs = [
+        pose_row("converged", 0.99, 0.4, 0.3),  # at the plane
+        pose_row("converged", 0.99, 1.5, 0.3),  # too far
+        pose_row("converged", 0.99, 0.4, 1.2),  # turned too much
+        pose_row("converged", 0.95, 0.4, 0.3),  # the heart's success, but not its plane: Dice < 0.98
+        pose_row("max_iterations", 0.99, 0.1, 0.1),  # never converged
+    ]
+    write_rows(campaigns.cell_dir(tmp_path, "heart_exvivo", "own", "six") / "runs.csv", runs)
+    text = campaigns.table(tmp_path, [("heart_exvivo", "own", "six")], "abc123")
+    heart = next(line for line in text.splitlines() if line.startswith("| lobed heart |"))
+    cells = [c.strip() for c in heart.split("|")]
+    assert cells[3] == "six" and cells[4] == "4/5 = 80.0 %" and cells[5] == "1/5 = 20.0 %"
+    assert cells[6] == "0.40 / 1.50 mm, 0.30 / 1.20°"
+
+
+def test_campaigns_from_before_the_pose_errors_are_tabulated_without_them(tmp_path):
+    path = campaigns.cell_dir(tmp_path, "egg_simulation", "own") / "runs.csv"
+    path.parent.mkdir(parents=True)
+    with path.open("w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=sweep.FORMER_COLUMNS, restval="")
+        w.writeheader()
+        w.writerow(row("converged", 0.99, 10.0))
+    line = next(x for x in campaigns.table(tmp_path, [("egg_simulation", "own")], "abc").splitlines() if "| egg |" in x)
+    assert "| 1/1 = 100.0 % | — | — |" in line
+    with pytest.raises(sweep.UsageError, match="header differs"):
+        sweep.read_rows(path, extending=True)
+
+
+@pytest.mark.parametrize(
+    "only",
+    ["egg_simulation:exact", "liver:own", "egg_simulation", "egg_simulation:own:seven", "heart_exvivo:own:six:x"],
+)
 def test_bad_cells_exit_2(only, tmp_path):
     r = subprocess.run(
         [sys.executable, "-m", "usvs_tools.campaigns", "--out", str(tmp_path), "--only", only],

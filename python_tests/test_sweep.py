@@ -5,16 +5,19 @@ exit status 2 on bad arguments. Short runs (max_iterations lowered, higher gains
 from __future__ import annotations
 
 import csv
+import math
 import shutil
 import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 import yaml
 
 from conftest import DEFAULT_CONFIG
-from usvs_tools.sweep import COLUMNS
+from usvs_tools.poses import rotation_from_thetau, thetau_from_rotation
+from usvs_tools.sweep import COLUMNS, pose_error
 
 RUNS = 6
 #: Columns that say where and how long a run ran, not what it computed.
@@ -87,6 +90,17 @@ def test_one_row_per_run_with_every_column(campaign):
         assert 0 < int(row["iterations"]) <= 300 and 0 <= float(row["dice_final_vs_desired"]) <= 1
         assert {"summary.json", "log.csv"} <= {p.name for p in (campaign / "runs" / run_id).iterdir()}
     assert any(row["status"] == "converged" for row in rows.values())
+
+
+def test_pose_error_is_the_distance_and_the_angle_between_the_poses():
+    turned = [0, 0, 0, math.radians(30), 0, 0]
+    # wRf = wRd · R_y(2°): the angle between them is 2°, whatever wRd is.
+    c, s = math.cos(math.radians(2)), math.sin(math.radians(2))
+    wRf = rotation_from_thetau(np.array(turned[3:])) @ np.array([[c, 0, s], [0, 1, 0], [-s, 0, c]])
+    final = [3e-3, 4e-3, 0, *thetau_from_rotation(wRf)]
+    mm, deg = pose_error(final, turned)
+    assert mm == pytest.approx(5, abs=1e-12) and deg == pytest.approx(2, abs=1e-9)
+    assert pose_error(turned, turned) == (0, 0)
 
 
 def test_figures_written(campaign):

@@ -3,18 +3,24 @@ for every shipped scene, each with the exact normals, the config's own model, a 
 and no model.
 
 ``python -m usvs_tools.campaigns --out DIR [--runs 200] [--seed 7] [--workers N |
---scheduler ADDRESS] [--only egg_simulation:wrong,...] [--config-dir DIR]`` runs, for each cell of
-:data:`SCENES` × :data:`MODELS`, the campaign ``DIR/<scene>/<model>`` (resumable, as every
-sweep), then writes ``DIR/table.md``: per cell the runs, the successes, the convergence time
-and the final Dice, and the commit each cell's binary was built from (``--commit``, kept in
-the cell's ``commit.txt``). Every cell of one scene draws the same initial poses (the draws of a
-run depend on (seed, run index) only, in separate streams for the start and the model
-error), so the models are compared on the same starts.
+--scheduler ADDRESS] [--only egg_simulation:wrong,...] [--features five,six] [--config-dir DIR]``
+runs, for each cell of :data:`SCENES` × :data:`MODELS` × :data:`FEATURES`, the campaign
+``DIR/<scene>/<model>`` (five features) or ``DIR/<scene>/<model>_six`` (resumable, as every
+sweep), then writes ``DIR/table.md``: per cell the runs, the successes, the runs that end at
+the learned plane, the final pose error, the convergence time and the final Dice, and the
+commit each cell's binary was built from (``--commit``, kept in the cell's ``commit.txt``).
+Every cell of one scene draws the same initial poses (the draws of a run depend on (seed, run
+index) only, in separate streams for the start and the model error), so the models and the
+feature sets are compared on the same starts.
 
 A run succeeds when it converges and, for the egg and the ellipsoid, its final true section
 overlaps the desired one with Dice ≥ 0.98. The lobed heart is not symmetric about the
 probe's unconstrained sixth degree of freedom, so the five features can be met by sections
 of another shape: for it a converged run succeeds, and its final Dice is reported.
+
+A run ends at the learned plane when it succeeds and its final pose is within
+:data:`PLANE_MM` and :data:`PLANE_DEG` of ``probe.desired`` with a final Dice of at least
+:data:`sweep.SUCCESS_DICE` (issue 19's criterion for six features).
 
 Exit status: 0 every run of every cell has its row; 1 some runs raised (run again to retry
 them); 2 bad arguments.
@@ -23,12 +29,17 @@ them); 2 bad arguments.
 from __future__ import annotations
 
 import argparse
+import math
 import os
 import subprocess
 import sys
 from collections import Counter
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import NamedTuple
+
+import numpy as np
 
 from usvs_tools import sweep
 from usvs_tools.cli import SOURCE_ROOT
@@ -63,13 +74,44 @@ MODELS = {
 }
 
 
-def cell_dir(out: Path, scene: str, model: str) -> Path:
-    return out / scene / model
+#: The feature sets: their ``--set`` and the suffix of their cells' folders.
+FEATURES = {"five": ((), ""), "six": (("--set", "servo.features=six"), "_six")}
+#: A run ends at the learned plane within this distance [mm] and angle [deg] of probe.desired.
+PLANE_MM = 1.0
+PLANE_DEG = 1.0
+
+
+class Cell(NamedTuple):
+    scene: str
+    model: str
+    features: str = "five"
+
+
+def cell_dir(out: Path, scene: str, model: str, features: str = "five") -> Path:
+    return out / scene / (model + FEATURES[features][1])
+
+
+def at_plane(row: dict[str, str], min_dice: float) -> bool:
+    """Succeeded, with the final pose within PLANE_MM and PLANE_DEG of probe.desired and the
+    final section on the desired one (Dice ≥ SUCCESS_DICE)."""
+    return (
+        sweep.succeeded(row, max(min_dice, sweep.SUCCESS_DICE))
+        and sweep._float(row["final_pose_error_mm"]) <= PLANE_MM
+        and sweep._float(row["final_pose_error_deg"]) <= PLANE_DEG
+    )
+
+
+def _median_p90(values: list[float], digits: int = 2) -> str:
+    """ "median / p90" of ``values`` (p90: the value at rank ⌊0.9 n⌋ of the sorted values)."""
+    ordered = sorted(v for v in values if not math.isnan(v))
+    if not ordered:
+        return "—"
+    p90 = ordered[min(len(ordered) - 1, int(0.9 * len(ordered)))]
+    return f"{float(np.median(ordered)):.{digits}f} / {p90:.{digits}f}"
 
 
 def sweep_args(
-    scene: str,
-    model: str,
+    cell: Cell,
     runs: int,
     seed: int,
     out: Path,
@@ -78,7 +120,7 @@ def sweep_args(
     config_dir: Path = SOURCE_ROOT / "config",
 ) -> list[str]:
     """The ``usvs_tools.sweep`` command line of one cell."""
-    s = SCENES[scene]
+    s = SCENES[cell.scene]
     return [
         str(config_dir / s.config),
         "--runs",
@@ -86,35 +128,43 @@ def sweep_args(
         "--seed",
         str(seed),
         "--out",
-        str(cell_dir(out, scene, model)),
+        str(cell_dir(out, *cell)),
         "--min-dice",
         str(s.min_dice),
         "--no-keep-logs",
         "--set",
         f"volume.cache_dir={cache_dir}",
-        *MODELS[model].args,
+        *MODELS[cell.model].args,
+        *FEATURES[cell.features][0],
         *executor_args,
     ]
 
 
-def cell_row(scene: str, model: str, rows: list[dict[str, str]]) -> str:
-    """One markdown row: scene, normals, successes, median / p90 convergence time, median Dice,
-    and how the failures ended."""
-    s = SCENES[scene]
+def cell_row(cell: Cell, rows: list[dict[str, str]]) -> str:
+    """One markdown row: scene, normals, features, successes, runs at the learned plane, median
+    / p90 final pose error and convergence time, median Dice, and how the failures ended."""
+    s = SCENES[cell.scene]
     stats = sweep.campaign_stats(rows, s.min_dice)
-    times = sorted(float(r["converged_time_s"]) for r in rows if r["status"] == "converged")
-    p90 = times[min(len(times) - 1, int(0.9 * len(times)))] if times else float("nan")
+    times = [float(r["converged_time_s"]) for r in rows if r["status"] == "converged"]
     failures = Counter(
         r["status"] if r["status"] != "converged" else f"Dice < {s.min_dice}"
         for r in rows
         if not sweep.succeeded(r, s.min_dice)
     )
     failed = ", ".join(f"{n} {status}" for status, n in failures.most_common()) or "none"
-    normals = s.own_model if model == "own" else MODELS[model].label
+    normals = s.own_model if cell.model == "own" else MODELS[cell.model].label
     rate = 100 * stats["success_rate"]
+    if any(r["final_pose_error_mm"] for r in rows):
+        plane = sum(at_plane(r, s.min_dice) for r in rows)
+        at = f"{plane}/{len(rows)} = {100 * plane / len(rows):.1f} %"
+        mm = _median_p90([sweep._float(r["final_pose_error_mm"]) for r in rows])
+        deg = _median_p90([sweep._float(r["final_pose_error_deg"]) for r in rows])
+        pose = f"{mm} mm, {deg}°"
+    else:
+        at, pose = "—", "—"
     return (
-        f"| {s.label} | {normals} | {stats['successes']}/{stats['runs']} = {rate:.1f} % | "
-        f"{stats['median_converged_time_s']:.1f} s / {p90:.1f} s | {stats['median_dice']:.3f} | {failed} |"
+        f"| {s.label} | {normals} | {cell.features} | {stats['successes']}/{stats['runs']} = {rate:.1f} % | {at} | "
+        f"{pose} | {_median_p90(times, 1)} s | {stats['median_dice']:.3f} | {failed} |"
     )
 
 
@@ -122,34 +172,39 @@ def cell_row(scene: str, model: str, rows: list[dict[str, str]]) -> str:
 COMMIT_FILE = "commit.txt"
 
 
-def record_commit(out: Path, scene: str, model: str, commit: str) -> None:
+def record_commit(out: Path, cell: Cell, commit: str) -> None:
     """Writes the cell's commit once its runs are done; a resumed cell whose earlier runs came
     from another build records both, oldest first, so that the table says so."""
-    path = cell_dir(out, scene, model) / COMMIT_FILE
+    path = cell_dir(out, *cell) / COMMIT_FILE
     commits = path.read_text().split() if path.is_file() else []
     if commit not in commits:
         path.write_text(" ".join([*commits, commit]) + "\n")
 
 
-def cell_commit(out: Path, scene: str, model: str, default: str) -> str:
+def cell_commit(out: Path, cell: Cell, default: str) -> str:
     """The commit (or commits, joined by " + ") of a cell; ``default`` when it recorded none."""
-    path = cell_dir(out, scene, model) / COMMIT_FILE
+    path = cell_dir(out, *cell) / COMMIT_FILE
     return " + ".join(path.read_text().split()) if path.is_file() else default
 
 
-def table(out: Path, cells: list[tuple[str, str]], commit: str) -> str:
+def cell_name(cell: Cell) -> str:
+    return f"{SCENES[cell.scene].label} {cell.model}" + ("" if cell.features == "five" else f" {cell.features}")
+
+
+def table(out: Path, cells: Sequence[tuple[str, ...]], commit: str) -> str:
     """The markdown table of the finished cells (those with a runs.csv), with the commit the
     runs were measured at (the cells' own when they recorded one, else ``commit``)."""
     lines = [
-        "| scene | normals behind L | success | convergence time, median / p90 | final Dice, median | failures |",
-        "| --- | --- | --- | --- | --- | --- |",
+        "| scene | normals behind L | features | success | at the learned plane (≤ 1 mm, ≤ 1°) "
+        "| final pose error, median / p90 | convergence time, median / p90 | final Dice, median | failures |",
+        "| --- | --- | --- | --- | --- | --- | --- | --- | --- |",
     ]
     commits: dict[str, list[str]] = {}
-    for scene, model in cells:
-        path = cell_dir(out, scene, model) / "runs.csv"
+    for cell in (Cell(*c) for c in cells):
+        path = cell_dir(out, *cell) / "runs.csv"
         if path.is_file():
-            lines.append(cell_row(scene, model, sweep.read_rows(path)))
-            commits.setdefault(cell_commit(out, scene, model, commit), []).append(f"{SCENES[scene].label} {model}")
+            lines.append(cell_row(cell, sweep.read_rows(path)))
+            commits.setdefault(cell_commit(out, cell, commit), []).append(cell_name(cell))
     if len(commits) <= 1:
         footer = f"Measured with usvs at commit {next(iter(commits), commit)}."
     else:
@@ -161,18 +216,29 @@ def table(out: Path, cells: list[tuple[str, str]], commit: str) -> str:
     return "\n".join(lines) + f"\n\n{footer}\n"
 
 
-def _cells(text: str | None) -> list[tuple[str, str]]:
+def _cells(text: str | None, features: list[str]) -> list[Cell]:
+    """The cells of ``--only`` (SCENE:MODEL, each with every feature set of ``features``, or
+    SCENE:MODEL:FEATURES), all cells by default."""
     if text is None:
-        return [(s, m) for s in SCENES for m in MODELS]
+        return [Cell(s, m, f) for s in SCENES for m in MODELS for f in features]
     cells = []
     for item in text.split(","):
-        scene, _, model = item.partition(":")
-        if scene not in SCENES or model not in MODELS:
+        parts = item.split(":")
+        scene, model, given = parts[0], parts[1] if len(parts) > 1 else "", parts[2:]
+        if scene not in SCENES or model not in MODELS or len(given) > 1 or any(f not in FEATURES for f in given):
             raise argparse.ArgumentTypeError(
-                f"expected SCENE:MODEL with SCENE in {sorted(SCENES)} and MODEL in {sorted(MODELS)}, got {item!r}"
+                f"expected SCENE:MODEL[:FEATURES] with SCENE in {sorted(SCENES)}, MODEL in {sorted(MODELS)} "
+                f"and FEATURES in {sorted(FEATURES)}, got {item!r}"
             )
-        cells.append((scene, model))
+        cells += [Cell(scene, model, f) for f in (given or features)]
     return cells
+
+
+def _features(text: str) -> list[str]:
+    names = text.split(",")
+    if not names or any(n not in FEATURES for n in names):
+        raise argparse.ArgumentTypeError(f"expected a comma-separated list of {sorted(FEATURES)}, got {text!r}")
+    return names
 
 
 def _commit() -> str:
@@ -193,7 +259,10 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--seed", type=int, default=7, help="seed of the draws, the same for every cell")
     p.add_argument("--workers", type=sweep._positive_int, default=os.cpu_count() or 1, help="local processes")
     p.add_argument("--scheduler", help="address of a Dask scheduler (tcp://host:port)")
-    p.add_argument("--only", type=_cells, help="comma-separated SCENE:MODEL cells (default: all)")
+    p.add_argument("--only", help="comma-separated SCENE:MODEL[:FEATURES] cells (default: all)")
+    p.add_argument(
+        "--features", type=_features, default=["five"], help="feature sets of the cells, servo.features: five,six"
+    )
     p.add_argument("--cache-dir", type=Path, default=SOURCE_ROOT / ".usvs_cache", help="volume cache")
     p.add_argument(
         "--config-dir",
@@ -210,17 +279,20 @@ def parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
-    args = parser().parse_args(argv)
-    cells = args.only or _cells(None)
+    p = parser()
+    args = p.parse_args(argv)
+    try:
+        cells = _cells(args.only, args.features)
+    except argparse.ArgumentTypeError as e:
+        p.error(f"--only: {e}")
     executor_args = ["--scheduler", args.scheduler] if args.scheduler else ["--workers", str(args.workers)]
     commit = args.commit or _commit()
     status = 0
-    for scene, model in cells:
-        print(f"usvs_tools.campaigns: {scene} with {model} model", flush=True)
+    for cell in cells:
+        print(f"usvs_tools.campaigns: {cell.scene} with {cell.model} model, {cell.features} features", flush=True)
         code = sweep.main(
             sweep_args(
-                scene,
-                model,
+                cell,
                 args.runs,
                 args.seed,
                 args.out,
@@ -231,7 +303,7 @@ def main(argv: list[str] | None = None) -> int:
         )
         if code == 2:
             return 2
-        record_commit(args.out, scene, model, commit)
+        record_commit(args.out, cell, commit)
         status = max(status, code)
     text = table(args.out, cells, commit)
     (args.out / "table.md").write_text(text)

@@ -60,6 +60,8 @@ from usvs_tools.poses import (
 )
 
 XYZ = ("x", "y", "z")
+#: The final pose's distance [mm] and angle [deg] from probe.desired: the last columns.
+POSE_COLUMNS = ("final_pose_error_mm", "final_pose_error_deg")
 #: The columns of runs.csv, in order: the run, its inputs, its outputs, where and how long it ran.
 COLUMNS = tuple(
     ["run_id", "seed"]
@@ -83,6 +85,7 @@ COLUMNS = tuple(
         "converged_time_s",
     ]
     + ["wall_time_s", "host"]
+    + list(POSE_COLUMNS)
 )
 #: Config keys the sweep draws itself; a --set of them would be silently overridden.
 DRAWN_KEYS = (
@@ -293,10 +296,20 @@ def _input_columns(campaign: Campaign, spec: RunSpec) -> dict[str, object]:
     return row
 
 
+def pose_error(final: list[float], desired: list[float]) -> tuple[float, float]:
+    """Distance [mm] between two poses' positions and angle [deg] of the rotation between
+    them (|θu| of wRdᵀ wRf); poses as summary.json gives them, (t [m], θu [rad])."""
+    R = rotation_from_thetau(np.asarray(desired[3:])).T @ rotation_from_thetau(np.asarray(final[3:]))
+    distance = float(np.linalg.norm(np.subtract(final[:3], desired[:3])))
+    return 1e3 * distance, math.degrees(float(np.linalg.norm(thetau_from_rotation(R))))
+
+
 def _output_columns(run_dir: Path, summary: dict[str, Any]) -> dict[str, object]:
-    """Status, final errors (mm, deg, % of a*) and convergence time of a finished run."""
+    """Status, final errors (mm, deg, % of a*), the final pose's error from probe.desired and
+    the convergence time of a finished run."""
     e = summary["final_error"]
     area_d = summary["s_desired"][3]
+    pose_mm, pose_deg = pose_error(summary["final_pose"], summary["desired_pose"])
     row: dict[str, object] = {
         "status": summary["status"],
         "message": summary.get("message", ""),
@@ -307,6 +320,8 @@ def _output_columns(run_dir: Path, summary: dict[str, Any]) -> dict[str, object]
         "final_error_alpha_deg": math.degrees(e[2]),
         "final_error_area_pct": 100 * e[3] / area_d,
         "final_error_l1_mm": 1e3 * e[4],
+        "final_pose_error_mm": round(pose_mm, 6),
+        "final_pose_error_deg": round(pose_deg, 6),
     }
     log = run_dir / "log.csv"
     if summary["status"] == "converged" and log.is_file():
@@ -367,15 +382,22 @@ def _complete_lines(path: Path) -> str:
     return text[: text.rfind("\n") + 1]
 
 
-def read_rows(path: Path) -> list[dict[str, str]]:
-    """The complete rows of a runs.csv (none if absent); UsageError if its header is not :data:`COLUMNS`."""
+#: The columns of runs.csv before the final pose's error was recorded: such files are read
+#: (their pose errors empty) but not extended.
+FORMER_COLUMNS = COLUMNS[: -len(POSE_COLUMNS)]
+
+
+def read_rows(path: Path, extending: bool = False) -> list[dict[str, str]]:
+    """The complete rows of a runs.csv (none if absent); UsageError if its header is not
+    :data:`COLUMNS` (nor, unless ``extending``, :data:`FORMER_COLUMNS`)."""
     text = _complete_lines(path)
     if not text:
         return []
     reader = csv.DictReader(io.StringIO(text, newline=""))
-    if tuple(reader.fieldnames or ()) != COLUMNS:
+    header = tuple(reader.fieldnames or ())
+    if header != COLUMNS and (extending or header != FORMER_COLUMNS):
         raise UsageError(f"{path}: header differs from this version's columns; use a new --out")
-    return list(reader)
+    return [{c: row.get(c, "") for c in COLUMNS} for row in reader]
 
 
 @contextmanager
@@ -427,7 +449,7 @@ def executor_for(scheduler: str | None, workers: int) -> Iterator[Executor]:
 def run_campaign(campaign: Campaign, runs: int, csv_path: Path, executor: Executor) -> int:
     """Runs the indices below ``runs`` that have no row yet, appending each row to ``csv_path``
     as it arrives; returns the number of runs that raised (they have no row)."""
-    done = {row["run_id"] for row in read_rows(csv_path)}
+    done = {row["run_id"] for row in read_rows(csv_path, extending=True)}
     todo = [i for i in range(runs) if run_id(i) not in done]
     print(f"{len(done)} runs already done, {len(todo)} to run", flush=True)
     failed = 0
