@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.h"
+#include "usvs/ContourInitialisation.h"
 #include "usvs/GroundTruth.h"
 #include "usvs/SectionTracker.h"
 #include "usvs/ServoLoop.h"
@@ -24,7 +25,8 @@ nlohmann::json toJson(const Features& f, int count) {
 void addFeaturesCommand(CLI::App& app, Action& action) {
   auto* cmd = app.add_subcommand("features",
                                  "print as JSON the features s measured by segmenting the B-scan at a "
-                                 "pose, the true ones s_true, L (5x6, 6x6 with servo.features six) and "
+                                 "pose (from the circle of contour.teach_seed_px when given, as run's first "
+                                 "frames), the true ones s_true, L (5x6, 6x6 with servo.features six) and "
                                  "cond(L); exit 1 when the segmentation fails");
   auto options = std::make_shared<ConfigOptions>();
   auto pose = std::make_shared<std::string>();
@@ -41,6 +43,9 @@ void addFeaturesCommand(CLI::App& app, Action& action) {
       const BScan image = simulator.slicer().acquire(wMp);
       const int count = featureCount(config.servo.features);
       SectionTracker tracker(config.contour.inPixels(config.image.pixel_m), count);
+      if (const std::vector<double>& seed = config.contour.teach_seed_px; !seed.empty())
+        tracker.startFrom(
+            teachSeedCircle(image, config.contour.inPixels(image.geometry.pixel_m), seed, config.source_file));
       const auto model = makeNormalModel(config.model, simulator.object());
       const SectionMeasurement m = tracker.measure(image, wMp, *model);
       nlohmann::json j;

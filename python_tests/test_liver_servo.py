@@ -7,6 +7,7 @@ normalised cross-correlation over the box of the desired contour (docs/liver.md)
 
 from __future__ import annotations
 
+import json
 from collections.abc import Callable
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
@@ -26,10 +27,6 @@ CONFIG = LIVER_CONFIG
 STARTS = 5
 MAX_MM, MAX_DEG = 3.0, 5.0
 NCC_REQUIRED = 0.8
-#: The issue's target is every start converged; measured now (docs/liver.md): 4 of these 5, 13 of
-#: 20, one stopping at max_iterations while it rocks within 0.2 mm of the desired features. The
-#: floor is what is met, so that nothing gets worse while the contour on real tissue is reworked.
-CONVERGED_FLOOR = 4
 #: The session's usvs runner (conftest.py).
 Usvs = Callable[..., cli.UsvsResult]
 
@@ -113,7 +110,7 @@ def test_liver_vessel_servo_converges_from_random_starts(usvs, sweep, tmp_path, 
 
     with ThreadPoolExecutor(max_workers=2) as pool:
         results = list(pool.map(run, range(STARTS)))
-    failures, converged = [], 0
+    failures = []
     for k, r in enumerate(results):
         summary = read_summary(tmp_path / f"start{k}" / "summary.json")
         final = pose_of(summary["final_pose"])
@@ -138,8 +135,17 @@ def test_liver_vessel_servo_converges_from_random_starts(usvs, sweep, tmp_path, 
             f"xg {1e3 * e[0]:.3f} mm, yg {1e3 * e[1]:.3f} mm, alpha {np.degrees(e[2]):.2f} deg, "
             f"area {1e6 * e[3]:.2f} mm2, l1 {1e3 * e[4]:.3f} mm; NCC {score:.3f}"
         )
-        converged += r.returncode == 0
-        if score < NCC_REQUIRED:
+        if r.returncode != 0 or score < NCC_REQUIRED:
             failures.append(f"start {k} {starts[k]}: {summary['status']} {summary.get('message', '')} NCC {score:.3f}")
     assert not failures, "\n".join(failures)
-    assert converged >= CONVERGED_FLOOR, f"{converged}/{STARTS} converged, floor {CONVERGED_FLOOR}"
+
+
+def test_features_start_from_the_configs_seed_as_run_teaches(usvs, sweep, tmp_path):
+    """`usvs features` at the desired pose segments from contour.teach_seed_px, as `usvs run`
+    teaches there: the automatic initial circle misses this vessel."""
+    r = usvs("features", CONFIG, *sweep)
+    assert r.returncode == 0, r.stderr
+    s = json.loads(r.stdout)["s"]
+    run = usvs("run", CONFIG, *sweep, "--set", "servo.max_iterations=1", "--no-plots", "--out", tmp_path / "run")
+    assert run.returncode in (0, 1), run.stderr
+    assert s == pytest.approx(read_summary(tmp_path / "run" / "summary.json")["s_desired"], rel=1e-12)

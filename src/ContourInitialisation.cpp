@@ -6,6 +6,8 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "usvs/Error.h"
+
 namespace usvs {
 namespace {
 
@@ -242,6 +244,17 @@ std::optional<Circle> seedCircle(const BScan& image, const ContourParameters& co
   std::nth_element(r.begin(), r.begin() + std::ptrdiff_t(r.size() / 2), r.end());
   constexpr double kInside = 0.8;
   return Circle{seed_px, std::max(config.min_radius_px, kInside * r[r.size() / 2])};
+}
+
+Circle teachSeedCircle(const BScan& image, const ContourParameters& config, const std::vector<double>& seed_px,
+                       const std::string& source_file) {
+  if (seed_px.size() == 3) return Circle{{seed_px[0], seed_px[1]}, seed_px[2]};
+  std::string why;
+  const std::optional<Circle> circle = seedCircle(image, config, {seed_px[0], seed_px[1]}, &why);
+  if (!circle)
+    throw InputError(source_file + ": contour.teach_seed_px",
+                     "a point inside the object of the desired B-scan (" + why + ")");
+  return *circle;
 }
 
 }  // namespace usvs

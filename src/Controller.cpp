@@ -46,17 +46,6 @@ Controller::Controller(const Config& config, SurfaceNormalModel& model, StageTim
       s_star_(count_),
       dither_(config.model.online, 1.0 / config.servo.rate_hz) {}
 
-Circle Controller::teachCircle(const BScan& image, const std::vector<double>& seed_px) const {
-  if (seed_px.size() == 3) return Circle{{seed_px[0], seed_px[1]}, seed_px[2]};
-  std::string why;
-  const std::optional<Circle> circle =
-      seedCircle(image, config_.contour.inPixels(image.geometry.pixel_m), {seed_px[0], seed_px[1]}, &why);
-  if (!circle)
-    throw InputError(config_.source_file + ": contour.teach_seed_px",
-                     "a point inside the object of the desired B-scan (" + why + ")");
-  return *circle;
-}
-
 bool Controller::teach(const BScan& image, const vpHomogeneousMatrix& wMp, std::string* why) {
   Teaching t;
   t.pose = Pose::fromMatrix(wMp);
@@ -65,7 +54,7 @@ bool Controller::teach(const BScan& image, const vpHomogeneousMatrix& wMp, std::
   tracker_.reset();
   std::optional<Circle> seed_circle;
   if (const std::vector<double>& seed = config_.contour.teach_seed_px; !seed.empty()) {
-    seed_circle = teachCircle(t.image, seed);
+    seed_circle = teachSeedCircle(t.image, config_.contour.inPixels(image.geometry.pixel_m), seed, config_.source_file);
     tracker_.startFrom(*seed_circle);
   }
   t.measurement = tracker_.measure(t.image, wMp, model_);

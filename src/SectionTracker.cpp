@@ -12,13 +12,12 @@ SectionMeasurement SectionTracker::measure(const BScan& image, const vpHomogeneo
   if (tracking_) {
     // The maps on the band the contour reads, as the object moves by up to a band width
     // between frames; a contour that reads beyond it tracks again on the whole frame.
-    const Eigen::Vector2d centre = contour_.centre();
-    const Eigen::VectorXd q = contour_.q();
+    const FourierCurve snake = contour_.snake();
     const IntensityMaps& band = preprocessor_.intensity(image, contour_.reach(config_.band_px));
     if (timer) t = timer->lap(Stage::preprocess, t);
     m.report = contour_.track(band);
     if (m.report.outside_region) {
-      contour_.set(centre, q);
+      contour_.setSnake(snake);
       m.report = contour_.track(preprocessor_.intensity(image));
     }
   } else {

@@ -76,7 +76,7 @@ TEST(SectionTracker, TracksOnTheBandItReadsAndOnTheWholeFrameWhenTheObjectJumpsO
     PolarContour whole(config), band(config);
     whole.initCircle({128, 128}, 36);
     ASSERT_TRUE(whole.segment(pre.intensity(first)).ok());
-    band.set(whole.centre(), whole.q());
+    band.setSnake(whole.snake());
     const ContourReport on_band = band.track(pre.intensity(next, whole.reach(config.band_px)));
     EXPECT_EQ(on_band.outside_region, jump_px > config.band_px) << "jump " << jump_px << " px";
     const ContourReport on_frame = whole.track(pre.intensity(next));
@@ -88,4 +88,31 @@ TEST(SectionTracker, TracksOnTheBandItReadsAndOnTheWholeFrameWhenTheObjectJumpsO
     EXPECT_EQ(m.contour_px, whole.pointsPx()) << "jump " << jump_px << " px";
     EXPECT_LT((whole.centroidPx() - Eigen::Vector2d(128 + jump_px, 128 - 0.5 * jump_px)).norm(), 0.5);
   }
+}
+
+TEST(PolarContour, TheEdgeFitRefinesEachFrameButIsNeverFedBackIntoTheTrackedCurve) {
+  // A disc moved along a path and back: the snake of a contour with the edge fit evolves exactly
+  // as that of the same contour without it, so the tracked curve does not depend on what the
+  // fits did to the frames before (they accumulated along the path when fed back).
+  const BScan first = noisyDisc(40, 180, 30, 3, 6);
+  ContourParameters with_fit;
+  ASSERT_GT(with_fit.edge_fit.iterations, 0);
+  ContourParameters without_fit = with_fit;
+  without_fit.edge_fit.iterations = 0;
+  Preprocessor pre(with_fit);
+  PolarContour fitted(with_fit), plain(without_fit);
+  fitted.initCircle({128, 128}, 36);
+  plain.initCircle({128, 128}, 36);
+  ASSERT_TRUE(fitted.segment(pre.intensity(first)).ok());
+  ASSERT_TRUE(plain.segment(pre.intensity(first)).ok());
+  double largest_fit_motion = 0;
+  for (const double du : {0.4, 0.8, 1.2, 1.6, 1.2, 0.8, 0.4, 0.0}) {
+    const IntensityMaps& maps = pre.intensity(shifted(first, du, -0.5 * du));
+    ASSERT_TRUE(fitted.track(maps).ok()) << "shift " << du;
+    ASSERT_TRUE(plain.track(maps).ok()) << "shift " << du;
+    EXPECT_EQ(fitted.snake().centre(), plain.curve().centre()) << "shift " << du;
+    EXPECT_EQ(fitted.snake().q(), plain.curve().q()) << "shift " << du;
+    largest_fit_motion = std::max(largest_fit_motion, (fitted.curve().q() - fitted.snake().q()).cwiseAbs().maxCoeff());
+  }
+  EXPECT_GT(largest_fit_motion, 1e-3) << "the edge fit must have moved the measured curve";
 }

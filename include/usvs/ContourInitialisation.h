@@ -4,6 +4,7 @@
  *  contrast (dark object in bright speckle, bright tissue in dark water). */
 #include <optional>
 #include <string>
+#include <vector>
 
 #include <Eigen/Core>
 
@@ -56,5 +57,12 @@ std::optional<Circle> automaticInitialCircle(const BScan& image, const ContourPa
  *  \p why then says so. */
 std::optional<Circle> seedCircle(const BScan& image, const ContourParameters& config, const Eigen::Vector2d& seed_px,
                                  std::string* why);
+
+/** The initial circle of contour.teach_seed_px: [u, v, r] [px] as given, or [u, v] with its
+ *  radius estimated in \p image (seedCircle()).
+ *  \throws InputError naming \p source_file's contour.teach_seed_px when no edge is found
+ *  around [u, v]. */
+Circle teachSeedCircle(const BScan& image, const ContourParameters& config, const std::vector<double>& seed_px,
+                       const std::string& source_file);
 
 }  // namespace usvs

@@ -89,9 +89,6 @@ class Controller {
   const SurfaceNormalModel& model() const { return model_; }
 
  private:
-  /** The initial circle of the seed [u, v, r] as given, or of [u, v] with its radius
-   *  estimated in \p image (seedCircle()). */
-  Circle teachCircle(const BScan& image, const std::vector<double>& seed_px) const;
   bool withinTolerance(const Eigen::VectorXd& e) const;
   /** v = −λ L⁺ (s − s*) through vpServo (rows weighted to metres), saturated; zero (and the run
    *  stopped numerical_failure) when not finite. Fills c.error, c.cond_L, c.saturated. */

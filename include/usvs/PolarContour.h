@@ -105,24 +105,34 @@ class PolarContour {
   /** \throws InputError when samples < 4·harmonics (contour.samples). */
   explicit PolarContour(const ContourParameters& config);
 
-  /** Sets the curve to the circle of centre \p centre_px and radius \p radius_px [px]. */
-  void initCircle(const Eigen::Vector2d& centre_px, double radius_px) { curve_.initCircle(centre_px, radius_px); }
-  /** Sets the curve to centre \p centre_px and coefficients \p q (size 2h + 1) [px]. */
-  void set(const Eigen::Vector2d& centre_px, const Eigen::VectorXd& q) { curve_.set(centre_px, q); }
+  /** Sets the curve (and the snake's state) to the circle of centre \p centre_px and radius
+   *  \p radius_px [px]. */
+  void initCircle(const Eigen::Vector2d& centre_px, double radius_px) {
+    curve_.initCircle(centre_px, radius_px);
+    snake_ = curve_;
+  }
+  /** Sets the curve (and the snake's state) to centre \p centre_px and coefficients \p q
+   *  (size 2h + 1) [px]. */
+  void set(const Eigen::Vector2d& centre_px, const Eigen::VectorXd& q) {
+    curve_.set(centre_px, q);
+    snake_ = curve_;
+  }
 
   /** Steps (eq. 7, local means, on the smoothed J of \p maps) until the RMS radial motion
-   *  √(mean_θ Δρ²) is below tolerance_px, fits the edge (eq. E, on the unsmoothed P), then
-   *  checks the result (collapse, image border, contrast, edge support). The curve is left
-   *  as reached. */
+   *  √(mean_θ Δρ²) is below tolerance_px, keeps that curve as the snake's state, fits the
+   *  edge (eq. E, on the unsmoothed P), then checks the result (collapse, image border,
+   *  contrast, edge support). curve() is the fitted curve: the measurement. */
   ContourReport converge(const IntensityMaps& maps);
 
   /** Cold start: the capture phase with global means (until the RMS motion is below
    *  capture_tolerance_px), then track(). */
   ContourReport segment(const IntensityMaps& maps);
 
-  /** Tracking: recentre() the previous frame's curve (towards its centroid, as far as it
-   *  stays star-shaped), then converge on the new frame (local means). Status
-   *  not_star_shaped when the curve crosses its own centre. */
+  /** Tracking: recentre() the snake's state of the previous frame (the curve as the
+   *  evolution left it, before the edge fit: the fit refines each frame's measurement but is
+   *  never fed back, so that the tracked curve does not depend on the path the frames took),
+   *  towards its centroid as far as it stays star-shaped, then converge on the new frame
+   *  (local means). Status not_star_shaped when the curve crosses its own centre. */
   ContourReport track(const IntensityMaps& maps);
 
   /** The pixels the contour reads (J in the bands, P in the edge fit) while its curve moves
@@ -130,6 +140,12 @@ class PolarContour {
    *  pushed out by the reach of its reads and the margin, and of its centre. The region of
    *  interest of the next frame's maps (Preprocessor::intensity). */
   cv::Rect reach(double margin_px) const;
+
+  /** The snake's state: the curve as the last evolution left it, before the edge fit; what
+   *  track() starts from. */
+  const FourierCurve& snake() const { return snake_; }
+  /** Makes \p snake the state track() starts from (a snake() kept before a track() to redo). */
+  void setSnake(const FourierCurve& snake) { snake_ = snake; }
 
   /** FourierCurve::recentre(): false when the curve crosses its own centre. */
   bool recentre() { return curve_.recentre(); }
@@ -190,7 +206,8 @@ class PolarContour {
   ContourReport check(const IntensityMaps& maps, int iterations, bool moving, Workspace& work) const;
 
   ContourParameters config_;
-  FourierCurve curve_;
+  FourierCurve curve_;  ///< the measured curve: the snake's, then its edge fit
+  FourierCurve snake_;  ///< the snake's state: the curve as the last evolution left it, before the edge fit
   EdgeFit edge_fit_;
   Eigen::MatrixXd mean_basis_;       ///< N × (2L+1): the Fourier basis of order L of the local means
   Eigen::MatrixXd mean_projection_;  ///< (2L+1) × N: least-squares coefficients of N values in mean_basis_
