@@ -41,7 +41,9 @@
  *    level off the boundary where the trend is strong: a centroid bias in depth, and a
  *    capture of the darker deep tissue by a dark object's contour.
  *  After each convergence the edge fit (EdgeFit.h, eq. E) refines the curve on the
- *  unsmoothed intensity, with the local means of the converged curve. */
+ *  unsmoothed intensity, with the local means of the converged curve: that fitted curve is
+ *  the measurement (curve()), while the next frame is tracked from the snake's own curve
+ *  (snake()). */
 #include <string>
 #include <vector>
 
