@@ -21,7 +21,8 @@ from conftest import LIVER, LIVER_CONFIG, needs_liver
 from usvs_tools import cli
 from usvs_tools.imf_sweep import read_sweep, write_plus_sequence
 from usvs_tools.logs import read_summary
-from usvs_tools.poses import ProbePose, perturbed, rotation_from_thetau, thetau_from_rotation
+from usvs_tools.poses import ProbePose, perturbed
+from usvs_tools.sweep import pose_error
 
 CONFIG = LIVER_CONFIG
 STARTS = 5
@@ -51,10 +52,6 @@ def pose_of(si: list[float]) -> ProbePose:
     """A summary.json pose (t [m], θu [rad]) as a ProbePose [mm, deg]."""
     x, y, z, rx, ry, rz = si
     return ProbePose((1e3 * x, 1e3 * y, 1e3 * z), (float(np.degrees(rx)), float(np.degrees(ry)), float(np.degrees(rz))))
-
-
-def rotation_matrix(pose: ProbePose) -> np.ndarray:
-    return rotation_from_thetau(np.radians(pose.rotation_deg))
 
 
 def ncc(a: np.ndarray, b: np.ndarray) -> float:
@@ -117,8 +114,7 @@ def test_liver_vessel_servo_converges_from_random_starts(usvs, sweep, tmp_path, 
         final_image = bscan(usvs, sweep, final, tmp_path / f"final{k}.png")
         score = ncc(final_image[box], desired_image[box])
         e = summary["final_error"]
-        dt = np.subtract(final.position_mm, desired.position_mm)
-        R = rotation_matrix(desired).T @ rotation_matrix(final)
+        pose_mm, pose_deg = pose_error(summary["final_pose"], summary["desired_pose"])
         record_property(
             f"start{k}",
             {
@@ -126,8 +122,8 @@ def test_liver_vessel_servo_converges_from_random_starts(usvs, sweep, tmp_path, 
                 "iterations": summary["iterations"],
                 "final_error": e,
                 "ncc": score,
-                "pose_offset_mm": float(np.linalg.norm(dt)),
-                "pose_offset_deg": float(np.degrees(np.linalg.norm(thetau_from_rotation(R)))),
+                "pose_offset_mm": pose_mm,
+                "pose_offset_deg": pose_deg,
             },
         )
         print(

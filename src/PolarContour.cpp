@@ -72,7 +72,6 @@ const char* toString(ContourStatus status) {
 PolarContour::PolarContour(const ContourParameters& config)
     : config_(checkedSamples(config)),
       curve_(config.harmonics, config.samples),
-      snake_(curve_),
       edge_fit_(config.edge_fit, config.harmonics, config.samples) {
   const int h = config.harmonics, n = config.samples, dim = 2 * h + 1;
   mean_basis_ = fourierBasis(n, std::min(config.mean_harmonics, (n - 1) / 2), false);
@@ -315,7 +314,7 @@ void PolarContour::fitEdge(const IntensityMaps& maps) {
 ContourReport PolarContour::converge(const IntensityMaps& maps) {
   bool moving = true;
   const int it = evolve(maps, Means::local, config_.tolerance_px, moving);
-  snake_ = curve_;
+  keepSnake();
   if (!moving) fitEdge(maps);
   return check(maps, it, moving, work_);
 }
@@ -331,7 +330,7 @@ ContourReport PolarContour::segment(const IntensityMaps& maps) {
 
 ContourReport PolarContour::track(const IntensityMaps& maps) {
   work_.left_region = false;
-  curve_ = snake_;
+  curve_.set(snake_.centre_px, snake_.q);
   return recentreAndConverge(maps);
 }
 

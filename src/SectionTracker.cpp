@@ -12,7 +12,7 @@ SectionMeasurement SectionTracker::measure(const BScan& image, const vpHomogeneo
   if (tracking_) {
     // The maps on the band the contour reads, as the object moves by up to a band width
     // between frames; a contour that reads beyond it tracks again on the whole frame.
-    const FourierCurve snake = contour_.snake();
+    const PolarContour::CurveState snake = contour_.snake();
     const IntensityMaps& band = preprocessor_.intensity(image, contour_.reach(config_.band_px));
     if (timer) t = timer->lap(Stage::preprocess, t);
     m.report = contour_.track(band);

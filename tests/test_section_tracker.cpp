@@ -110,9 +110,9 @@ TEST(PolarContour, TheEdgeFitRefinesEachFrameButIsNeverFedBackIntoTheTrackedCurv
     const IntensityMaps& maps = pre.intensity(shifted(first, du, -0.5 * du));
     ASSERT_TRUE(fitted.track(maps).ok()) << "shift " << du;
     ASSERT_TRUE(plain.track(maps).ok()) << "shift " << du;
-    EXPECT_EQ(fitted.snake().centre(), plain.curve().centre()) << "shift " << du;
-    EXPECT_EQ(fitted.snake().q(), plain.curve().q()) << "shift " << du;
-    largest_fit_motion = std::max(largest_fit_motion, (fitted.curve().q() - fitted.snake().q()).cwiseAbs().maxCoeff());
+    EXPECT_EQ(fitted.snake().centre_px, plain.curve().centre()) << "shift " << du;
+    EXPECT_EQ(fitted.snake().q, plain.curve().q()) << "shift " << du;
+    largest_fit_motion = std::max(largest_fit_motion, (fitted.curve().q() - fitted.snake().q).cwiseAbs().maxCoeff());
   }
   EXPECT_GT(largest_fit_motion, 1e-3) << "the edge fit must have moved the measured curve";
 }

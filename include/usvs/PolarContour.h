@@ -111,13 +111,13 @@ class PolarContour {
    *  \p radius_px [px]. */
   void initCircle(const Eigen::Vector2d& centre_px, double radius_px) {
     curve_.initCircle(centre_px, radius_px);
-    snake_ = curve_;
+    keepSnake();
   }
   /** Sets the curve (and the snake's state) to centre \p centre_px and coefficients \p q
    *  (size 2h + 1) [px]. */
   void set(const Eigen::Vector2d& centre_px, const Eigen::VectorXd& q) {
     curve_.set(centre_px, q);
-    snake_ = curve_;
+    keepSnake();
   }
 
   /** Steps (eq. 7, local means, on the smoothed J of \p maps) until the RMS radial motion
@@ -143,11 +143,16 @@ class PolarContour {
    *  interest of the next frame's maps (Preprocessor::intensity). */
   cv::Rect reach(double margin_px) const;
 
+  /** A curve's state: its centre and coefficients q (size 2h + 1) [px]. */
+  struct CurveState {
+    Eigen::Vector2d centre_px = Eigen::Vector2d::Zero();
+    Eigen::VectorXd q;
+  };
   /** The snake's state: the curve as the last evolution left it, before the edge fit; what
    *  track() starts from. */
-  const FourierCurve& snake() const { return snake_; }
+  const CurveState& snake() const { return snake_; }
   /** Makes \p snake the state track() starts from (a snake() kept before a track() to redo). */
-  void setSnake(const FourierCurve& snake) { snake_ = snake; }
+  void setSnake(const CurveState& snake) { snake_ = snake; }
 
   /** FourierCurve::recentre(): false when the curve crosses its own centre. */
   bool recentre() { return curve_.recentre(); }
@@ -196,6 +201,11 @@ class PolarContour {
   /** q ← q⁺ of (C/τ + K) q⁺ = (C/τ) q + Q, the motion limited to w RMS; returns the RMS
    *  radial motion [px]. */
   double semiImplicitStep(const Eigen::VectorXd& Q);
+  /** Keeps the curve's centre and q as the snake's state. */
+  void keepSnake() {
+    snake_.centre_px = curve_.centre();
+    snake_.q = curve_.q();
+  }
   /** Fits the edge (eq. E) on the unsmoothed P with the local means of the curve. */
   void fitEdge(const IntensityMaps& maps);
   /** Fraction of samples where J one half-band inside and outside differ with the sign
@@ -209,7 +219,7 @@ class PolarContour {
 
   ContourParameters config_;
   FourierCurve curve_;  ///< the measured curve: the snake's, then its edge fit
-  FourierCurve snake_;  ///< the snake's state: the curve as the last evolution left it, before the edge fit
+  CurveState snake_;    ///< the snake's state: the curve as the last evolution left it, before the edge fit
   EdgeFit edge_fit_;
   Eigen::MatrixXd mean_basis_;       ///< N × (2L+1): the Fourier basis of order L of the local means
   Eigen::MatrixXd mean_projection_;  ///< (2L+1) × N: least-squares coefficients of N values in mean_basis_
