@@ -1,6 +1,9 @@
-// usvs bench: the cost of every stage of the loop, the volume build and load, peak memory.
+// usvs bench: the cost of every stage of the loop, of the contour's cold starts, the volume
+// build and load, peak memory.
 #include <unistd.h>
 
+#include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <iomanip>
 #include <iostream>
@@ -9,6 +12,9 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.h"
+#include "usvs/ContourInitialisation.h"
+#include "usvs/PolarContour.h"
+#include "usvs/Preprocessing.h"
 #include "usvs/RunLog.h"
 #include "usvs/ServoLoop.h"
 
@@ -34,12 +40,69 @@ class ContourStepLog : public ServoObserver {
   std::vector<int> steps_;
 };
 
+/** Cold starts of the contour timed per B-scan. */
+constexpr int kColdStarts = 200;
+
+/** Cold starts of the contour from \p circle on kColdStarts fresh B-scans at \p wMp, each
+ *  timed as `usvs segment` times it (time_ms: the preprocessing and PolarContour::segment(),
+ *  the preprocessor primed on the image size): median and p95 [ms], median steps, failures. */
+nlohmann::ordered_json coldStarts(const Config& config, Simulator& simulator, const vpHomogeneousMatrix& wMp,
+                                  const Circle& circle) {
+  const ContourParameters parameters = config.contour.inPixels(config.image.pixel_m);
+  Preprocessor preprocessor(parameters);
+  PolarContour contour(parameters);
+  BScan image;
+  simulator.slicer().acquire(wMp, image);
+  preprocessor.intensity(image);
+  std::vector<double> ms, steps;
+  int failures = 0;
+  for (int i = 0; i < kColdStarts; ++i) {
+    simulator.slicer().acquire(wMp, image);
+    const auto start = std::chrono::steady_clock::now();
+    const IntensityMaps& maps = preprocessor.intensity(image);
+    contour.initCircle(circle.centre_px, circle.radius_px);
+    const ContourReport report = contour.segment(maps);
+    ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
+    steps.push_back(report.iterations);
+    failures += !report.ok();
+  }
+  return {{"circle_px", {circle.centre_px.x(), circle.centre_px.y(), circle.radius_px}},
+          {"median_ms", quantile(ms, 0.5)},
+          {"p95_ms", quantile(ms, 0.95)},
+          {"steps_median", quantile(steps, 0.5)},
+          {"count", kColdStarts},
+          {"failures", failures}};
+}
+
+/** The cold starts at the taught pose (coldStarts()) from a seed, the circle a click at the
+ *  taught section's centroid gives (seedCircle(); contour.teach_seed_px when the config has
+ *  one), and from a far circle, 1.75 times the section's equivalent radius r = √(a/π) with
+ *  its centre r/5 off the centroid (the paper's Fig. 2a). */
+nlohmann::ordered_json coldStarts(const Config& config, Simulator& simulator, const Teaching& taught) {
+  const ImageGeometry& g = config.image;
+  const ContourParameters parameters = config.contour.inPixels(g.pixel_m);
+  const Features& s = taught.measurement.s;
+  const Eigen::Vector2d centroid(g.u(s.xg), g.v(s.yg));
+  const double r = std::sqrt(s.a / M_PI) / g.pixel_m;
+  const std::vector<double>& click = config.contour.teach_seed_px;
+  std::string why;
+  const std::optional<Circle> seed =
+      click.empty() ? seedCircle(taught.image, parameters, centroid, &why)
+                    : std::optional<Circle>(teachSeedCircle(taught.image, parameters, click, config.source_file));
+  const vpHomogeneousMatrix wMp = taught.pose.matrix();
+  nlohmann::ordered_json j;
+  j["seed"] = seed ? coldStarts(config, simulator, wMp, *seed) : nlohmann::ordered_json{{"error", why}};
+  j["far"] = coldStarts(config, simulator, wMp, Circle{centroid + Eigen::Vector2d(0.2 * r, 0), 1.75 * r});
+  return j;
+}
+
 }  // namespace
 
 void addBenchCommand(CLI::App& app, Action& action) {
-  auto* cmd = app.add_subcommand("bench",
-                                 "time every stage of the loop over many iterations on the config; JSON on "
-                                 "stdout, a table on stderr. Run it pinned to one core: taskset -c 0 usvs bench");
+  auto* cmd = app.add_subcommand(
+      "bench",
+      "time every stage of the loop over many iterations on the config, and the "
+      "contour's cold starts; JSON on stdout, a table on stderr. Run it pinned to one core: taskset -c 0 usvs bench");
   auto options = std::make_shared<ConfigOptions>();
   auto iterations = std::make_shared<int>(1000);
   auto skip_build = std::make_shared<bool>(false);
@@ -85,6 +148,9 @@ void addBenchCommand(CLI::App& app, Action& action) {
       for (const Stage stage : kStages)
         if (timer.has(stage))
           j["stages"][toString(stage)] = {{"median_ms", timer.median(stage)}, {"p95_ms", timer.quantile(stage, 0.95)}};
+      j["tracking"] = {{"median_ms", timer.quantileOfSum({Stage::preprocess, Stage::contour}, 0.5)},
+                       {"p95_ms", timer.quantileOfSum({Stage::preprocess, Stage::contour}, 0.95)}};
+      j["cold_start"] = coldStarts(config, simulator, taught);
       j["reply"] = {{"median_ms", quantile(result.reply_ms, 0.5)},
                     {"p95_ms", quantile(result.reply_ms, 0.95)},
                     {"p99_ms", quantile(result.reply_ms, 0.99)}};
@@ -102,6 +168,15 @@ void addBenchCommand(CLI::App& app, Action& action) {
         if (timer.has(stage))
           std::cerr << std::left << std::setw(14) << toString(stage) << std::right << std::setw(10)
                     << timer.median(stage) << std::setw(10) << timer.quantile(stage, 0.95) << "\n";
+      std::cerr << std::left << std::setw(14) << "tracking" << std::right << std::setw(10)
+                << j["tracking"]["median_ms"].get<double>() << std::setw(10) << j["tracking"]["p95_ms"].get<double>()
+                << "   (preprocess + contour of a frame)\n";
+      for (const char* start : {"seed", "far"})
+        if (const auto& c = j["cold_start"][start]; c.contains("median_ms"))
+          std::cerr << std::left << std::setw(14) << (std::string("cold/") + start) << std::right << std::setw(10)
+                    << c["median_ms"].get<double>() << std::setw(10) << c["p95_ms"].get<double>() << "   ("
+                    << c["steps_median"].get<int>() << " steps, " << c["failures"].get<int>() << " of " << kColdStarts
+                    << " failed)\n";
       std::cerr << "iterations " << result.iterations << " (" << toString(result.status) << "), image "
                 << config.image.width << "x" << config.image.height << ", peak RSS " << peakRssMb() << " MiB\n";
       if (result.iterations < *iterations) {

@@ -8,6 +8,8 @@
   (25 Hz) budget;
 - how the iteration grows with the image size (128² to 1024², same field of view), the
   harmonics h and the contour samples N;
+- the contour's speed against its targets: a frame's tracking update at 256² and 1024², a cold
+  start from a seed;
 - what bounds each stage (memory traffic for the slice, arithmetic for the preprocessing,
   the scalar chain of its image reads for the contour) and how close the stage runs to that
   bound;
@@ -438,6 +440,7 @@ def scaling_section(rep, args, config):
             "band_rings": reported(j, "contour", "band_rings"),
             "kernel_taps": reported(j, "preprocess", "kernel_taps"),
             "ms": {s: best_of(runs, s) for s in stage_names(j)},
+            "tracking_ms": min(reported(r, "tracking", "median_ms") for r in runs),
         }
         rows.append(row)
         table.append(
@@ -525,6 +528,72 @@ def scaling_section(rep, args, config):
         ),
         "",
     )
+    return rows
+
+
+#: The contour's speed targets (issue 16): a frame's tracking update (preprocess + contour) at
+#: 256² and at 1024² over the same field, a cold start from a seed at 256² [ms, median].
+TRACKING_TARGET_MS = {256: 0.3, 1024: 1.0}
+COLD_START_TARGET_MS = 1.0
+
+
+def targets_section(rep, stage_runs, scaling_rows):
+    """The contour's speed against its targets, from the stage runs (256²) and the image sweep."""
+
+    def least(start, key):
+        return min(reported(r, "cold_start", start, key) for r in stage_runs)
+
+    def met(value, target):
+        return "yes" if value <= target else "**no**"
+
+    rows = []
+    tracking = {r["image"]: r["tracking_ms"] for r in scaling_rows if r["kind"] == "image"}
+    tracking[REF_WIDTH_PX] = min(reported(r, "tracking", "median_ms") for r in stage_runs)
+    for width, target in TRACKING_TARGET_MS.items():
+        if width in tracking:
+            rows.append(
+                [
+                    "tracking update",
+                    "%d²" % width,
+                    "%.3f" % tracking[width],
+                    "≤ %g" % target,
+                    met(tracking[width], target),
+                ]
+            )
+        else:
+            rows.append(["tracking update", "%d²" % width, "not measured (--quick)", "≤ %g" % target, ""])
+    seed_ms = least("seed", "median_ms")
+    rows.append(
+        [
+            "cold start from a seed (%d steps)" % stage_runs[0]["cold_start"]["seed"]["steps_median"],
+            "%d²" % REF_WIDTH_PX,
+            "%.3f" % seed_ms,
+            "≤ %g" % COLD_START_TARGET_MS,
+            met(seed_ms, COLD_START_TARGET_MS),
+        ]
+    )
+    rows.append(
+        [
+            "cold start from a far circle (%d steps)" % stage_runs[0]["cold_start"]["far"]["steps_median"],
+            "%d²" % REF_WIDTH_PX,
+            "%.3f" % least("far", "median_ms"),
+            "",
+            "",
+        ]
+    )
+    rep.add(
+        "## The contour against its speed targets",
+        "",
+        "From the runs above, each figure the least of the runs' medians. *Tracking update*: a frame's "
+        "preprocess and contour stages together, frame by frame (`usvs bench`'s `tracking`), at %d² and at 1024² "
+        "over the same field (0.05 mm pixels). *Cold start*: the preprocessing and the contour's segmentation of "
+        "one of %d fresh B-scans at the taught pose, as `usvs segment` times it (`cold_start`), from the circle a "
+        "click at the taught section's centroid gives (`seed`), and from a circle 1.75 times the section's "
+        "equivalent radius, off-centre by a fifth of it (`far`, the paper's Fig. 2a)."
+        % (REF_WIDTH_PX, reported(stage_runs[0], "cold_start", "seed", "count")),
+        "",
+    )
+    rep.table(["measure", "image", "median ms", "target ms", "met"], rows)
     return rows
 
 
@@ -801,6 +870,7 @@ def main():
     roofs = roofs_section(rep, args, config)
     stage_runs = stages_section(rep, args)
     scaling_rows = scaling_section(rep, args, config)
+    targets_section(rep, stage_runs, scaling_rows)
     bounds_section(rep, config, roofs, stage_runs, scaling_rows)
     igtl_section(rep, args)
     if not args.no_segmentation:

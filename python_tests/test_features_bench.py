@@ -45,6 +45,16 @@ def test_bench_prints_every_field(usvs):
     assert j["peak_rss_mb"] > 0 and j["volume_load_s"] > 0 and j["volume_build_s"] is None
     assert j["contour"]["harmonics"] == 8 and j["contour"]["samples"] == 64
     assert 1 <= j["contour"]["steps_median"] <= j["contour"]["steps_p95"], j["contour"]
+    # A frame's segmentation, preprocess + contour frame by frame: at least either stage.
+    tracking, stages = j["tracking"], j["stages"]
+    assert tracking["median_ms"] >= max(stages["preprocess"]["median_ms"], stages["contour"]["median_ms"]), j
+    assert tracking["p95_ms"] >= tracking["median_ms"]
+    seed, far = j["cold_start"]["seed"], j["cold_start"]["far"]
+    for c in (seed, far):
+        assert c["count"] == 200 and c["failures"] == 0, c
+        assert 0 < c["median_ms"] <= c["p95_ms"] and c["steps_median"] >= 1, c
+    # The far circle: 1.75 times the section's equivalent radius, the seed 0.8 times an edge's.
+    assert far["circle_px"][2] > 1.75 * seed["circle_px"][2], (seed, far)
 
 
 def markdown_table(text, heading):
@@ -131,6 +141,18 @@ def test_bench_report_quick(tmp_path, cache_dir):
         assert all(float(row[i]) > 0 for i in (3, 4, 5, 7, 8)), row
         assert int(row[6]) >= 1 and row[10] == "max_iterations", row
     assert "How it grows" in text
+
+    header, rows = markdown_table(text, "The contour against its speed targets")
+    assert header == ["measure", "image", "median ms", "target ms", "met"], header
+    assert [(row[0].split(" (")[0], row[1]) for row in rows] == [
+        ("tracking update", "256²"),
+        ("tracking update", "1024²"),
+        ("cold start from a seed", "256²"),
+        ("cold start from a far circle", "256²"),
+    ], rows
+    assert rows[1][2] == "not measured (--quick)", rows
+    for row in (rows[0], rows[2]):
+        assert float(row[2]) > 0 and row[4] == ("yes" if float(row[2]) <= float(row[3].lstrip("≤ ")) else "**no**")
 
     # The slice's traffic model: at probe.desired the whole B-scan lies in the volume, so it
     # requests 8 voxel bytes per pixel; the distinct lines it falls in are at least its pixels' bytes.

@@ -5,6 +5,7 @@
 #include <array>
 #include <chrono>
 #include <cstddef>
+#include <initializer_list>
 #include <vector>
 
 namespace usvs {
@@ -42,6 +43,11 @@ class StageTimer {
   /** The q-quantile (0..1, nearest rank) of a stage's durations [ms]; 0 when none. */
   double quantile(Stage stage, double q) const;
   double median(Stage stage) const { return quantile(stage, 0.5); }
+  /** The q-quantile (0..1, nearest rank) of the sums, time by time, of the durations of
+   *  \p stages that are timed together (preprocess and contour: one frame's segmentation)
+   *  [ms]; 0 when none.
+   *  \throws std::logic_error when the stages were not timed the same number of times. */
+  double quantileOfSum(std::initializer_list<Stage> stages, double q) const;
 
  private:
   std::array<std::vector<double>, kStageCount> samples_;
