@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 
 #include "usvs/Error.h"
@@ -29,11 +30,18 @@ vpServo::vpServoIteractionMatrixType interactionType(InteractionKind kind) {
   return vpServo::CURRENT;
 }
 
+bool samePixels(const cv::Mat1b& a, const cv::Mat1b& b) {
+  if (a.size() != b.size()) return false;
+  // Row by row, to the first that differs: a new frame differs in its first row already.
+  for (int v = 0; v < a.rows; ++v)
+    if (std::memcmp(a.ptr<uchar>(v), b.ptr<uchar>(v), a.cols) != 0) return false;
+  return true;
+}
+
 bool frameDropped(const BScan& image, const BScan& previous, bool should_change) {
   const int lit = cv::countNonZero(image.pixels);
   if (lit < 0.01 * image.pixels.total()) return true;  // black: no signal
-  return should_change && !previous.pixels.empty() && previous.pixels.size() == image.pixels.size() &&
-         cv::norm(image.pixels, previous.pixels, cv::NORM_INF) == 0;
+  return should_change && !previous.pixels.empty() && samePixels(image.pixels, previous.pixels);
 }
 
 Controller::Controller(const Config& config, SurfaceNormalModel& model, StageTimer* timer)

@@ -135,6 +135,24 @@ TEST(Controller, AFrozenFrameIsHeldAndTheNextNewFrameServoes) {
   EXPECT_FALSE(t.controller->step(next, next.received_s).v.isZero());
 }
 
+TEST(Controller, AFrameIsFrozenOnlyWhenEveryPixelIsTheSame) {
+  cv::Mat1b a(7, 5), view = cv::Mat1b(9, 6, uchar(3))(cv::Rect(1, 1, 5, 7));
+  cv::randu(a, 0, 256);
+  a.copyTo(view);  // the same pixels in a matrix whose rows are not contiguous
+  EXPECT_TRUE(samePixels(a, view));
+  for (const cv::Point p : {cv::Point(0, 0), cv::Point(4, 6), cv::Point(2, 3)}) {
+    cv::Mat1b b = a.clone();
+    b(p) ^= 1;
+    EXPECT_FALSE(samePixels(a, b)) << p;
+  }
+  EXPECT_FALSE(samePixels(a, a.t()));
+  BScan image(cv::Mat1b(a.rows, a.cols, uchar(90)), ImageGeometry{});
+  EXPECT_TRUE(frameDropped(image, image, true));
+  EXPECT_FALSE(frameDropped(image, image, false));
+  BScan black(cv::Mat1b::zeros(a.rows, a.cols), ImageGeometry{});
+  EXPECT_TRUE(frameDropped(black, image, false));
+}
+
 TEST(Controller, StopsWithZeroVelocityWhenTheObjectIsLost) {
   Taught t;
   Frame f = t.frame(0, t.config.probe.initial.matrix());

@@ -116,6 +116,9 @@ class Controller {
   Pose previous_pose_;
 };
 
+/** Whether \p a and \p b have the same size and grey levels. */
+bool samePixels(const cv::Mat1b& a, const cv::Mat1b& b);
+
 /** Whether a frame carries no image: black (under 1 % of its pixels lit), or frozen (equal
  *  to the previous frame although it \p should_change: the probe moved, or the scanner's
  *  acquisition noise makes every real frame new). */
