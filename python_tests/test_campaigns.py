@@ -134,6 +134,47 @@ def test_campaigns_from_before_the_pose_errors_are_tabulated_without_them(tmp_pa
         sweep.read_rows(path, extending=True)
 
 
+def started(run_id, status, x_mm="1.5"):
+    return {**row(status, 0.99, 10.0), "run_id": run_id, "seed": "7", "initial_x_mm": x_mm}
+
+
+def test_against_compares_the_starts_both_builds_ran(tmp_path):
+    base, now = tmp_path / "base", tmp_path / "now"
+    # Baseline: 4 of 5 starts succeed; now: 2 of the 4 starts both ran (the fifth has not run).
+    write_rows(
+        campaigns.cell_dir(base, "egg_simulation", "own") / "runs.csv",
+        [started(str(i), "converged" if i < 4 else "object_lost") for i in range(5)],
+    )
+    write_rows(
+        campaigns.cell_dir(now, "egg_simulation", "own") / "runs.csv",
+        [started(str(i), "converged" if i < 2 else "max_iterations") for i in range(4)],
+    )
+    # The ellipsoid's cell: the same 1 of 2 successes; a cell only one side ran is left out.
+    for out in (base, now):
+        write_rows(
+            campaigns.cell_dir(out, "ellipsoid_exact", "wrong") / "runs.csv",
+            [started("0", "converged"), started("1", "object_lost")],
+        )
+    write_rows(campaigns.cell_dir(now, "heart_exvivo", "online") / "runs.csv", [started("0", "converged")])
+    campaigns.record_commit(base, campaigns.Cell("egg_simulation", "own"), "old1")
+    campaigns.record_commit(now, campaigns.Cell("egg_simulation", "own"), "new2")
+    cells = [("egg_simulation", "own"), ("ellipsoid_exact", "wrong"), ("heart_exvivo", "online")]
+    lines = campaigns.against_table(now, base, cells).splitlines()
+    egg = next(line for line in lines if line.startswith("| egg |"))
+    ellipsoid = next(line for line in lines if line.startswith("| ellipsoid |"))
+    assert "| 4 | 100.0 % (old1) | 50.0 % (new2) | -50.0 | **yes** |" in egg, egg
+    assert "| 2 | 50.0 % (?) | 50.0 % (?) | +0.0 | no |" in ellipsoid, ellipsoid
+    assert not any(line.startswith("| lobed heart |") for line in lines)
+
+
+def test_against_refuses_runs_that_started_elsewhere(tmp_path):
+    base, now = tmp_path / "base", tmp_path / "now"
+    write_rows(campaigns.cell_dir(base, "egg_simulation", "own") / "runs.csv", [started("0", "converged", "1.5")])
+    write_rows(campaigns.cell_dir(now, "egg_simulation", "own") / "runs.csv", [started("0", "converged", "2.5")])
+    with pytest.raises(sweep.UsageError, match="run 0 started elsewhere"):
+        campaigns.against_table(now, base, [("egg_simulation", "own")])
+
+
 @pytest.mark.parametrize(
     "only",
     ["egg_simulation:exact", "liver:own", "egg_simulation", "egg_simulation:own:seven", "heart_exvivo:own:six:x"],

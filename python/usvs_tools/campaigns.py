@@ -216,6 +216,48 @@ def table(out: Path, cells: Sequence[tuple[str, ...]], commit: str) -> str:
     return "\n".join(lines) + f"\n\n{footer}\n"
 
 
+#: A cell drops against a baseline when its success rate falls by more than this [points].
+MAX_DROP_POINTS = 2.0
+#: The columns that make two runs the same start.
+START_COLUMNS = tuple(c for c in sweep.COLUMNS if c.startswith(("initial_", "model_"))) + ("seed",)
+
+
+def against_table(out: Path, baseline: Path, cells: Sequence[tuple[str, ...]]) -> str:
+    """Each finished cell's success against the same cell of ``baseline`` (the campaigns of
+    another build), on the starts both ran (same run_id and the same start pose, model and
+    seed), with the change in points and whether it drops by more than MAX_DROP_POINTS."""
+    lines = [
+        "| scene | normals behind L | features | starts in both | success, baseline (commit) | success, now (commit) "
+        f"| change | drops by more than {MAX_DROP_POINTS:g} points |",
+        "| --- | --- | --- | --- | --- | --- | --- | --- |",
+    ]
+    for cell in (Cell(*c) for c in cells):
+        now_path, base_path = (cell_dir(d, *cell) / "runs.csv" for d in (out, baseline))
+        if not (now_path.is_file() and base_path.is_file()):
+            continue
+        now = {r["run_id"]: r for r in sweep.read_rows(now_path)}
+        base = {r["run_id"]: r for r in sweep.read_rows(base_path)}
+        common = sorted(now.keys() & base.keys())
+        moved = [i for i in common if any(now[i][c] != base[i][c] for c in START_COLUMNS)]
+        if moved:
+            raise sweep.UsageError(
+                f"{base_path}: run {moved[0]} started elsewhere than in {now_path}: not the same campaign (seed, ranges)"
+            )
+        s = SCENES[cell.scene]
+        rates = [
+            100 * sum(sweep.succeeded(rows[i], s.min_dice) for i in common) / max(len(common), 1)
+            for rows in (base, now)
+        ]
+        normals = s.own_model if cell.model == "own" else MODELS[cell.model].label
+        change = rates[1] - rates[0]
+        lines.append(
+            f"| {s.label} | {normals} | {cell.features} | {len(common)} | {rates[0]:.1f} % "
+            f"({cell_commit(baseline, cell, '?')}) | {rates[1]:.1f} % ({cell_commit(out, cell, '?')}) | "
+            f"{change:+.1f} | {'**yes**' if change < -MAX_DROP_POINTS else 'no'} |"
+        )
+    return "\n".join(lines) + "\n"
+
+
 def _cells(text: str | None, features: list[str]) -> list[Cell]:
     """The cells of ``--only`` (SCENE:MODEL, each with every feature set of ``features``, or
     SCENE:MODEL:FEATURES), all cells by default."""
@@ -263,6 +305,11 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--features", type=_features, default=["five"], help="feature sets of the cells, servo.features: five,six"
     )
+    p.add_argument(
+        "--against",
+        type=Path,
+        help="campaigns folder of another build, same seed: against.md compares each cell's success with its",
+    )
     p.add_argument("--cache-dir", type=Path, default=SOURCE_ROOT / ".usvs_cache", help="volume cache")
     p.add_argument(
         "--config-dir",
@@ -308,6 +355,14 @@ def main(argv: list[str] | None = None) -> int:
     text = table(args.out, cells, commit)
     (args.out / "table.md").write_text(text)
     print(text)
+    if args.against:
+        try:
+            against = against_table(args.out, args.against, cells)
+        except sweep.UsageError as e:
+            print(f"usvs_tools.campaigns: --against: {e}", file=sys.stderr)
+            return 2
+        (args.out / "against.md").write_text(against)
+        print(against)
     return status
 
 
