@@ -241,7 +241,8 @@ def against_table(out: Path, baseline: Path, cells: Sequence[tuple[str, ...]]) -
         moved = [i for i in common if any(now[i][c] != base[i][c] for c in START_COLUMNS)]
         if moved:
             raise sweep.UsageError(
-                f"{base_path}: run {moved[0]} started elsewhere than in {now_path}: not the same campaign (seed, ranges)"
+                f"{base_path}: run {moved[0]} started elsewhere than in {now_path}: "
+                "not the same campaign (seed, ranges)"
             )
         s = SCENES[cell.scene]
         rates = [
