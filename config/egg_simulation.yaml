@@ -124,6 +124,8 @@ contour:                      # polar Fourier active contour (paper eqs. 4-7) th
                               # costs, and the egg's lateral bias (the speckle's pull towards the bright side)
     iterations: 3             # Gauss-Newton steps (0: no edge fit)
     sigma_mm: 0.14            # sigma_e of the erf edge profile
+    step_mm: 0.1              # spacing of the fit's samples along each ray, at least half a pixel (in mm, so
+                              # that the fit's cost does not grow with the pixel density)
     noise_floor: 1.5          # weights 1/(|mu| + noise_floor * contrast)^2: the speckle's sd, floored
   teach_seed_px: []           # the seed at probe.desired, as a click on the desired B-scan gives it: [u, v]
                               # (radius estimated) or [u, v, r] [px]; [] for the automatic initial circle

@@ -455,6 +455,7 @@ void describeContour(Archive& ar, ContourConfig& c, double pixel_m) {
   ar.section("edge_fit", [&] {
     ar.integer("iterations", c.edge_fit.iterations, 0, 100);
     ar.length("sigma_mm", "sigma_px", c.edge_fit.sigma_m, closed(0.01, 4.0), pixel_m);
+    ar.length("step_mm", "step_px", c.edge_fit.step_m, closed(0.005, 2.0), pixel_m);
     ar.number("noise_floor", c.edge_fit.noise_floor, closed(0.0, 100.0));
   });
   ar.list("teach_seed_px", c.teach_seed_px, kNonNegative, {0, 2, 3});
@@ -586,6 +587,8 @@ ContourParameters ContourConfig::inPixels(double pixel_m) const {
   p.init_smoothing_px = init_smoothing_m / pixel_m;
   p.edge_fit.iterations = edge_fit.iterations;
   p.edge_fit.sigma_px = edge_fit.sigma_m / pixel_m;
+  // Samples closer than half a pixel read the same bilinear data again.
+  p.edge_fit.step_px = std::max(edge_fit.step_m / pixel_m, kMinEdgeStepPx);
   p.edge_fit.noise_floor = edge_fit.noise_floor;
   return p;
 }

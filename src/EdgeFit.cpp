@@ -8,7 +8,6 @@
 namespace usvs {
 namespace {
 
-constexpr double kEdgeStepPx = 0.5;  ///< spacing of the samples t_k along a ray [px]
 /** Ridge of the normal equations, relative to their mean diagonal: keeps the step defined
  *  when some rays see no data (off the image). */
 constexpr double kEdgeRidge = 1e-4;
@@ -18,8 +17,9 @@ constexpr double kEdgeRidge = 1e-4;
 EdgeFit::EdgeFit(const EdgeFitParameters& parameters, int harmonics, int samples)
     : parameters_(parameters), h_(harmonics) {
   const double sigma_e = parameters.sigma_px;
-  const int reach = int(std::ceil(2 * sigma_e / kEdgeStepPx));
-  t_ = Eigen::VectorXd::LinSpaced(2 * reach + 1, -reach * kEdgeStepPx, reach * kEdgeStepPx);
+  const double step = parameters.step_px;
+  const int reach = int(std::ceil(2 * sigma_e / step));
+  t_ = Eigen::VectorXd::LinSpaced(2 * reach + 1, -reach * step, reach * step);
   Phi_ = t_.unaryExpr([&](double t) { return 0.5 * std::erfc(-t / (sigma_e * std::sqrt(2.0))); });
   dPhi_ = t_.unaryExpr(
       [&](double t) { return std::exp(-0.5 * t * t / (sigma_e * sigma_e)) / (sigma_e * std::sqrt(2 * M_PI)); });

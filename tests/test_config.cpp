@@ -99,8 +99,11 @@ TEST(Config, ContourLengthsAreInMillimetresAndTheFormerPixelKeysAreAliases) {
   EXPECT_NEAR(p.min_radius_px, d.min_radius_px, 1e-12);
   EXPECT_NEAR(p.init_smoothing_px, d.init_smoothing_px, 1e-12);
   EXPECT_NEAR(p.edge_fit.sigma_px, d.edge_fit.sigma_px, 1e-12);
+  EXPECT_EQ(p.edge_fit.step_px, d.edge_fit.step_px);  // exactly: the same samples as before the key
   // One config, two pixel sizes: the same lengths in mm.
   EXPECT_NEAR(c.contour.inPixels(0.05e-3).band_px, 32, 1e-9);
+  EXPECT_NEAR(c.contour.inPixels(0.05e-3).edge_fit.step_px, 2, 1e-9);
+  EXPECT_EQ(c.contour.inPixels(0.3e-3).edge_fit.step_px, kMinEdgeStepPx);  // never under half a pixel
   // A former key in pixels, converted with image.pixel_mm.
   const Config a = loadConfig(defaultConfigPath(), {"image.pixel_mm=0.1", "contour.band_px=10"});
   EXPECT_NEAR(a.contour.band_m, 1.0e-3, 1e-15);

@@ -240,11 +240,15 @@ struct FaultConfig {
   double shadow_speed_m_s = 2e-3;  ///< key shadow_speed_mm_s: lateral speed of the band, from the left edge
 };
 
+/** The least spacing of the edge fit's samples along a ray [px]: half a pixel. */
+constexpr double kMinEdgeStepPx = 0.5;
+
 /** The least-squares edge fit that refines the converged contour on the unsmoothed
  *  intensity (PolarContour.h, eq. E), in pixels of the B-scan it runs on. */
 struct EdgeFitParameters {
   int iterations = 3;        ///< Gauss–Newton iterations after each convergence (0: no edge fit)
   double sigma_px = 0.7;     ///< σ_e of the erf edge profile the fit matches [px]
+  double step_px = 0.5;      ///< spacing of the samples t_k along each ray [px]
   double noise_floor = 1.5;  ///< ε: weights 1/(|μ| + ε|c_out − c_in|)², in units of the contrast
 };
 
@@ -284,6 +288,7 @@ struct ContourParameters {
 struct EdgeFitConfig {
   int iterations = 3;            ///< Gauss–Newton iterations after each convergence (0: no edge fit)
   double sigma_m = 0.14 * 1e-3;  ///< key sigma_mm: σ_e of the erf edge profile the fit matches
+  double step_m = 0.1 * 1e-3;    ///< key step_mm: spacing of the samples along each ray (≥ kMinEdgeStepPx)
   double noise_floor = 1.5;      ///< ε: weights 1/(|μ| + ε|c_out − c_in|)², in units of the contrast
 };
 
