@@ -9,12 +9,13 @@
  *    μ_m(t) = c_in + (c_out − c_in) Φ((t − δ_m)/σ_e),  t the distance along the ray from ρ(ψ_m) [px],
  *    Δq = argmin Σ_m Σ_k w_mk (P(x(ψ_m) + t_k e_m) − μ_m(t_k))²  linearised in δ_m = Σ_j φ_j(ψ_m) Δq_j,
  *    w_mk = 1/(|μ_m(t_k)| + ε |c_out − c_in|)²                                            (eq. E)
- *  on t_k ∈ [−2σ_e, 2σ_e] (rounded out to whole steps) by step_px (0.1 mm), with c_in, c_out the snake's local means at
- * the sample nearest to each ray (ε = noise_floor). Gauss–Newton, edge_fit.iterations steps, each at most 1 px RMS of
- * radial motion. The weights follow the speckle's standard deviation (proportional to the mean power), floored by ε: ε
- * → 0 (the weights of exponential speckle) is unbiased only for an edge that is exactly an erf, and weighs its dark
- * tail most; ε = 1.5 (the default) keeps most of the gain in spread and little of the tail's weight (docs/accuracy.md).
- */
+ *  on t_k ∈ [−2σ_e, 2σ_e] (rounded out to whole steps) by step_px (0.1 mm), with c_in, c_out
+ *  the snake's local means at the sample nearest to each ray (ε = noise_floor). Gauss–Newton,
+ *  edge_fit.iterations steps, each at most 1 px RMS of radial motion.
+ *  The weights follow the speckle's standard deviation (proportional to the mean power),
+ *  floored by ε: ε → 0 (the weights of exponential speckle) is unbiased only for an edge that
+ *  is exactly an erf, and weighs its dark tail most; ε = 1.5 (the default) keeps most of the
+ *  gain in spread and little of the tail's weight (docs/accuracy.md). */
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
 #include <opencv2/core.hpp>

@@ -140,6 +140,11 @@ def sweep_args(
     ]
 
 
+def _normals(cell: Cell) -> str:
+    """What the cell's L takes its normals from, as the tables name it."""
+    return SCENES[cell.scene].own_model if cell.model == "own" else MODELS[cell.model].label
+
+
 def cell_row(cell: Cell, rows: list[dict[str, str]]) -> str:
     """One markdown row: scene, normals, features, successes, runs at the learned plane, median
     / p90 final pose error and convergence time, median Dice, and how the failures ended."""
@@ -152,7 +157,7 @@ def cell_row(cell: Cell, rows: list[dict[str, str]]) -> str:
         if not sweep.succeeded(r, s.min_dice)
     )
     failed = ", ".join(f"{n} {status}" for status, n in failures.most_common()) or "none"
-    normals = s.own_model if cell.model == "own" else MODELS[cell.model].label
+    normals = _normals(cell)
     rate = 100 * stats["success_rate"]
     if any(r["final_pose_error_mm"] for r in rows):
         plane = sum(at_plane(r, s.min_dice) for r in rows)
@@ -249,10 +254,9 @@ def against_table(out: Path, baseline: Path, cells: Sequence[tuple[str, ...]]) -
             100 * sum(sweep.succeeded(rows[i], s.min_dice) for i in common) / max(len(common), 1)
             for rows in (base, now)
         ]
-        normals = s.own_model if cell.model == "own" else MODELS[cell.model].label
         change = rates[1] - rates[0]
         lines.append(
-            f"| {s.label} | {normals} | {cell.features} | {len(common)} | {rates[0]:.1f} % "
+            f"| {s.label} | {_normals(cell)} | {cell.features} | {len(common)} | {rates[0]:.1f} % "
             f"({cell_commit(baseline, cell, '?')}) | {rates[1]:.1f} % ({cell_commit(out, cell, '?')}) | "
             f"{change:+.1f} | {'**yes**' if change < -MAX_DROP_POINTS else 'no'} |"
         )
