@@ -83,6 +83,15 @@ servo:
   max_angular_speed_deg_s: 10
   latency_frames: 0           # frames between an image and its command reaching the robot
   max_held_frames: 5          # dropped frames (black or frozen) held with zero velocity before stopping
+  plane_search:               # the learned plane along the motion five features leave free (docs/sixth_feature.md)
+    method: off               # off: converged when the five features are | ncc: then sweep that motion, the five
+                              # held, for the B-scan that correlates best with the taught one (the tissue's speckle),
+                              # and go back there; plane_not_found when no peak reaches min_ncc (features five only)
+    speed_mm_s: 0.5           # of the sweep, at the equivalent radius of the desired section
+    range_mm: 20              # swept on each side of where the five features converged
+    min_ncc: 0.65             # a peak of the correlation below this is not the taught plane (off it: 0.5-0.6 here)
+    ncc_drop: 0.1             # the correlation must fall by this on both sides of a peak
+    tolerance_mm: 0.05        # of the return to the peak
   convergence:                # converged: every feature error below its tolerance for hold_frames frames
     xg_mm: 0.1
     yg_mm: 0.1

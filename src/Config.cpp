@@ -412,6 +412,15 @@ void describeServo(Archive& ar, ServoConfig& c) {
     ar.number("skew", t.skew, kPositive);
     ar.integer("hold_frames", t.hold_frames, 1, 100000);
   });
+  ar.section("plane_search", [&] {
+    PlaneSearchConfig& t = c.plane_search;
+    ar.choice("method", t.method);
+    ar.number("speed_mm_s", t.speed_m_s, kPositive, kMm);
+    ar.number("range_mm", t.range_m, kPositive, kMm);
+    ar.number("min_ncc", t.min_ncc, closed(0.0, 1.0));
+    ar.number("ncc_drop", t.ncc_drop, closed(0.0, 1.0));
+    ar.number("tolerance_mm", t.tolerance_m, kPositive, kMm);
+  });
   ar.choice("teach", c.teach);
   ar.text("desired_image", c.desired_image);
 }
@@ -538,6 +547,10 @@ void validate(const Config& c, const Reader& r) {
            "current with model.kind online (L* at the desired pose is not known before the "
            "online estimate has seen the probe move)",
            toString(c.servo.interaction));
+  if (c.servo.plane_search.method != PlaneSearchKind::off && c.servo.features != FeatureSet::five)
+    r.fail("servo.plane_search.method",
+           "off with servo.features six (the search moves along the one motion five features leave free)",
+           toString(c.servo.plane_search.method));
   if (c.contour.teach_seed_px.size() == 3 && !(c.contour.teach_seed_px[2] > 0))
     r.fail("contour.teach_seed_px", "[u, v] or [u, v, r] with a radius r > 0 px",
            std::to_string(c.contour.teach_seed_px[2]));

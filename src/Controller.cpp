@@ -90,6 +90,9 @@ bool Controller::teach(const BScan& image, const vpHomogeneousMatrix& wMp, std::
   task_.setLambda(config_.servo.gain);
   task_.addFeature(s_, s_star_);
   dither_ = ElevationDither(config_.model.online, 1.0 / config_.servo.rate_hz);
+  search_.reset();
+  if (config_.servo.plane_search.method != PlaneSearchKind::off)
+    search_.emplace(config_.servo.plane_search, std::sqrt(teaching_.measurement.s.a / M_PI));
   status_ = RunStatus::running;
   message_.clear();
   iteration_ = within_ = dropped_ = out_of_order_ = 0;
@@ -139,6 +142,34 @@ Screw Controller::control(ControlStep& c) {
   return saturate(screw, c.saturated);
 }
 
+void Controller::search(const BScan& image, const vpHomogeneousMatrix& wMp, ControlStep& c) {
+  SearchFrame f;
+  f.ncc = c.ncc = normalisedCrossCorrelation(image, teaching_.image);
+  f.wMp = wMp;
+  f.n = freeMotion(featureRows(c.measurement.interaction, Features::size), std::sqrt(teaching_.measurement.s.a / M_PI));
+  f.within_tolerance = withinTolerance(c.error);
+  // Two bands from the border: the contour's band would leave the image next.
+  f.near_border =
+      borderDistance(c.measurement.contour_px, image.geometry) < 2 * config_.contour.band_m / image.geometry.pixel_m;
+  c.v += search_->step(f);
+  c.v = saturate(c.v, c.saturated);
+  c.search_phase = search_->phase();
+  c.search_sigma = search_->sigma();
+}
+
+void Controller::checkConvergence(ControlStep& c) {
+  within_ = withinTolerance(c.error) ? within_ + 1 : 0;
+  if (within_ < config_.servo.convergence.hold_frames) return;
+  const std::string held = "every feature error within tolerance for " + std::to_string(within_) + " frames";
+  if (!search_) return stop(RunStatus::converged, held, c);
+  if (search_->phase() == SearchPhase::approach) search_->start();
+  if (search_->phase() == SearchPhase::done && search_->found())
+    stop(RunStatus::converged,
+         held + ", at the peak of the B-scan's correlation with the taught one along the free motion (NCC " +
+             std::to_string(search_->bestNcc()) + ")",
+         c);
+}
+
 ControlStep Controller::step(const Frame& frame, double now_s) {
   ControlStep c;
   c.iteration = iteration_;
@@ -184,6 +215,7 @@ ControlStep Controller::step(const Frame& frame, double now_s) {
         c.v(2) += dither_.next(c.measurement.s.a, borderDistance(c.measurement.contour_px, image.geometry));
         c.v = saturate(c.v, c.saturated);
       }
+      if (search_ && status_ == RunStatus::running) search(image, frame.wMp, c);
     } else {
       stop(RunStatus::object_lost,
            std::string("the contour failed (") + toString(c.measurement.report.status) +
@@ -191,11 +223,13 @@ ControlStep Controller::step(const Frame& frame, double now_s) {
            c);
     }
   }
-  if (c.measurement.ok() && status_ == RunStatus::running) {
-    within_ = withinTolerance(c.error) ? within_ + 1 : 0;
-    if (within_ >= config_.servo.convergence.hold_frames)
-      stop(RunStatus::converged, "every feature error within tolerance for " + std::to_string(within_) + " frames", c);
-  }
+  if (c.measurement.ok() && status_ == RunStatus::running) checkConvergence(c);
+  if (search_ && status_ == RunStatus::running && search_->phase() == SearchPhase::done && !search_->found())
+    stop(RunStatus::plane_not_found,
+         "no B-scan along the five features' free motion correlates with the taught one (best NCC " +
+             std::to_string(search_->bestNcc()) +
+             " < servo.plane_search.min_ncc = " + std::to_string(config_.servo.plane_search.min_ncc) + ")",
+         c);
   if (status_ == RunStatus::running && iteration_ >= config_.servo.max_iterations)
     stop(RunStatus::max_iterations,
          "servo.max_iterations = " + std::to_string(config_.servo.max_iterations) + " reached", c);

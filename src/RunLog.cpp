@@ -34,7 +34,7 @@ std::vector<std::string> CsvRunLog::columns(int count) {
   for (const char* n : {"vx", "vy", "vz", "wx", "wy", "wz", "tx", "ty", "tz", "tux", "tuy", "tuz"}) c.push_back(n);
   for (const char* n : names) c.push_back(std::string(n) + "_true");
   for (const char* n : {"dice_segmented", "cond_L", "grazing_points", "saturated", "contour_iterations", "contour_ok",
-                        "frame_dropped", "fallback_points", "normal_error"})
+                        "frame_dropped", "fallback_points", "normal_error", "ncc", "search_phase", "search_sigma"})
     c.push_back(n);
   return c;
 }
@@ -68,6 +68,9 @@ void CsvRunLog::onIteration(const IterationRecord& r) {
   row.push_back(r.frame_dropped ? 1 : 0);
   row.push_back(ok ? double(r.fallback_points) : kNan);
   row.push_back(r.normal_error_rad);
+  row.push_back(r.ncc);
+  row.push_back(double(static_cast<int>(r.search_phase)));
+  row.push_back(r.search_sigma);
   for (std::size_t i = 0; i < row.size(); ++i) out_ << (i ? "," : "") << row[i];
   out_ << std::endl;  // flushed: a killed run leaves every completed row
 }

@@ -14,6 +14,7 @@ const char* toString(RunStatus status) {
     case RunStatus::connection_lost: return "connection_lost";
     case RunStatus::bad_message: return "bad_message";
     case RunStatus::end_of_sequence: return "end_of_sequence";
+    case RunStatus::plane_not_found: return "plane_not_found";
   }
   return "unknown";
 }

@@ -67,6 +67,9 @@ RunResult servo(Controller& controller, ImageSource& source, ProbeHolder& holder
     r.saturated = c.saturated;
     r.frame_dropped = c.frame_dropped;
     r.fallback_points = c.fallback_points;
+    r.ncc = c.ncc;
+    r.search_phase = c.search_phase;
+    r.search_sigma = c.search_sigma;
     double truth_ms = 0;
     if (annotator) {
       annotator->annotate(r, c, frame);

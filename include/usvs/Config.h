@@ -34,6 +34,7 @@ enum class TeachKind { on_command, first_frame };                       ///< ser
 enum class PoseSource { image, transform };                             ///< igtl.pose_source
 enum class ContourStart { automatic, seed };                            ///< contour.start
 enum class FeatureSet { five, six };                                    ///< servo.features
+enum class PlaneSearchKind { off, ncc };                                ///< servo.plane_search.method
 
 template <class E>
 struct ChoiceNames;
@@ -60,6 +61,10 @@ struct ChoiceNames<DropKind> {
 template <>
 struct ChoiceNames<FeatureSet> {
   static constexpr std::array<const char*, 2> names{"five", "six"};
+};
+template <>
+struct ChoiceNames<PlaneSearchKind> {
+  static constexpr std::array<const char*, 2> names{"off", "ncc"};
 };
 template <>
 struct ChoiceNames<ContourStart> {
@@ -187,6 +192,18 @@ struct ConvergenceConfig {
   int hold_frames = 10;
 };
 
+/** The search for the learned plane along the five features' free motion (PlaneSearch.h). */
+struct PlaneSearchConfig {
+  /** off: converged when the five features are | ncc: then sweep their free motion for the pose
+   *  whose B-scan correlates best with the taught one (needs servo.features five). */
+  PlaneSearchKind method = PlaneSearchKind::off;
+  double speed_m_s = 0.5e-3;     ///< key speed_mm_s: ‖D σ̇ n‖ of the sweep (PlaneSearch.h, S1)
+  double range_m = 20e-3;        ///< key range_mm: the sweep's extent |σ| on each side of where the five converged
+  double min_ncc = 0.65;         ///< a peak of ρ below this is not the taught plane
+  double ncc_drop = 0.1;         ///< ρ must fall by this on both sides of a peak for it to be one
+  double tolerance_m = 0.05e-3;  ///< key tolerance_mm: |σ − σ_peak| at which the return to the peak ends
+};
+
 /** The number of features of \p set: 5 or 6. */
 inline int featureCount(FeatureSet set) { return set == FeatureSet::six ? 6 : 5; }
 
@@ -206,6 +223,7 @@ struct ServoConfig {
   int latency_frames = 0;   ///< frames between an image and the command computed from it reaching the robot
   int max_held_frames = 5;  ///< consecutive dropped (black or frozen) frames held with zero velocity before stopping
   ConvergenceConfig convergence;
+  PlaneSearchConfig plane_search;
   /** When `usvs run --igtl` learns s*: on_command (the server's `teach`, then `start`) |
    *  first_frame (the first frame, servo from the next); ignored when desired_image is set. */
   TeachKind teach = TeachKind::on_command;

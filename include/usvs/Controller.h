@@ -9,6 +9,7 @@
  *  hold of dropped frames, the frame-age watchdog and the stop on loss. Where frames come from
  *  and where commands go is the drivers' business (ImageSource.h, ProbeHolder.h). */
 #include <limits>
+#include <optional>
 #include <string>
 
 #include <visp3/core/vpHomogeneousMatrix.h>
@@ -20,14 +21,13 @@
 #include "usvs/ElevationDither.h"
 #include "usvs/FeatureMoments.h"
 #include "usvs/ImageSource.h"
+#include "usvs/PlaneSearch.h"
 #include "usvs/RunStatus.h"
 #include "usvs/SectionTracker.h"
 #include "usvs/StageTimer.h"
 #include "usvs/SurfaceNormalModel.h"
 
 namespace usvs {
-
-using Screw = Eigen::Matrix<double, 6, 1>;  ///< (vx, vy, vz, ωx, ωy, ωz) [m/s, rad/s], probe frame
 
 /** The desired section, learned from one B-scan. */
 struct Teaching {
@@ -53,6 +53,10 @@ struct ControlStep {
   bool out_of_order = false;        ///< older (source time stamp) than the last frame: dropped, counted
   std::size_t fallback_points = 0;  ///< contour points whose normal is the model's fallback (online)
   double measure_ms = 0;            ///< the measurement's share of the step (preprocess to interaction) [ms]
+  /** servo.plane_search: ρ with the taught B-scan (NaN when off or not measured), the phase and σ [m]. */
+  double ncc = std::numeric_limits<double>::quiet_NaN();
+  SearchPhase search_phase = SearchPhase::approach;
+  double search_sigma = std::numeric_limits<double>::quiet_NaN();
 };
 
 /** The controller. Not copyable: vpServo keeps pointers to its features. */
@@ -87,6 +91,8 @@ class Controller {
   /** Fraction of each pixel inside the last contour (for overlaps with a ground truth). */
   FloatImage coverage(const ImageGeometry& geometry) const { return tracker_.coverage(geometry); }
   const SurfaceNormalModel& model() const { return model_; }
+  /** The search for the plane (servo.plane_search.method not off, after teach()), else null. */
+  const PlaneSearch* planeSearch() const { return search_ ? &*search_ : nullptr; }
 
  private:
   bool withinTolerance(const Eigen::VectorXd& e) const;
@@ -96,6 +102,10 @@ class Controller {
   /** Scales the screw down (direction kept) to the linear and angular speed limits. */
   Screw saturate(const Screw& v, bool& saturated) const;
   void stop(RunStatus status, std::string message, ControlStep& c);
+  /** Adds the search's σ̇ n (PlaneSearch.h, S1) to c.v, saturated again; fills c.ncc and the phase. */
+  void search(const BScan& image, const vpHomogeneousMatrix& wMp, ControlStep& c);
+  /** Stops converged when the five features held their tolerance, and the search (if any) is done. */
+  void checkConvergence(ControlStep& c);
 
   Config config_;
   SurfaceNormalModel& model_;
@@ -107,6 +117,7 @@ class Controller {
   FeatureMoments s_, s_star_;
   vpServo task_;
   ElevationDither dither_;
+  std::optional<PlaneSearch> search_;
   RunStatus status_ = RunStatus::running;
   std::string message_;
   int iteration_ = 0, within_ = 0, dropped_ = 0, out_of_order_ = 0;

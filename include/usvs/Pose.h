@@ -9,6 +9,8 @@
 
 namespace usvs {
 
+using Screw = Eigen::Matrix<double, 6, 1>;  ///< (vx, vy, vz, ωx, ωy, ωz) [m/s, rad/s], probe frame
+
 /** A pose as translation t [m] and θu rotation vector [rad] (vpPoseVector convention). */
 struct Pose {
   Eigen::Vector3d t_m = Eigen::Vector3d::Zero();

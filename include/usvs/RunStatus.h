@@ -17,6 +17,8 @@ enum class RunStatus {
   connection_lost,    ///< the OpenIGTLink connection closed or could not be made
   bad_message,        ///< a malformed OpenIGTLink message or an unsupported header version
   end_of_sequence,    ///< a replayed sequence has no frame left (`usvs replay`): its normal end
+  plane_not_found,    ///< servo.plane_search: the five features converged, but no pose along their free motion
+                      ///< gave a B-scan like the taught one
 };
 const char* toString(RunStatus status);
 

@@ -34,7 +34,10 @@ struct IterationRecord {
   std::size_t fallback_points = 0;  ///< contour points whose normal is the model's fallback (online)
   double normal_error_rad = std::numeric_limits<double>::quiet_NaN();  ///< mean angle, model vs true normals
   const TrueSection* truth = nullptr;                                  ///< at pose_measured (simulated volumes only)
-  double dice_segmented = -1;  ///< segmented region vs true section (−1: no truth)
+  double dice_segmented = -1;                             ///< segmented region vs true section (−1: no truth)
+  double ncc = std::numeric_limits<double>::quiet_NaN();  ///< servo.plane_search: ρ (ControlStep)
+  SearchPhase search_phase = SearchPhase::approach;
+  double search_sigma = std::numeric_limits<double>::quiet_NaN();  ///< [m]
 };
 
 /** Receives each iteration as it happens (the CSV log, the video). */

@@ -1,0 +1,107 @@
+#pragma once
+/** \file PlaneSearch.h
+ *  The search for the learned plane along the motion that the five features leave free
+ *  (servo.plane_search, docs/plane_search.md).
+ *
+ *  Five features fix five of the probe's six degrees of freedom: the poses whose section has the
+ *  learned s* form a curve through probe.desired, tangent to n, the null space of the 5 × 6 L.
+ *  Along that curve the section keeps its five features, but the B-scan does not: the tissue's
+ *  speckle is the taught one only in the taught plane. Once the five features are within
+ *  tolerance, the probe sweeps the curve,
+ *
+ *      v = −λ L̂⁺ (s − s*) + σ̇ n,      L̂ n = 0,                                          (S1)
+ *
+ *  the redundancy formalism of vpServo::secondaryTask with P = I − L̂⁺L̂ (P n = n, so the
+ *  sweep does not disturb the five), records ρ, the normalised cross-correlation of each B-scan
+ *  with the taught one, and goes back to where ρ peaked.
+ *
+ *  Units: D = diag(1, 1, 1, ℓ, ℓ, ℓ) with ℓ = √(a* / π) [m], the equivalent radius of the desired
+ *  section, so that ‖D v‖ [m/s] is the speed of a point of the section at that radius; n is a
+ *  unit vector of that norm, σ [m] the coordinate along the curve:
+ *
+ *      σ_k = σ_(k−1) + (D n)ᵀ D ξ_k,   ξ_k = log(p_(k−1)M p_k) (vpExponentialMap, dt = 1)     (S2)
+ */
+#include <array>
+#include <vector>
+
+#include <visp3/core/vpHomogeneousMatrix.h>
+#include <Eigen/Core>
+
+#include "usvs/BScan.h"
+#include "usvs/Config.h"
+#include "usvs/Pose.h"
+
+namespace usvs {
+
+/** Where the search is. */
+enum class SearchPhase {
+  approach,  ///< the five features have not converged yet: no secondary motion
+  sweep,     ///< along ±n, recording ρ
+  back,      ///< to the σ where ρ peaked
+  done,      ///< at the peak (found()) or swept out without a peak of min_ncc
+};
+const char* toString(SearchPhase phase);
+
+/** ρ(a, b) = Σ (a − ā)(b − b̄) / √(Σ (a − ā)² Σ (b − b̄)²) over the pixels that are scan in both
+ *  (BScan::scan; every pixel when empty), grey levels as they are [1, in −1..1]; 0 when either
+ *  image is uniform there. The two must have the same size. */
+double normalisedCrossCorrelation(const BScan& a, const BScan& b);
+
+/** The unit null vector n of the 5 × 6 \p L (rows xg, yg, α, a, l1, SI) in the norm ‖D n‖ = 1
+ *  of \p ell [m] (above): the motion that changes none of the five features to first order. */
+Screw freeMotion(const Eigen::MatrixXd& L, double ell);
+
+/** What the search sees of one frame. */
+struct SearchFrame {
+  double ncc = 0;                 ///< ρ of the frame with the taught B-scan
+  vpHomogeneousMatrix wMp;        ///< where the frame was taken
+  Screw n = Screw::Zero();        ///< freeMotion() of the frame's L̂
+  bool within_tolerance = false;  ///< the five feature errors within servo.convergence
+  bool near_border = false;       ///< the section is near the image's border: no sweeping on that way
+};
+
+/** The sweep and return of (S1): one frame at a time, the secondary velocity σ̇ n to add to the
+ *  five-feature law. Starts in approach; start() begins the sweep where the five converged. */
+class PlaneSearch {
+ public:
+  PlaneSearch(const PlaneSearchConfig& config, double ell);
+
+  /** Begins the sweep at the next frame (σ = 0 there), first along +n. */
+  void start();
+  /** The secondary velocity for \p frame [m/s, rad/s], probe frame; zero in approach and done. */
+  Screw step(const SearchFrame& frame);
+
+  SearchPhase phase() const { return phase_; }
+  /** Done at a peak of ρ ≥ min_ncc with ρ lower by ncc_drop on both of its sides. */
+  bool found() const { return found_; }
+  double sigma() const { return sigma_; }        ///< (S2) [m]
+  double bestNcc() const { return best_.ncc; }   ///< the peak's ρ so far (−1 before the sweep)
+  double sweptLength() const { return swept_; }  ///< ∫|σ̇| dt so far [m]
+  int legs() const { return legs_; }             ///< sweeps along one way so far
+
+ private:
+  struct Sample {
+    double sigma = 0, ncc = -1;
+  };
+  /** σ advanced by (S2) to \p wMp, with n's sign kept from the last frame. */
+  void advance(const SearchFrame& frame);
+  /** Whether some sample on side \p side (±1) of the peak lies ncc_drop below it. */
+  bool fallsOn(int side) const;
+  bool& reached(int direction);
+  /** Turns to the other way unless it reached its end or the legs are spent. */
+  bool reverse();
+
+  PlaneSearchConfig config_;
+  Eigen::Matrix<double, 6, 1> D_;  ///< the diagonal of D
+  SearchPhase phase_ = SearchPhase::approach;
+  bool found_ = false, starting_ = false;
+  vpHomogeneousMatrix last_wMp_;
+  Screw n_ = Screw::Zero();  ///< last frame's n, sign kept continuous
+  double sigma_ = 0, swept_ = 0;
+  int direction_ = 1, legs_ = 0;
+  std::array<bool, 2> reached_{};  ///< the sweep reached its end along +n, −n
+  Sample best_;
+  std::vector<Sample> samples_;
+};
+
+}  // namespace usvs

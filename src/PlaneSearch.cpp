@@ -1,0 +1,144 @@
+#include "usvs/PlaneSearch.h"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include <visp3/core/vpExponentialMap.h>
+#include <Eigen/SVD>
+
+namespace usvs {
+
+namespace {
+
+/** The legs of a sweep: out one way, back through the start and out the other, and once more
+ *  the first way when the peak lies behind the first leg's start. */
+constexpr int kMaxLegs = 3;
+
+}  // namespace
+
+const char* toString(SearchPhase phase) {
+  switch (phase) {
+    case SearchPhase::approach: return "approach";
+    case SearchPhase::sweep: return "sweep";
+    case SearchPhase::back: return "back";
+    case SearchPhase::done: return "done";
+  }
+  return "unknown";
+}
+
+double normalisedCrossCorrelation(const BScan& a, const BScan& b) {
+  if (a.pixels.size() != b.pixels.size())
+    throw std::invalid_argument("normalisedCrossCorrelation: B-scans of different sizes");
+  const bool masked_a = !a.scan.empty(), masked_b = !b.scan.empty();
+  double n = 0, sa = 0, sb = 0, saa = 0, sbb = 0, sab = 0;
+  for (int v = 0; v < a.pixels.rows; ++v) {
+    const uchar* pa = a.pixels.ptr<uchar>(v);
+    const uchar* pb = b.pixels.ptr<uchar>(v);
+    const uchar* ma = masked_a ? a.scan.ptr<uchar>(v) : nullptr;
+    const uchar* mb = masked_b ? b.scan.ptr<uchar>(v) : nullptr;
+    for (int u = 0; u < a.pixels.cols; ++u) {
+      if ((ma && !ma[u]) || (mb && !mb[u])) continue;
+      const double x = pa[u], y = pb[u];
+      n += 1;
+      sa += x;
+      sb += y;
+      saa += x * x;
+      sbb += y * y;
+      sab += x * y;
+    }
+  }
+  if (n < 2) return 0;
+  const double var_a = saa - sa * sa / n, var_b = sbb - sb * sb / n;
+  if (!(var_a > 0) || !(var_b > 0)) return 0;
+  return (sab - sa * sb / n) / std::sqrt(var_a * var_b);
+}
+
+Screw freeMotion(const Eigen::MatrixXd& L, double ell) {
+  if (L.rows() != 5 || L.cols() != 6) throw std::invalid_argument("freeMotion: L must be 5 × 6");
+  // L v = (L D⁻¹)(D v): the null vector of L D⁻¹ is D n, of unit length.
+  Eigen::Matrix<double, 6, 1> d_inv;
+  d_inv << 1, 1, 1, 1 / ell, 1 / ell, 1 / ell;
+  const Eigen::MatrixXd LDinv = L * d_inv.asDiagonal();
+  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(LDinv, Eigen::ComputeFullV);
+  const Eigen::Matrix<double, 6, 1> Dn = svd.matrixV().col(5);
+  return d_inv.asDiagonal() * Dn;
+}
+
+PlaneSearch::PlaneSearch(const PlaneSearchConfig& config, double ell) : config_(config) {
+  D_ << 1, 1, 1, ell, ell, ell;
+}
+
+void PlaneSearch::start() {
+  phase_ = SearchPhase::sweep;
+  starting_ = true;
+  found_ = false;
+  sigma_ = swept_ = 0;
+  direction_ = 1;
+  legs_ = 1;
+  reached_ = {false, false};
+  best_ = Sample();
+  samples_.clear();
+}
+
+void PlaneSearch::advance(const SearchFrame& frame) {
+  Screw n = frame.n;
+  const Eigen::Matrix<double, 6, 1> Dn = D_.cwiseProduct(n);
+  if (!starting_ && Dn.dot(D_.cwiseProduct(n_)) < 0) n = -n;  // keep the sign along the curve
+  if (!starting_) {
+    const vpColVector xi = vpExponentialMap::inverse(last_wMp_.inverse() * frame.wMp, 1.0);  // (S2)
+    double d_sigma = 0;
+    for (int i = 0; i < 6; ++i) d_sigma += D_(i) * D_(i) * n(i) * xi[i];
+    sigma_ += d_sigma;
+    swept_ += std::abs(d_sigma);
+  }
+  n_ = n;
+  last_wMp_ = frame.wMp;
+  starting_ = false;
+}
+
+bool PlaneSearch::fallsOn(int side) const {
+  for (const Sample& s : samples_)
+    if (side * (s.sigma - best_.sigma) > 0 && s.ncc < best_.ncc - config_.ncc_drop) return true;
+  return false;
+}
+
+bool& PlaneSearch::reached(int direction) { return direction > 0 ? reached_[0] : reached_[1]; }
+
+bool PlaneSearch::reverse() {
+  if (reached(-direction_) || legs_ >= kMaxLegs) return false;
+  direction_ = -direction_;
+  ++legs_;
+  return true;
+}
+
+Screw PlaneSearch::step(const SearchFrame& frame) {
+  if (phase_ == SearchPhase::approach || phase_ == SearchPhase::done) return Screw::Zero();
+  advance(frame);
+  if (phase_ == SearchPhase::sweep) {
+    samples_.push_back({sigma_, frame.ncc});
+    if (frame.ncc > best_.ncc) best_ = samples_.back();
+    if (best_.ncc >= config_.min_ncc && fallsOn(direction_)) {
+      // Past a peak this way: it is the peak when ρ fell behind it too, else the rest lies behind.
+      if (fallsOn(-direction_) || !reverse()) phase_ = SearchPhase::back;
+    } else if (direction_ * sigma_ >= config_.range_m || frame.near_border) {
+      reached(direction_) = true;
+      if (!reverse()) phase_ = best_.ncc >= config_.min_ncc ? SearchPhase::back : SearchPhase::done;
+    }
+  }
+  if (phase_ == SearchPhase::back) {
+    const double e = best_.sigma - sigma_;
+    if (std::abs(e) < config_.tolerance_m) {
+      phase_ = SearchPhase::done;
+      found_ = true;
+      return Screw::Zero();
+    }
+    // Proportional, time constant 10 tolerances at the sweep's speed, capped at that speed.
+    const double rate = config_.speed_m_s / (10 * config_.tolerance_m);
+    return std::clamp(rate * e, -config_.speed_m_s, config_.speed_m_s) * n_;
+  }
+  if (phase_ != SearchPhase::sweep) return Screw::Zero();
+  return direction_ * config_.speed_m_s * n_;
+}
+
+}  // namespace usvs
