@@ -100,6 +100,9 @@ RunResult servo(Controller& controller, ImageSource& source, ProbeHolder& holder
     result.message = c.message;
   }
   result.out_of_order_frames = controller.outOfOrderFrames();
+  if (const PlaneSearch* search = controller.planeSearch())
+    result.plane_search = RunResult::PlaneSearchOutcome{search->phase(), search->found(), search->bestNcc(),
+                                                        search->sweptLength(), search->legs()};
   if (!stopped) holder.stop(result.iterations, result.status, result.message);
   return result;
 }

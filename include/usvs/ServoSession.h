@@ -4,6 +4,7 @@
  *  commands to a ProbeHolder, each iteration to the observers (the log, the video), until the
  *  controller stops. What the run ended with is gathered here, not in the controller. */
 #include <limits>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -70,6 +71,15 @@ struct RunResult {
   BScan initial_image, final_image;   ///< the first and the last segmented frames
   std::vector<Eigen::Vector2d> initial_contour_px, final_contour_px;
   std::vector<std::string> warnings;
+  /** servo.plane_search's outcome (method not off): whether the peak was found, its ρ, the
+   *  length swept ∫|σ̇| dt [m] and the legs of the sweep. */
+  struct PlaneSearchOutcome {
+    SearchPhase phase = SearchPhase::approach;
+    bool found = false;
+    double best_ncc = -1, swept_m = 0;
+    int legs = 0;
+  };
+  std::optional<PlaneSearchOutcome> plane_search;
 };
 
 /** servo.desired_image, the saved desired B-scan that teaching by showing can learn s* from

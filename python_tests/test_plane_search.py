@@ -1,0 +1,94 @@
+"""servo.plane_search (docs/sixth_feature.md, "The plane search"): after the five features
+converge, the probe sweeps the motion they leave free and goes back to the B-scan that
+correlates best with the taught one; where no such B-scan is found the run says so
+(plane_not_found), never converged on another plane."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from conftest import DEFAULT_CONFIG
+from usvs_tools import read_log, read_summary
+from usvs_tools.sweep import pose_error
+
+NCC = ("--set", "servo.plane_search.method=ncc", "--set", "servo.max_iterations=6000")
+# Seed 7's first start of the egg campaign (docs/campaigns/five_vs_six): five features alone end
+# 0.9 mm and 2.0° from probe.desired, on the free motion's curve through it.
+ON_THE_CURVE = (
+    "--set",
+    "probe.initial={position_mm: [-0.519287, 18.455561, 4.27198], rotation_deg: [5.923605, -9.767084, 3.931269]}",
+)
+APPROACH, SWEEP, BACK, DONE = 0, 1, 2, 3
+
+
+@pytest.fixture(scope="module")
+def found(usvs, tmp_path_factory):
+    folder = tmp_path_factory.mktemp("plane_found")
+    r = usvs("run", DEFAULT_CONFIG, "--no-plots", "--out", folder, *NCC, *ON_THE_CURVE)
+    return r, folder
+
+
+def test_the_search_returns_to_the_learned_plane(found):
+    r, folder = found
+    assert r.returncode == 0, r.stderr
+    summary = read_summary(folder / "summary.json")
+    assert summary["status"] == "converged"
+    assert "correlation" in summary["message"]
+    mm, deg = pose_error(summary["final_pose"], summary["desired_pose"])
+    assert mm < 1.0 and deg < 1.0, (mm, deg)
+    assert summary["dice_final_vs_desired"] >= 0.98
+    search = summary["plane_search"]
+    assert search["phase"] == "done" and search["found"] is True
+    assert search["best_ncc"] >= 0.65 and search["legs"] >= 1 and search["swept_mm"] > 0.1
+
+
+def test_the_log_follows_the_search_phase_by_phase(found):
+    _, folder = found
+    log = read_log(folder / "log.csv")
+    phase, ncc, sigma = log["search_phase"], log["ncc"], log["search_sigma"]
+    # approach, then sweep, back to the peak and done, in that order, each at least once
+    assert phase[0] == APPROACH and phase[-1] == DONE
+    assert np.all(np.diff(phase) >= 0)
+    assert {APPROACH, SWEEP, DONE} <= set(phase.astype(int))
+    # σ is 0 until the sweep, and the last frames are at the sweep's best correlation
+    assert np.all(sigma[phase == APPROACH] == 0)
+    swept = phase >= SWEEP
+    assert np.ptp(sigma[swept]) > 0.1e-3
+    assert ncc[-1] >= 0.65 and ncc[-1] >= ncc[swept].max() - 0.02
+    sweep = (phase == SWEEP) | (phase == BACK)  # the frame that turns back is logged in BACK
+    best = sigma[sweep][np.argmax(ncc[sweep])]
+    for side in (sigma[sweep] < best, sigma[sweep] > best):  # ρ fell by ncc_drop on both sides
+        assert ncc[sweep][side].min() < ncc[sweep].max() - 0.1
+
+
+def test_no_wrong_plane_is_returned_as_converged(usvs, tmp_path):
+    # From the config's start the five features converge on a curve of poses that does not pass
+    # through probe.desired: the sweep finds no B-scan like the taught one and says so.
+    r = usvs("run", DEFAULT_CONFIG, "--no-plots", "--out", tmp_path, *NCC)
+    assert r.returncode == 1, r.stderr
+    summary = read_summary(tmp_path / "summary.json")
+    assert summary["status"] == "plane_not_found"
+    assert "servo.plane_search.min_ncc" in summary["message"] and "cond(L)" in summary["message"]
+    assert summary["plane_search"]["found"] is False and summary["plane_search"]["legs"] == 2
+    log = read_log(tmp_path / "log.csv")
+    assert log["ncc"].max() < 0.65
+    assert np.all(log["vx"][-1:] == 0)  # stopped: zero velocity sent
+
+
+def test_off_by_default_logs_no_correlation(usvs, tmp_path):
+    r = usvs("run", DEFAULT_CONFIG, "--no-plots", "--out", tmp_path, *ON_THE_CURVE)
+    assert r.returncode == 0, r.stderr
+    log = read_log(tmp_path / "log.csv")
+    assert np.all(np.isnan(log["ncc"])) and np.all(log["search_phase"] == APPROACH)
+    summary = read_summary(tmp_path / "summary.json")
+    assert "plane_search" not in summary
+    mm, deg = pose_error(summary["final_pose"], summary["desired_pose"])
+    assert mm > 1.0 or deg > 1.0  # five features alone stop short of the plane from this start
+
+
+def test_plane_search_with_six_features_exits_2_naming_the_key(usvs, tmp_path):
+    r = usvs("run", "--set", "servo.features=six", *NCC, "--out", tmp_path / "never")
+    assert r.returncode == 2
+    assert "servo.plane_search.method" in r.stderr and "servo.features six" in r.stderr
+    assert not (tmp_path / "never").exists()

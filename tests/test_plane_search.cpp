@@ -1,0 +1,212 @@
+// PlaneSearch: the correlation of two B-scans, the free motion of a 5 × 6 L, and the sweep and
+// return of (S1) on a made-up line of poses whose correlation with the taught B-scan the test
+// chooses (PlaneSearch.h).
+#include <cmath>
+#include <functional>
+#include <random>
+
+#include <gtest/gtest.h>
+
+#include <visp3/core/vpExponentialMap.h>
+
+#include "usvs/PlaneSearch.h"
+
+using namespace usvs;
+
+namespace {
+
+ImageGeometry geometry() {
+  ImageGeometry g;
+  g.width = 32;
+  g.height = 24;
+  g.pixel_m = 0.2e-3;
+  return g;
+}
+
+BScan speckle(unsigned seed) {
+  BScan b(geometry());
+  std::mt19937 rng(seed);
+  std::uniform_int_distribution<int> grey(0, 255);
+  for (int v = 0; v < b.pixels.rows; ++v)
+    for (int u = 0; u < b.pixels.cols; ++u) b.pixels(v, u) = uchar(grey(rng));
+  return b;
+}
+
+}  // namespace
+
+TEST(NormalisedCrossCorrelation, IsOneForTheSameImageAndMinusOneForItsNegative) {
+  const BScan a = speckle(1);
+  EXPECT_NEAR(normalisedCrossCorrelation(a, a), 1.0, 1e-12);
+  BScan negative(255 - a.pixels, a.geometry);
+  EXPECT_NEAR(normalisedCrossCorrelation(a, negative), -1.0, 1e-12);
+  BScan brighter(a.pixels / 2 + 100, a.geometry);  // an affine change of grey levels keeps ρ (up to rounding)
+  EXPECT_GT(normalisedCrossCorrelation(a, brighter), 0.999);
+  EXPECT_LT(std::abs(normalisedCrossCorrelation(a, speckle(2))), 0.15);  // independent speckle
+}
+
+TEST(NormalisedCrossCorrelation, ReadsOnlyPixelsThatAreScanInBoth) {
+  BScan a = speckle(1), b = speckle(1);
+  b.pixels(cv::Rect(0, 0, 8, 24)).setTo(0);  // an overlay over the left columns of b
+  EXPECT_LT(normalisedCrossCorrelation(a, b), 0.99);
+  b.scan = cv::Mat1b(b.pixels.size(), uchar(255));
+  b.scan(cv::Rect(0, 0, 8, 24)).setTo(0);
+  EXPECT_NEAR(normalisedCrossCorrelation(a, b), 1.0, 1e-12);
+  const BScan uniform(geometry());
+  EXPECT_EQ(normalisedCrossCorrelation(a, uniform), 0.0);
+  EXPECT_THROW(normalisedCrossCorrelation(a, BScan(cv::Mat1b(5, 5, uchar(1)), geometry())), std::invalid_argument);
+}
+
+TEST(FreeMotion, IsTheUnitNullVectorOfL) {
+  std::mt19937 rng(19);
+  std::normal_distribution<double> g;
+  for (int trial = 0; trial < 50; ++trial) {
+    Eigen::MatrixXd L(5, 6);
+    for (int i = 0; i < 5; ++i)
+      for (int j = 0; j < 6; ++j) L(i, j) = g(rng) * (j < 3 ? 1.0 : 0.02);  // rotation columns in m/rad
+    const double ell = 5e-3 + 0.01 * std::abs(g(rng));
+    const Screw n = freeMotion(L, ell);
+    Screw Dn = n;
+    Dn.tail<3>() *= ell;
+    EXPECT_NEAR(Dn.norm(), 1.0, 1e-12) << "trial " << trial << ", L =\n" << L;
+    EXPECT_LT((L * n).norm(), 1e-12 * L.norm()) << "trial " << trial << ", L =\n" << L;
+  }
+  EXPECT_THROW(freeMotion(Eigen::MatrixXd::Ones(6, 6), 0.01), std::invalid_argument);
+}
+
+namespace {
+
+/** A line of poses p(σ) = exp(σ n0) (n0: elevation with a turn about the lateral axis), along
+ *  which ρ(σ) is what the test gives; the probe follows the search's velocity exactly. */
+struct Line {
+  PlaneSearchConfig config;
+  double ell = 0.01;
+  Screw n0;
+  std::function<double(double)> rho;
+  bool flip_sign = false;  ///< n's sign alternates from frame to frame, as an SVD may give it
+  double border_at = 1e9;  ///< σ beyond which (either way) the section is near the border [m]
+
+  Line() {
+    n0 << 0, 0, 0.8, 0.6 / 0.01, 0, 0;  // ‖D n0‖ = 1 at ell = 1 cm
+  }
+
+  struct Outcome {
+    bool found = false;
+    double sigma = 0;  ///< where the probe stops, along the line [m]
+    int frames = 0, legs = 0;
+    SearchPhase phase = SearchPhase::approach;
+  };
+
+  Outcome run(int max_frames = 20000) const {
+    PlaneSearch search(config, ell);
+    search.start();
+    const double dt = 0.04;
+    double sigma = 0;  // the line's own coordinate, as the test moves the probe
+    Outcome o;
+    for (int k = 0; k < max_frames && search.phase() != SearchPhase::done; ++k) {
+      SearchFrame f;
+      f.wMp = vpExponentialMap::direct(vpColVector(std::vector<double>(n0.data(), n0.data() + 6)), sigma);
+      f.n = (flip_sign && k % 2) ? Screw(-n0) : n0;
+      f.ncc = rho(sigma);
+      f.within_tolerance = true;
+      f.near_border = std::abs(sigma) > border_at;
+      const Screw v = search.step(f);
+      sigma += n0.dot(v) / n0.squaredNorm() * dt;  // v is along n0: its coordinate
+      o.frames = k + 1;
+    }
+    o.found = search.found();
+    o.sigma = sigma;
+    o.legs = search.legs();
+    o.phase = search.phase();
+    return o;
+  }
+};
+
+/** Speckle that matches only near σ* [m]: a floor of 0.55 from the section, a peak of 0.95. */
+std::function<double(double)> peakAt(double sigma_star) {
+  return [sigma_star](double s) { return 0.55 + 0.4 * std::exp(-std::pow((s - sigma_star) / 0.3e-3, 2)); };
+}
+
+}  // namespace
+
+TEST(PlaneSearch, FindsAPeakAheadAndStopsOnIt) {
+  Line line;
+  line.rho = peakAt(4e-3);
+  const Line::Outcome o = line.run();
+  EXPECT_TRUE(o.found);
+  EXPECT_EQ(o.legs, 1);
+  EXPECT_NEAR(o.sigma, 4e-3, 0.05e-3);
+}
+
+TEST(PlaneSearch, TurnsBackForAPeakBehindItsStart) {
+  Line line;
+  line.rho = peakAt(-6e-3);
+  const Line::Outcome o = line.run();
+  EXPECT_TRUE(o.found);
+  EXPECT_EQ(o.legs, 2);
+  EXPECT_NEAR(o.sigma, -6e-3, 0.05e-3);
+}
+
+TEST(PlaneSearch, LooksBehindAPeakAtItsStart) {
+  // ρ falls ahead from the start: the peak may lie behind, so it turns, then stops on the start.
+  Line line;
+  line.rho = peakAt(0.0);
+  const Line::Outcome o = line.run();
+  EXPECT_TRUE(o.found);
+  EXPECT_EQ(o.legs, 2);
+  EXPECT_NEAR(o.sigma, 0.0, 0.05e-3);
+}
+
+TEST(PlaneSearch, KeepsItsWayWhenTheSignOfNFlips) {
+  Line line;
+  line.flip_sign = true;
+  line.rho = peakAt(-6e-3);
+  const Line::Outcome o = line.run();
+  EXPECT_TRUE(o.found);
+  EXPECT_NEAR(o.sigma, -6e-3, 0.05e-3);
+}
+
+TEST(PlaneSearch, GivesUpAfterBothRangesWithoutAStrongPeak) {
+  Line line;
+  line.rho = [](double s) { return 0.55 + 0.05 * std::sin(s / 1e-3); };  // bumps below min_ncc
+  const Line::Outcome o = line.run();
+  EXPECT_EQ(o.phase, SearchPhase::done);
+  EXPECT_FALSE(o.found);
+  EXPECT_EQ(o.legs, 2);
+  EXPECT_NEAR(o.sigma, -line.config.range_m, 0.1e-3);  // swept to the end of the second way
+}
+
+TEST(PlaneSearch, ALegEndsWhereTheSectionNearsTheBorder) {
+  Line line;
+  line.border_at = 3e-3;
+  line.rho = peakAt(-2e-3);
+  const Line::Outcome o = line.run();
+  EXPECT_TRUE(o.found);
+  EXPECT_NEAR(o.sigma, -2e-3, 0.05e-3);
+  EXPECT_LT(o.frames, 2 * (3e-3 + 2e-3) / (line.config.speed_m_s * 0.04) + 500);  // not the 20 mm range
+}
+
+TEST(PlaneSearch, TakesTheHigherOfTwoPeaksWhenTheFirstIsWeak) {
+  Line line;
+  line.rho = [](double s) {  // a bump of 0.62 (< min_ncc) ahead, the plane behind
+    return 0.55 + 0.07 * std::exp(-std::pow((s - 2e-3) / 0.3e-3, 2)) +
+           0.4 * std::exp(-std::pow((s + 5e-3) / 0.3e-3, 2));
+  };
+  const Line::Outcome o = line.run();
+  EXPECT_TRUE(o.found);
+  EXPECT_NEAR(o.sigma, -5e-3, 0.05e-3);
+}
+
+TEST(PlaneSearch, MovesOnlyOnceStartedAndStaysStillWhenDone) {
+  Line line;
+  PlaneSearch search(line.config, line.ell);
+  SearchFrame f;
+  f.n = line.n0;
+  f.ncc = 0.9;
+  EXPECT_EQ(search.phase(), SearchPhase::approach);
+  EXPECT_EQ(search.step(f), Screw::Zero());
+  search.start();
+  const Screw v = search.step(f);
+  Screw Dv = v;
+  Dv.tail<3>() *= line.ell;
+  EXPECT_NEAR(Dv.norm(), line.config.speed_m_s, 1e-15);  // ‖D σ̇ n‖ is the sweep's speed
+}
