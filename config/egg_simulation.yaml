@@ -91,7 +91,7 @@ servo:
     range_mm: 20              # swept on each side of where the five features converged
     min_ncc: 0.65             # a peak of the correlation below this is not the taught plane (off it: 0.5-0.6 here)
     ncc_drop: 0.1             # the correlation must fall by this on both sides of a peak
-    tolerance_mm: 0.05        # of the return to the peak
+    tolerance_mm: 0.01        # of the return to the peak (the correlation's peak is about 0.3 mm wide)
   convergence:                # converged: every feature error below its tolerance for hold_frames frames
     xg_mm: 0.1
     yg_mm: 0.1

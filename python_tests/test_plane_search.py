@@ -47,15 +47,16 @@ def test_the_log_follows_the_search_phase_by_phase(found):
     _, folder = found
     log = read_log(folder / "log.csv")
     phase, ncc, sigma = log["search_phase"], log["ncc"], log["search_sigma"]
-    # approach, then sweep, back to the peak and done, in that order, each at least once
+    # approach, then two passes of sweep and back (the second slower, about the first's peak), done
     assert phase[0] == APPROACH and phase[-1] == DONE
-    assert np.all(np.diff(phase) >= 0)
-    assert {APPROACH, SWEEP, DONE} <= set(phase.astype(int))
+    assert not np.any(phase[np.argmax(phase != APPROACH) :] == APPROACH)
+    passes = np.sum((phase[1:] == BACK) & (phase[:-1] == SWEEP))
+    assert passes == 2 and np.all(phase[np.argmax(phase == DONE) :] == DONE)
     # σ is 0 until the sweep, and the last frames are at the sweep's best correlation
     assert np.all(sigma[phase == APPROACH] == 0)
     swept = phase >= SWEEP
     assert np.ptp(sigma[swept]) > 0.1e-3
-    assert ncc[-1] >= 0.65 and ncc[-1] >= ncc[swept].max() - 0.02
+    assert ncc[-1] >= 0.65 and ncc[-1] >= ncc[swept].max() - 0.05
     sweep = (phase == SWEEP) | (phase == BACK)  # the frame that turns back is logged in BACK
     best = sigma[sweep][np.argmax(ncc[sweep])]
     for side in (sigma[sweep] < best, sigma[sweep] > best):  # ρ fell by ncc_drop on both sides

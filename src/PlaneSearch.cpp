@@ -14,6 +14,12 @@ namespace {
 /** The legs of a sweep: out one way, back through the start and out the other, and once more
  *  the first way when the peak lies behind the first leg's start. */
 constexpr int kMaxLegs = 3;
+/** The second, fine pass about the first pass's peak: at a fifth of the speed (a fifth of the
+ *  five features' lag behind the sweep, which a wrong L̂ makes cross the curve), over a tenth
+ *  of the range (2 mm by default) each way. */
+constexpr double kFineSpeed = 0.2, kFineRange = 0.1;
+/** The return to the peak: σ̇ = (σ_peak − σ) / τ, capped at the pass's speed, τ = 5 periods. */
+constexpr double kBackPeriods = 5;
 
 }  // namespace
 
@@ -65,7 +71,8 @@ Screw freeMotion(const Eigen::MatrixXd& L, double ell) {
   return d_inv.asDiagonal() * Dn;
 }
 
-PlaneSearch::PlaneSearch(const PlaneSearchConfig& config, double ell) : config_(config) {
+PlaneSearch::PlaneSearch(const PlaneSearchConfig& config, double ell, double rate_hz)
+    : config_(config), dt_(1.0 / rate_hz) {
   D_ << 1, 1, 1, ell, ell, ell;
 }
 
@@ -74,6 +81,14 @@ void PlaneSearch::start() {
   starting_ = true;
   found_ = false;
   sigma_ = swept_ = 0;
+  fine_ = false;
+  begin(config_.speed_m_s, config_.range_m);
+}
+
+void PlaneSearch::begin(double speed_m_s, double range_m) {
+  speed_ = speed_m_s;
+  range_ = range_m;
+  origin_ = sigma_;
   direction_ = 1;
   legs_ = 1;
   reached_ = {false, false};
@@ -115,30 +130,37 @@ bool PlaneSearch::reverse() {
 Screw PlaneSearch::step(const SearchFrame& frame) {
   if (phase_ == SearchPhase::approach || phase_ == SearchPhase::done) return Screw::Zero();
   advance(frame);
-  if (phase_ == SearchPhase::sweep) {
-    samples_.push_back({sigma_, frame.ncc});
-    if (frame.ncc > best_.ncc) best_ = samples_.back();
-    if (best_.ncc >= config_.min_ncc && fallsOn(direction_)) {
-      // Past a peak this way: it is the peak when ρ fell behind it too, else the rest lies behind.
-      if (fallsOn(-direction_) || !reverse()) phase_ = SearchPhase::back;
-    } else if (direction_ * sigma_ >= config_.range_m || frame.near_border) {
-      reached(direction_) = true;
-      if (!reverse()) phase_ = best_.ncc >= config_.min_ncc ? SearchPhase::back : SearchPhase::done;
-    }
-  }
+  if (phase_ == SearchPhase::sweep) sweep(frame);
   if (phase_ == SearchPhase::back) {
     const double e = best_.sigma - sigma_;
-    if (std::abs(e) < config_.tolerance_m) {
+    if (std::abs(e) >= config_.tolerance_m) return std::clamp(e / (kBackPeriods * dt_), -speed_, speed_) * n_;
+    if (fine_) {
       phase_ = SearchPhase::done;
       found_ = true;
       return Screw::Zero();
     }
-    // Proportional, time constant 10 tolerances at the sweep's speed, capped at that speed.
-    const double rate = config_.speed_m_s / (10 * config_.tolerance_m);
-    return std::clamp(rate * e, -config_.speed_m_s, config_.speed_m_s) * n_;
+    coarse_ = best_;
+    coarse_legs_ = legs_;
+    fine_ = true;
+    phase_ = SearchPhase::sweep;
+    begin(kFineSpeed * config_.speed_m_s, kFineRange * config_.range_m);
   }
   if (phase_ != SearchPhase::sweep) return Screw::Zero();
-  return direction_ * config_.speed_m_s * n_;
+  return direction_ * speed_ * n_;
+}
+
+void PlaneSearch::sweep(const SearchFrame& frame) {
+  samples_.push_back({sigma_, frame.ncc});
+  if (frame.ncc > best_.ncc) best_ = samples_.back();
+  if (best_.ncc >= config_.min_ncc && fallsOn(direction_)) {
+    // Past a peak this way: it is the peak when ρ fell behind it too, else the rest lies behind.
+    if (fallsOn(-direction_) || !reverse()) phase_ = SearchPhase::back;
+  } else if (direction_ * (sigma_ - origin_) >= range_ || frame.near_border) {
+    reached(direction_) = true;
+    if (reverse()) return;
+    if (fine_ && best_.ncc < config_.min_ncc) best_ = coarse_;  // the fine pass lost it: the first pass's peak
+    phase_ = best_.ncc >= config_.min_ncc ? SearchPhase::back : SearchPhase::done;
+  }
 }
 
 }  // namespace usvs

@@ -1,6 +1,7 @@
 // PlaneSearch: the correlation of two B-scans, the free motion of a 5 × 6 L, and the sweep and
 // return of (S1) on a made-up line of poses whose correlation with the taught B-scan the test
 // chooses (PlaneSearch.h).
+#include <algorithm>
 #include <cmath>
 #include <functional>
 #include <random>
@@ -94,10 +95,11 @@ struct Line {
     double sigma = 0;  ///< where the probe stops, along the line [m]
     int frames = 0, legs = 0;
     SearchPhase phase = SearchPhase::approach;
+    double fastest = 0, slowest = 1;  ///< the sweep's speeds ‖D v‖ [m/s]
   };
 
   Outcome run(int max_frames = 20000) const {
-    PlaneSearch search(config, ell);
+    PlaneSearch search(config, ell, 25);
     search.start();
     const double dt = 0.04;
     double sigma = 0;  // the line's own coordinate, as the test moves the probe
@@ -110,6 +112,12 @@ struct Line {
       f.within_tolerance = true;
       f.near_border = std::abs(sigma) > border_at;
       const Screw v = search.step(f);
+      if (search.phase() == SearchPhase::sweep) {
+        Screw Dv = v;
+        Dv.tail<3>() *= ell;
+        o.fastest = std::max(o.fastest, Dv.norm());
+        o.slowest = std::min(o.slowest, Dv.norm());
+      }
       sigma += n0.dot(v) / n0.squaredNorm() * dt;  // v is along n0: its coordinate
       o.frames = k + 1;
     }
@@ -120,6 +128,10 @@ struct Line {
     return o;
   }
 };
+
+/** Where the return to the peak stops: within servo.plane_search.tolerance_mm of the best sample,
+ *  itself within a frame's motion of the peak [m]. */
+constexpr double kStop = 0.01e-3 + 0.02e-3;
 
 /** Speckle that matches only near σ* [m]: a floor of 0.55 from the section, a peak of 0.95. */
 std::function<double(double)> peakAt(double sigma_star) {
@@ -134,7 +146,15 @@ TEST(PlaneSearch, FindsAPeakAheadAndStopsOnIt) {
   const Line::Outcome o = line.run();
   EXPECT_TRUE(o.found);
   EXPECT_EQ(o.legs, 1);
-  EXPECT_NEAR(o.sigma, 4e-3, 0.05e-3);
+  EXPECT_NEAR(o.sigma, 4e-3, kStop);
+}
+
+TEST(PlaneSearch, SweepsAgainAtAFifthOfTheSpeedAboutThePeak) {
+  Line line;
+  line.rho = peakAt(4e-3);
+  const Line::Outcome o = line.run();
+  EXPECT_NEAR(o.fastest, line.config.speed_m_s, 1e-15);
+  EXPECT_NEAR(o.slowest, 0.2 * line.config.speed_m_s, 1e-15);
 }
 
 TEST(PlaneSearch, TurnsBackForAPeakBehindItsStart) {
@@ -143,7 +163,7 @@ TEST(PlaneSearch, TurnsBackForAPeakBehindItsStart) {
   const Line::Outcome o = line.run();
   EXPECT_TRUE(o.found);
   EXPECT_EQ(o.legs, 2);
-  EXPECT_NEAR(o.sigma, -6e-3, 0.05e-3);
+  EXPECT_NEAR(o.sigma, -6e-3, kStop);
 }
 
 TEST(PlaneSearch, LooksBehindAPeakAtItsStart) {
@@ -153,7 +173,7 @@ TEST(PlaneSearch, LooksBehindAPeakAtItsStart) {
   const Line::Outcome o = line.run();
   EXPECT_TRUE(o.found);
   EXPECT_EQ(o.legs, 2);
-  EXPECT_NEAR(o.sigma, 0.0, 0.05e-3);
+  EXPECT_NEAR(o.sigma, 0.0, kStop);
 }
 
 TEST(PlaneSearch, KeepsItsWayWhenTheSignOfNFlips) {
@@ -162,7 +182,7 @@ TEST(PlaneSearch, KeepsItsWayWhenTheSignOfNFlips) {
   line.rho = peakAt(-6e-3);
   const Line::Outcome o = line.run();
   EXPECT_TRUE(o.found);
-  EXPECT_NEAR(o.sigma, -6e-3, 0.05e-3);
+  EXPECT_NEAR(o.sigma, -6e-3, kStop);
 }
 
 TEST(PlaneSearch, GivesUpAfterBothRangesWithoutAStrongPeak) {
@@ -172,7 +192,8 @@ TEST(PlaneSearch, GivesUpAfterBothRangesWithoutAStrongPeak) {
   EXPECT_EQ(o.phase, SearchPhase::done);
   EXPECT_FALSE(o.found);
   EXPECT_EQ(o.legs, 2);
-  EXPECT_NEAR(o.sigma, -line.config.range_m, 0.1e-3);  // swept to the end of the second way
+  EXPECT_NEAR(o.sigma, -line.config.range_m,
+              0.1e-3);  // swept to the end of the second way  // swept to the end of the second way
 }
 
 TEST(PlaneSearch, ALegEndsWhereTheSectionNearsTheBorder) {
@@ -181,7 +202,7 @@ TEST(PlaneSearch, ALegEndsWhereTheSectionNearsTheBorder) {
   line.rho = peakAt(-2e-3);
   const Line::Outcome o = line.run();
   EXPECT_TRUE(o.found);
-  EXPECT_NEAR(o.sigma, -2e-3, 0.05e-3);
+  EXPECT_NEAR(o.sigma, -2e-3, kStop);
   EXPECT_LT(o.frames, 2 * (3e-3 + 2e-3) / (line.config.speed_m_s * 0.04) + 500);  // not the 20 mm range
 }
 
@@ -193,12 +214,12 @@ TEST(PlaneSearch, TakesTheHigherOfTwoPeaksWhenTheFirstIsWeak) {
   };
   const Line::Outcome o = line.run();
   EXPECT_TRUE(o.found);
-  EXPECT_NEAR(o.sigma, -5e-3, 0.05e-3);
+  EXPECT_NEAR(o.sigma, -5e-3, kStop);
 }
 
 TEST(PlaneSearch, MovesOnlyOnceStartedAndStaysStillWhenDone) {
   Line line;
-  PlaneSearch search(line.config, line.ell);
+  PlaneSearch search(line.config, line.ell, 25);
   SearchFrame f;
   f.n = line.n0;
   f.ncc = 0.9;

@@ -64,7 +64,8 @@ struct SearchFrame {
  *  five-feature law. Starts in approach; start() begins the sweep where the five converged. */
 class PlaneSearch {
  public:
-  PlaneSearch(const PlaneSearchConfig& config, double ell);
+  /** \param ell ℓ [m] \param rate_hz the frames' rate (servo.rate_hz) */
+  PlaneSearch(const PlaneSearchConfig& config, double ell, double rate_hz);
 
   /** Begins the sweep at the next frame (σ = 0 there), first along +n. */
   void start();
@@ -74,10 +75,10 @@ class PlaneSearch {
   SearchPhase phase() const { return phase_; }
   /** Done at a peak of ρ ≥ min_ncc with ρ lower by ncc_drop on both of its sides. */
   bool found() const { return found_; }
-  double sigma() const { return sigma_; }        ///< (S2) [m]
-  double bestNcc() const { return best_.ncc; }   ///< the peak's ρ so far (−1 before the sweep)
-  double sweptLength() const { return swept_; }  ///< ∫|σ̇| dt so far [m]
-  int legs() const { return legs_; }             ///< sweeps along one way so far
+  double sigma() const { return sigma_; }                    ///< (S2) [m]
+  double bestNcc() const { return best_.ncc; }               ///< the peak's ρ so far (−1 before the sweep)
+  double sweptLength() const { return swept_; }              ///< ∫|σ̇| dt so far [m]
+  int legs() const { return fine_ ? coarse_legs_ : legs_; }  ///< sweeps along one way of the first pass
 
  private:
   struct Sample {
@@ -90,17 +91,24 @@ class PlaneSearch {
   bool& reached(int direction);
   /** Turns to the other way unless it reached its end or the legs are spent. */
   bool reverse();
+  /** A pass of legs from the current σ at \p speed_m_s, \p range_m each way. */
+  void begin(double speed_m_s, double range_m);
+  /** One sample of a sweep: turns, or ends the pass at a peak or at both ends. */
+  void sweep(const SearchFrame& frame);
 
   PlaneSearchConfig config_;
   Eigen::Matrix<double, 6, 1> D_;  ///< the diagonal of D
+  double dt_;                      ///< the frames' period [s]
   SearchPhase phase_ = SearchPhase::approach;
   bool found_ = false, starting_ = false;
   vpHomogeneousMatrix last_wMp_;
   Screw n_ = Screw::Zero();  ///< last frame's n, sign kept continuous
   double sigma_ = 0, swept_ = 0;
-  int direction_ = 1, legs_ = 0;
+  bool fine_ = false;                          ///< the second pass, about the first one's peak
+  double speed_ = 0, range_ = 0, origin_ = 0;  ///< of the current pass [m/s, m, m]
+  int direction_ = 1, legs_ = 0, coarse_legs_ = 0;
   std::array<bool, 2> reached_{};  ///< the sweep reached its end along +n, −n
-  Sample best_;
+  Sample best_, coarse_;           ///< the current pass's peak; the first pass's
   std::vector<Sample> samples_;
 };
 
