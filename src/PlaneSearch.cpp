@@ -36,28 +36,21 @@ const char* toString(SearchPhase phase) {
 double normalisedCrossCorrelation(const BScan& a, const BScan& b) {
   if (a.pixels.size() != b.pixels.size())
     throw std::invalid_argument("normalisedCrossCorrelation: B-scans of different sizes");
-  const bool masked_a = !a.scan.empty(), masked_b = !b.scan.empty();
-  double n = 0, sa = 0, sb = 0, saa = 0, sbb = 0, sab = 0;
-  for (int v = 0; v < a.pixels.rows; ++v) {
-    const uchar* pa = a.pixels.ptr<uchar>(v);
-    const uchar* pb = b.pixels.ptr<uchar>(v);
-    const uchar* ma = masked_a ? a.scan.ptr<uchar>(v) : nullptr;
-    const uchar* mb = masked_b ? b.scan.ptr<uchar>(v) : nullptr;
-    for (int u = 0; u < a.pixels.cols; ++u) {
-      if ((ma && !ma[u]) || (mb && !mb[u])) continue;
-      const double x = pa[u], y = pb[u];
-      n += 1;
-      sa += x;
-      sb += y;
-      saa += x * x;
-      sbb += y * y;
-      sab += x * y;
-    }
+  cv::Mat1b pa = a.pixels, pb = b.pixels;
+  double n = double(pa.total());
+  if (!a.scan.empty() || !b.scan.empty()) {  // pixels outside the common scan set to 0: no term
+    cv::Mat1b both = a.scan.empty() ? b.scan : b.scan.empty() ? a.scan : cv::Mat1b(a.scan & b.scan);
+    pa = cv::Mat1b(a.pixels.size(), uchar(0));  // new buffers: a.pixels and b.pixels stay as they are
+    pb = cv::Mat1b(b.pixels.size(), uchar(0));
+    a.pixels.copyTo(pa, both);
+    b.pixels.copyTo(pb, both);
+    n = cv::countNonZero(both);
   }
   if (n < 2) return 0;
-  const double var_a = saa - sa * sa / n, var_b = sbb - sb * sb / n;
+  const double sa = cv::sum(pa)[0], sb = cv::sum(pb)[0];
+  const double var_a = pa.dot(pa) - sa * sa / n, var_b = pb.dot(pb) - sb * sb / n;
   if (!(var_a > 0) || !(var_b > 0)) return 0;
-  return (sab - sa * sb / n) / std::sqrt(var_a * var_b);
+  return (pa.dot(pb) - sa * sb / n) / std::sqrt(var_a * var_b);
 }
 
 Screw freeMotion(const Eigen::MatrixXd& L, double ell) {

@@ -51,7 +51,10 @@ TEST(NormalisedCrossCorrelation, ReadsOnlyPixelsThatAreScanInBoth) {
   EXPECT_LT(normalisedCrossCorrelation(a, b), 0.99);
   b.scan = cv::Mat1b(b.pixels.size(), uchar(255));
   b.scan(cv::Rect(0, 0, 8, 24)).setTo(0);
+  const cv::Mat1b a_before = a.pixels.clone(), b_before = b.pixels.clone();
   EXPECT_NEAR(normalisedCrossCorrelation(a, b), 1.0, 1e-12);
+  EXPECT_EQ(cv::norm(a.pixels, a_before, cv::NORM_INF), 0);  // the images are read, never written
+  EXPECT_EQ(cv::norm(b.pixels, b_before, cv::NORM_INF), 0);
   const BScan uniform(geometry());
   EXPECT_EQ(normalisedCrossCorrelation(a, uniform), 0.0);
   EXPECT_THROW(normalisedCrossCorrelation(a, BScan(cv::Mat1b(5, 5, uchar(1)), geometry())), std::invalid_argument);
