@@ -112,7 +112,6 @@ struct Line {
       f.wMp = vpExponentialMap::direct(vpColVector(std::vector<double>(n0.data(), n0.data() + 6)), sigma);
       f.n = (flip_sign && k % 2) ? Screw(-n0) : n0;
       f.ncc = rho(sigma);
-      f.within_tolerance = true;
       f.near_border = std::abs(sigma) > border_at;
       const Screw v = search.step(f);
       if (search.phase() == SearchPhase::sweep) {

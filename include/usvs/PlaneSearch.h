@@ -53,11 +53,10 @@ Screw freeMotion(const Eigen::MatrixXd& L, double ell);
 
 /** What the search sees of one frame. */
 struct SearchFrame {
-  double ncc = 0;                 ///< ρ of the frame with the taught B-scan
-  vpHomogeneousMatrix wMp;        ///< where the frame was taken
-  Screw n = Screw::Zero();        ///< freeMotion() of the frame's L̂
-  bool within_tolerance = false;  ///< the five feature errors within servo.convergence
-  bool near_border = false;       ///< the section is near the image's border: no sweeping on that way
+  double ncc = 0;            ///< ρ of the frame with the taught B-scan
+  vpHomogeneousMatrix wMp;   ///< where the frame was taken
+  Screw n = Screw::Zero();   ///< freeMotion() of the frame's L̂ at ell(), either sign
+  bool near_border = false;  ///< the section is near the image's border: no sweeping on that way
 };
 
 /** The sweep and return of (S1): one frame at a time, the secondary velocity σ̇ n to add to the
@@ -73,6 +72,7 @@ class PlaneSearch {
   Screw step(const SearchFrame& frame);
 
   SearchPhase phase() const { return phase_; }
+  double ell() const { return D_(3); }  ///< ℓ [m]
   /** Done at a peak of ρ ≥ min_ncc with ρ lower by ncc_drop on both of its sides. */
   bool found() const { return found_; }
   double sigma() const { return sigma_; }                    ///< (S2) [m]
