@@ -91,6 +91,19 @@ def test_six_feature_cells_differ_from_five_only_in_the_features_and_the_folder(
     assert six == five[:-2] + ["--set", "servo.features=six"] + five[-2:]
 
 
+def test_search_cells_turn_the_plane_search_on_with_room_for_its_sweeps(tmp_path):
+    five = campaigns.sweep_args(campaigns.Cell("egg_simulation", "own"), 5, 7, tmp_path, ["--workers", "1"], tmp_path)
+    search = campaigns.sweep_args(
+        campaigns.Cell("egg_simulation", "own", "search"), 5, 7, tmp_path, ["--workers", "1"], tmp_path
+    )
+    out = five.index("--out") + 1
+    assert search[out] == str(tmp_path / "egg_simulation" / "own_search")
+    del five[out], search[out]
+    extra = ["--set", "servo.plane_search.method=ncc", "--set", "servo.max_iterations=12000"]
+    assert search == five[:-2] + extra + five[-2:]
+    assert campaigns.FEATURES["search"].label == "five + plane search"
+
+
 def test_only_takes_each_feature_set_or_the_one_named():
     both = campaigns._cells("egg_simulation:own,heart_exvivo:online:six", ["five", "six"])
     assert both == [

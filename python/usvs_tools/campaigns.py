@@ -3,12 +3,13 @@ for every shipped scene, each with the exact normals, the config's own model, a 
 and no model.
 
 ``python -m usvs_tools.campaigns --out DIR [--runs 200] [--seed 7] [--workers N |
---scheduler ADDRESS] [--only egg_simulation:wrong,...] [--features five,six] [--config-dir DIR]``
+--scheduler ADDRESS] [--only egg_simulation:wrong,...] [--features five,six,search] [--config-dir DIR]``
 runs, for each cell of :data:`SCENES` × :data:`MODELS` × :data:`FEATURES`, the campaign
-``DIR/<scene>/<model>`` (five features) or ``DIR/<scene>/<model>_six`` (resumable, as every
-sweep), then writes ``DIR/table.md``: per cell the runs, the successes, the runs that end at
-the learned plane, the final pose error, the convergence time and the final Dice, and the
-commit each cell's binary was built from (``--commit``, kept in the cell's ``commit.txt``).
+``DIR/<scene>/<model>`` (five features), ``DIR/<scene>/<model>_six`` or
+``DIR/<scene>/<model>_search`` (resumable, as every sweep), then writes ``DIR/table.md``: per
+cell the runs, the successes, the runs that end at the learned plane, the final pose error,
+the convergence time and the final Dice, and the commit each cell's binary was built from
+(``--commit``, kept in the cell's ``commit.txt``).
 Every cell of one scene draws the same initial poses (the draws of a run depend on (seed, run
 index) only, in separate streams for the start and the model error), so the models and the
 feature sets are compared on the same starts.
@@ -74,8 +75,26 @@ MODELS = {
 }
 
 
-#: The feature sets: their ``--set`` and the suffix of their cells' folders.
-FEATURES = {"five": ((), ""), "six": (("--set", "servo.features=six"), "_six")}
+class FeatureSet(NamedTuple):
+    """A feature set of the cells: its ``--set``, the suffix of its cells' folders, its name in the tables."""
+
+    args: tuple[str, ...]
+    suffix: str
+    label: str
+
+
+#: The feature sets: five (the paper's), six (and the skew invariant), and search: five, then
+#: the plane search along their free motion (servo.plane_search; docs/sixth_feature.md), whose
+#: sweeps take more frames than the scenes' servo.max_iterations allow.
+FEATURES = {
+    "five": FeatureSet((), "", "five"),
+    "six": FeatureSet(("--set", "servo.features=six"), "_six", "six"),
+    "search": FeatureSet(
+        ("--set", "servo.plane_search.method=ncc", "--set", "servo.max_iterations=12000"),
+        "_search",
+        "five + plane search",
+    ),
+}
 #: A run ends at the learned plane within this distance [mm] and angle [deg] of probe.desired.
 PLANE_MM = 1.0
 PLANE_DEG = 1.0
@@ -88,7 +107,7 @@ class Cell(NamedTuple):
 
 
 def cell_dir(out: Path, scene: str, model: str, features: str = "five") -> Path:
-    return out / scene / (model + FEATURES[features][1])
+    return out / scene / (model + FEATURES[features].suffix)
 
 
 def at_plane(row: dict[str, str], min_dice: float) -> bool:
@@ -135,7 +154,7 @@ def sweep_args(
         "--set",
         f"volume.cache_dir={cache_dir}",
         *MODELS[cell.model].args,
-        *FEATURES[cell.features][0],
+        *FEATURES[cell.features].args,
         *executor_args,
     ]
 
@@ -168,7 +187,8 @@ def cell_row(cell: Cell, rows: list[dict[str, str]]) -> str:
     else:
         at, pose = "—", "—"
     return (
-        f"| {s.label} | {normals} | {cell.features} | {stats['successes']}/{stats['runs']} = {rate:.1f} % | {at} | "
+        f"| {s.label} | {normals} | {FEATURES[cell.features].label} | "
+        f"{stats['successes']}/{stats['runs']} = {rate:.1f} % | {at} | "
         f"{pose} | {_median_p90(times, 1)} s | {stats['median_dice']:.3f} | {failed} |"
     )
 
@@ -256,7 +276,7 @@ def against_table(out: Path, baseline: Path, cells: Sequence[tuple[str, ...]]) -
         ]
         change = rates[1] - rates[0]
         lines.append(
-            f"| {s.label} | {_normals(cell)} | {cell.features} | {len(common)} | {rates[0]:.1f} % "
+            f"| {s.label} | {_normals(cell)} | {FEATURES[cell.features].label} | {len(common)} | {rates[0]:.1f} % "
             f"({cell_commit(baseline, cell, '?')}) | {rates[1]:.1f} % ({cell_commit(out, cell, '?')}) | "
             f"{change:+.1f} | {'**yes**' if change < -MAX_DROP_POINTS else 'no'} |"
         )
@@ -308,7 +328,10 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--scheduler", help="address of a Dask scheduler (tcp://host:port)")
     p.add_argument("--only", help="comma-separated SCENE:MODEL[:FEATURES] cells (default: all)")
     p.add_argument(
-        "--features", type=_features, default=["five"], help="feature sets of the cells, servo.features: five,six"
+        "--features",
+        type=_features,
+        default=["five"],
+        help="feature sets of the cells, servo.features: five,six, or search (five, then servo.plane_search)",
     )
     p.add_argument(
         "--against",
