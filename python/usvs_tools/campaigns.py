@@ -115,8 +115,8 @@ def at_plane(row: dict[str, str], min_dice: float) -> bool:
     final section on the desired one (Dice ≥ SUCCESS_DICE)."""
     return (
         sweep.succeeded(row, max(min_dice, sweep.SUCCESS_DICE))
-        and sweep._float(row["final_pose_error_mm"]) <= PLANE_MM
-        and sweep._float(row["final_pose_error_deg"]) <= PLANE_DEG
+        and sweep.cell_float(row["final_pose_error_mm"]) <= PLANE_MM
+        and sweep.cell_float(row["final_pose_error_deg"]) <= PLANE_DEG
     )
 
 
@@ -181,8 +181,8 @@ def cell_row(cell: Cell, rows: list[dict[str, str]]) -> str:
     if any(r["final_pose_error_mm"] for r in rows):
         plane = sum(at_plane(r, s.min_dice) for r in rows)
         at = f"{plane}/{len(rows)} = {100 * plane / len(rows):.1f} %"
-        mm = _median_p90([sweep._float(r["final_pose_error_mm"]) for r in rows])
-        deg = _median_p90([sweep._float(r["final_pose_error_deg"]) for r in rows])
+        mm = _median_p90([sweep.cell_float(r["final_pose_error_mm"]) for r in rows])
+        deg = _median_p90([sweep.cell_float(r["final_pose_error_deg"]) for r in rows])
         pose = f"{mm} mm, {deg}°"
     else:
         at, pose = "—", "—"

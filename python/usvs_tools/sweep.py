@@ -474,21 +474,22 @@ def run_campaign(campaign: Campaign, runs: int, csv_path: Path, executor: Execut
 # ---- figures and statistics -------------------------------------------------------------
 
 
-def _float(value: str | None) -> float:
+def cell_float(value: str | None) -> float:
+    """A number of a runs.csv cell; NaN for an empty one (a run that never got there)."""
     return float(value) if value not in (None, "") else math.nan
 
 
 def succeeded(row: dict[str, str], min_dice: float = SUCCESS_DICE) -> bool:
     """Converged in the image with the final true section on the desired one (Dice ≥ min_dice)."""
-    return row["status"] == "converged" and _float(row["dice_final_vs_desired"]) >= min_dice
+    return row["status"] == "converged" and cell_float(row["dice_final_vs_desired"]) >= min_dice
 
 
 def campaign_stats(rows: list[dict[str, str]], min_dice: float = SUCCESS_DICE) -> dict[str, float]:
     """Runs, successes, success rate, and the medians of the convergence time [s] of the
     converged runs and of the final Dice of all runs."""
     ok = [succeeded(r, min_dice) for r in rows]
-    times = [_float(r["converged_time_s"]) for r in rows if r["status"] == "converged"]
-    dice = [_float(r["dice_final_vs_desired"]) for r in rows]
+    times = [cell_float(r["converged_time_s"]) for r in rows if r["status"] == "converged"]
+    dice = [cell_float(r["dice_final_vs_desired"]) for r in rows]
     return {
         "runs": len(rows),
         "successes": sum(ok),
@@ -520,17 +521,17 @@ def draw_figures(rows: list[dict[str, str]], out_dir: Path, min_dice: float = SU
     ok = np.array([succeeded(r, min_dice) for r in rows], float)
     fig, axes = plt.subplots(1, 2, figsize=(10, 4), layout="constrained")
     _plot_success(
-        axes[0], np.array([_float(r["start_offset_mm"]) for r in rows]), ok, "initial translation error |Δt| (mm)"
+        axes[0], np.array([cell_float(r["start_offset_mm"]) for r in rows]), ok, "initial translation error |Δt| (mm)"
     )
     _plot_success(
-        axes[1], np.array([_float(r["start_turn_deg"]) for r in rows]), ok, "initial rotation error |θu| (deg)"
+        axes[1], np.array([cell_float(r["start_turn_deg"]) for r in rows]), ok, "initial rotation error |θu| (deg)"
     )
     fig.suptitle(f"success (converged, Dice ≥ {min_dice}) of {len(rows)} runs")
     success = out_dir / "success_vs_start_error.png"
     fig.savefig(success, dpi=100)
     plt.close(fig)
 
-    times = [_float(r["converged_time_s"]) for r in rows if r["status"] == "converged"]
+    times = [cell_float(r["converged_time_s"]) for r in rows if r["status"] == "converged"]
     fig, ax = plt.subplots(figsize=(6, 4), layout="constrained")
     ax.hist(times, bins=20)
     if times:
