@@ -151,6 +151,11 @@ void Controller::search(const BScan& image, const vpHomogeneousMatrix& wMp, Cont
   f.near_border =
       borderDistance(c.measurement.contour_px, image.geometry) < 2 * config_.contour.band_m / image.geometry.pixel_m;
   c.v += search_->step(f);
+  if (!c.v.allFinite()) {
+    stop(RunStatus::numerical_failure,
+         "the plane search gave a non-finite velocity (cond(L) = " + std::to_string(c.cond_L) + ")", c);
+    return;
+  }
   c.v = saturate(c.v, c.saturated);
   c.search_phase = search_->phase();
   c.search_sigma = search_->sigma();

@@ -60,7 +60,10 @@ struct SearchFrame {
 };
 
 /** The sweep and return of (S1): one frame at a time, the secondary velocity σ̇ n to add to the
- *  five-feature law. Starts in approach; start() begins the sweep where the five converged. */
+ *  five-feature law. Starts in approach; start() begins the sweep where the five converged: at
+ *  speed_mm_s along ±n, range_mm each way, to a peak of ρ (≥ min_ncc, ncc_drop lower on both
+ *  sides), back to it, then a second pass about it at a fifth of the speed over a tenth of the
+ *  range, and back to that pass's peak. */
 class PlaneSearch {
  public:
   /** \param ell ℓ [m] \param rate_hz the frames' rate (servo.rate_hz) */
