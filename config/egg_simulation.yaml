@@ -85,11 +85,11 @@ servo:
   max_held_frames: 5          # dropped frames (black or frozen) held with zero velocity before stopping
   plane_search:               # the learned plane along the motion five features leave free (docs/sixth_feature.md)
     method: off               # off: converged when the five features are | ncc: then sweep that motion, the five
-                              # held, for the B-scan that correlates best with the taught one (the tissue's speckle),
+                              # held, for the B-scan whose speckle correlates best with the taught one's,
                               # and go back there; plane_not_found when no peak reaches min_ncc (features five only)
     speed_mm_s: 0.5           # of the sweep, at the equivalent radius of the desired section
     range_mm: 20              # swept on each side of where the five features converged
-    min_ncc: 0.65             # a peak of the correlation below this is not the taught plane (off it: 0.5-0.6 here)
+    min_ncc: 0.3              # a peak of the speckle's correlation below this is not the taught plane (off it: < 0.05)
     ncc_drop: 0.1             # the correlation must fall by this on both sides of a peak
     tolerance_mm: 0.01        # of the return to the peak (the correlation's peak is about 0.3 mm wide)
   convergence:                # converged: every feature error below its tolerance for hold_frames frames

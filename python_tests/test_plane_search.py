@@ -40,7 +40,7 @@ def test_the_search_returns_to_the_learned_plane(found):
     assert summary["dice_final_vs_desired"] >= 0.98
     search = summary["plane_search"]
     assert search["phase"] == "done" and search["found"] is True
-    assert search["best_ncc"] >= 0.65 and search["legs"] >= 1 and search["swept_mm"] > 0.1
+    assert search["best_ncc"] >= 0.3 and search["legs"] >= 1 and search["swept_mm"] > 0.1
 
 
 def test_the_log_follows_the_search_phase_by_phase(found):
@@ -56,7 +56,7 @@ def test_the_log_follows_the_search_phase_by_phase(found):
     assert np.all(sigma[phase == APPROACH] == 0)
     swept = phase >= SWEEP
     assert np.ptp(sigma[swept]) > 0.1e-3
-    assert ncc[-1] >= 0.65 and ncc[-1] >= ncc[swept].max() - 0.05
+    assert ncc[-1] >= 0.3 and ncc[-1] >= ncc[swept].max() - 0.05
     sweep = (phase == SWEEP) | (phase == BACK)  # the frame that turns back is logged in BACK
     best = sigma[sweep][np.argmax(ncc[sweep])]
     for side in (sigma[sweep] < best, sigma[sweep] > best):  # ρ fell by ncc_drop on both sides
@@ -73,7 +73,7 @@ def test_no_wrong_plane_is_returned_as_converged(usvs, tmp_path):
     assert "servo.plane_search.min_ncc" in summary["message"] and "cond(L)" in summary["message"]
     assert summary["plane_search"]["found"] is False and summary["plane_search"]["legs"] == 2
     log = read_log(tmp_path / "log.csv")
-    assert log["ncc"].max() < 0.65
+    assert log["ncc"].max() < 0.3
     assert np.all(log["vx"][-1:] == 0)  # stopped: zero velocity sent
 
 

@@ -144,7 +144,7 @@ Screw Controller::control(ControlStep& c) {
 
 void Controller::search(const BScan& image, const vpHomogeneousMatrix& wMp, ControlStep& c) {
   SearchFrame f;
-  f.ncc = c.ncc = normalisedCrossCorrelation(image, teaching_.image);
+  f.ncc = c.ncc = speckleCorrelation(image, teaching_.image);
   f.wMp = wMp;
   f.n = freeMotion(featureRows(c.measurement.interaction, Features::size), search_->ell());
   // Two bands from the border: the contour's band would leave the image next.

@@ -6,6 +6,7 @@
 
 #include <visp3/core/vpExponentialMap.h>
 #include <Eigen/SVD>
+#include <opencv2/imgproc.hpp>
 
 namespace usvs {
 
@@ -33,24 +34,31 @@ const char* toString(SearchPhase phase) {
   return "unknown";
 }
 
-double normalisedCrossCorrelation(const BScan& a, const BScan& b) {
-  if (a.pixels.size() != b.pixels.size())
-    throw std::invalid_argument("normalisedCrossCorrelation: B-scans of different sizes");
-  cv::Mat1b pa = a.pixels, pb = b.pixels;
-  double n = double(pa.total());
-  if (!a.scan.empty() || !b.scan.empty()) {  // pixels outside the common scan set to 0: no term
-    cv::Mat1b both = a.scan.empty() ? b.scan : b.scan.empty() ? a.scan : cv::Mat1b(a.scan & b.scan);
-    pa = cv::Mat1b(a.pixels.size(), uchar(0));  // new buffers: a.pixels and b.pixels stay as they are
-    pb = cv::Mat1b(b.pixels.size(), uchar(0));
-    a.pixels.copyTo(pa, both);
-    b.pixels.copyTo(pb, both);
-    n = cv::countNonZero(both);
-  }
+double speckleCorrelation(const BScan& a, const BScan& b) {
+  if (a.pixels.size() != b.pixels.size()) throw std::invalid_argument("speckleCorrelation: B-scans of different sizes");
+  cv::Mat1b both(a.pixels.size(), uchar(255));
+  if (!a.scan.empty()) both &= a.scan;
+  if (!b.scan.empty()) both &= b.scan;
+  const double n = cv::countNonZero(both);
   if (n < 2) return 0;
-  const double sa = cv::sum(pa)[0], sb = cv::sum(pb)[0];
-  const double var_a = pa.dot(pa) - sa * sa / n, var_b = pb.dot(pb) - sb * sb / n;
+  cv::Mat1f m;
+  both.convertTo(m, CV_32F, 1.0 / 255);
+  const int w = 2 * int(std::lround(0.5 * kSpeckleWindow_m / a.geometry.pixel_m)) + 1;
+  cv::Mat1f m_sum;
+  cv::boxFilter(m, m_sum, -1, cv::Size(w, w), cv::Point(-1, -1), false);
+  cv::max(m_sum, 1.0, m_sum);
+  const auto speckle = [&](const cv::Mat1b& g) {  // (g − local mean over the common scan) on it, 0 off it
+    cv::Mat1f f, f_sum;
+    g.convertTo(f, CV_32F);
+    f = f.mul(m);
+    cv::boxFilter(f, f_sum, -1, cv::Size(w, w), cv::Point(-1, -1), false);
+    return cv::Mat1f((f - f_sum / m_sum).mul(m));
+  };
+  const cv::Mat1f sa = speckle(a.pixels), sb = speckle(b.pixels);
+  const double ma = cv::sum(sa)[0] / n, mb = cv::sum(sb)[0] / n;
+  const double var_a = sa.dot(sa) - n * ma * ma, var_b = sb.dot(sb) - n * mb * mb;
   if (!(var_a > 0) || !(var_b > 0)) return 0;
-  return (pa.dot(pb) - sa * sb / n) / std::sqrt(var_a * var_b);
+  return (sa.dot(sb) - n * ma * mb) / std::sqrt(var_a * var_b);
 }
 
 Screw freeMotion(const Eigen::MatrixXd& L, double ell) {

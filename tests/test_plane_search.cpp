@@ -8,6 +8,8 @@
 
 #include <gtest/gtest.h>
 
+#include <opencv2/imgproc.hpp>
+
 #include <visp3/core/vpExponentialMap.h>
 
 #include "usvs/PlaneSearch.h"
@@ -35,29 +37,49 @@ BScan speckle(unsigned seed) {
 
 }  // namespace
 
-TEST(NormalisedCrossCorrelation, IsOneForTheSameImageAndMinusOneForItsNegative) {
+TEST(SpeckleCorrelation, IsOneForTheSameImageAndMinusOneForItsNegative) {
   const BScan a = speckle(1);
-  EXPECT_NEAR(normalisedCrossCorrelation(a, a), 1.0, 1e-12);
+  EXPECT_NEAR(speckleCorrelation(a, a), 1.0, 1e-12);
   BScan negative(255 - a.pixels, a.geometry);
-  EXPECT_NEAR(normalisedCrossCorrelation(a, negative), -1.0, 1e-12);
+  EXPECT_NEAR(speckleCorrelation(a, negative), -1.0, 1e-12);
   BScan brighter(a.pixels / 2 + 100, a.geometry);  // an affine change of grey levels keeps ρ (up to rounding)
-  EXPECT_GT(normalisedCrossCorrelation(a, brighter), 0.999);
-  EXPECT_LT(std::abs(normalisedCrossCorrelation(a, speckle(2))), 0.15);  // independent speckle
+  EXPECT_GT(speckleCorrelation(a, brighter), 0.999);
+  EXPECT_LT(std::abs(speckleCorrelation(a, speckle(2))), 0.15);  // independent speckle
 }
 
-TEST(NormalisedCrossCorrelation, ReadsOnlyPixelsThatAreScanInBoth) {
+TEST(SpeckleCorrelation, SeesTheSpeckleNotTheSectionItsImagesShare) {
+  // The same dark disc in two independent speckle images: the grey levels correlate, the speckle
+  // does not.
+  BScan a = speckle(3), b = speckle(4);
+  for (BScan* s : {&a, &b}) {
+    cv::Mat1b disc(s->pixels.size(), uchar(0));
+    cv::circle(disc, {16, 12}, 8, 255, -1);
+    s->pixels.setTo(0, disc);
+    s->pixels = s->pixels / 2 + disc / 4;  // a wide step of 64 grey levels under speckle of ±64
+  }
+  cv::Mat1b big_a, big_b;  // the same at 0.05 mm pixels: the window is 21 px, the disc 32 px wide
+  cv::resize(a.pixels, big_a, {}, 4, 4, cv::INTER_NEAREST);
+  cv::resize(b.pixels, big_b, {}, 4, 4, cv::INTER_NEAREST);
+  ImageGeometry g = geometry();
+  g.width *= 4;
+  g.height *= 4;
+  g.pixel_m = 0.05e-3;
+  EXPECT_LT(std::abs(speckleCorrelation(BScan(big_a, g), BScan(big_b, g))), 0.15);
+}
+
+TEST(SpeckleCorrelation, ReadsOnlyPixelsThatAreScanInBoth) {
   BScan a = speckle(1), b = speckle(1);
   b.pixels(cv::Rect(0, 0, 8, 24)).setTo(0);  // an overlay over the left columns of b
-  EXPECT_LT(normalisedCrossCorrelation(a, b), 0.99);
+  EXPECT_LT(speckleCorrelation(a, b), 0.99);
   b.scan = cv::Mat1b(b.pixels.size(), uchar(255));
   b.scan(cv::Rect(0, 0, 8, 24)).setTo(0);
   const cv::Mat1b a_before = a.pixels.clone(), b_before = b.pixels.clone();
-  EXPECT_NEAR(normalisedCrossCorrelation(a, b), 1.0, 1e-12);
+  EXPECT_NEAR(speckleCorrelation(a, b), 1.0, 1e-12);
   EXPECT_EQ(cv::norm(a.pixels, a_before, cv::NORM_INF), 0);  // the images are read, never written
   EXPECT_EQ(cv::norm(b.pixels, b_before, cv::NORM_INF), 0);
   const BScan uniform(geometry());
-  EXPECT_EQ(normalisedCrossCorrelation(a, uniform), 0.0);
-  EXPECT_THROW(normalisedCrossCorrelation(a, BScan(cv::Mat1b(5, 5, uchar(1)), geometry())), std::invalid_argument);
+  EXPECT_EQ(speckleCorrelation(a, uniform), 0.0);
+  EXPECT_THROW(speckleCorrelation(a, BScan(cv::Mat1b(5, 5, uchar(1)), geometry())), std::invalid_argument);
 }
 
 TEST(FreeMotion, IsTheUnitNullVectorOfL) {
@@ -135,9 +157,9 @@ struct Line {
  *  itself within a frame's motion of the peak [m]. */
 constexpr double kStop = 0.01e-3 + 0.02e-3;
 
-/** Speckle that matches only near σ* [m]: a floor of 0.55 from the section, a peak of 0.95. */
+/** Speckle that matches only near σ* [m]: 0.02 off it, a peak of 0.72. */
 std::function<double(double)> peakAt(double sigma_star) {
-  return [sigma_star](double s) { return 0.55 + 0.4 * std::exp(-std::pow((s - sigma_star) / 0.3e-3, 2)); };
+  return [sigma_star](double s) { return 0.02 + 0.7 * std::exp(-std::pow((s - sigma_star) / 0.3e-3, 2)); };
 }
 
 }  // namespace
@@ -189,7 +211,7 @@ TEST(PlaneSearch, KeepsItsWayWhenTheSignOfNFlips) {
 
 TEST(PlaneSearch, GivesUpAfterBothRangesWithoutAStrongPeak) {
   Line line;
-  line.rho = [](double s) { return 0.55 + 0.05 * std::sin(s / 1e-3); };  // bumps below min_ncc
+  line.rho = [](double s) { return 0.1 + 0.1 * std::sin(s / 1e-3); };  // bumps below min_ncc
   const Line::Outcome o = line.run();
   EXPECT_EQ(o.phase, SearchPhase::done);
   EXPECT_FALSE(o.found);
@@ -210,9 +232,9 @@ TEST(PlaneSearch, ALegEndsWhereTheSectionNearsTheBorder) {
 
 TEST(PlaneSearch, TakesTheHigherOfTwoPeaksWhenTheFirstIsWeak) {
   Line line;
-  line.rho = [](double s) {  // a bump of 0.62 (< min_ncc) ahead, the plane behind
-    return 0.55 + 0.07 * std::exp(-std::pow((s - 2e-3) / 0.3e-3, 2)) +
-           0.4 * std::exp(-std::pow((s + 5e-3) / 0.3e-3, 2));
+  line.rho = [](double s) {  // a bump of 0.27 (< min_ncc) ahead, the plane behind
+    return 0.02 + 0.25 * std::exp(-std::pow((s - 2e-3) / 0.3e-3, 2)) +
+           0.7 * std::exp(-std::pow((s + 5e-3) / 0.3e-3, 2));
   };
   const Line::Outcome o = line.run();
   EXPECT_TRUE(o.found);

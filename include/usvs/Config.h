@@ -199,7 +199,7 @@ struct PlaneSearchConfig {
   PlaneSearchKind method = PlaneSearchKind::off;
   double speed_m_s = 0.5e-3;     ///< key speed_mm_s: ‖D σ̇ n‖ of the sweep (PlaneSearch.h, S1)
   double range_m = 20e-3;        ///< key range_mm: the sweep's extent |σ| on each side of where the five converged
-  double min_ncc = 0.65;         ///< a peak of ρ below this is not the taught plane
+  double min_ncc = 0.3;          ///< a peak of ρ below this is not the taught plane
   double ncc_drop = 0.1;         ///< ρ must fall by this on both sides of a peak for it to be one
   double tolerance_m = 0.01e-3;  ///< key tolerance_mm: |σ − σ_peak| at which the return to the peak ends
 };

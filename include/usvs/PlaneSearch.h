@@ -42,10 +42,16 @@ enum class SearchPhase {
 };
 const char* toString(SearchPhase phase);
 
-/** ρ(a, b) = Σ (a − ā)(b − b̄) / √(Σ (a − ā)² Σ (b − b̄)²) over the pixels that are scan in both
- *  (BScan::scan; every pixel when empty), grey levels as they are [1, in −1..1]; 0 when either
- *  image is uniform there. The two must have the same size. */
-double normalisedCrossCorrelation(const BScan& a, const BScan& b);
+/** The side of the square window of the speckle's local mean: 1 mm [m]. */
+constexpr double kSpeckleWindow_m = 1e-3;
+
+/** ρ(a, b): the normalised cross-correlation Σ (a' − ā')(b' − b̄') / √(Σ (a' − ā')² Σ (b' − b̄')²)
+ *  of the two B-scans' speckle, g' = g − ⟨g⟩, the grey levels less their mean over a window of
+ *  kSpeckleWindow_m, both over the pixels that are scan in both (BScan::scan; every pixel when
+ *  empty) [1, in −1..1]; 0 when either is uniform there. Without its local mean, the section and
+ *  the depth profile that every pose of the free motion shares do not count: ρ is the speckle's,
+ *  the same only in the same plane. The two must have the same size. */
+double speckleCorrelation(const BScan& a, const BScan& b);
 
 /** The unit null vector n of the 5 × 6 \p L (rows xg, yg, α, a, l1, SI) in the norm ‖D n‖ = 1
  *  of \p ell [m] (above): the motion that changes none of the five features to first order. */
