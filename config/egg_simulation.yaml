@@ -84,7 +84,7 @@ servo:
   latency_frames: 0           # frames between an image and its command reaching the robot
   max_held_frames: 5          # dropped frames (black or frozen) held with zero velocity before stopping
   plane_search:               # the learned plane along the motion five features leave free (docs/sixth_feature.md)
-    method: off               # off: converged when the five features are | ncc: then sweep that motion, the five
+    method: none              # none: converged when the five features are | ncc: then sweep that motion, the five
                               # held, for the B-scan whose speckle correlates best with the taught one's,
                               # and go back there; plane_not_found when no peak reaches min_ncc (features five only)
     speed_mm_s: 0.5           # of the sweep, at the equivalent radius of the desired section

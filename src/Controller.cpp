@@ -91,7 +91,7 @@ bool Controller::teach(const BScan& image, const vpHomogeneousMatrix& wMp, std::
   task_.addFeature(s_, s_star_);
   dither_ = ElevationDither(config_.model.online, 1.0 / config_.servo.rate_hz);
   search_.reset();
-  if (config_.servo.plane_search.method != PlaneSearchKind::off)
+  if (config_.servo.plane_search.method != PlaneSearchKind::none)
     search_.emplace(config_.servo.plane_search, std::sqrt(teaching_.measurement.s.a / M_PI), config_.servo.rate_hz);
   status_ = RunStatus::running;
   message_.clear();

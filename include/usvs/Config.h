@@ -34,7 +34,7 @@ enum class TeachKind { on_command, first_frame };                       ///< ser
 enum class PoseSource { image, transform };                             ///< igtl.pose_source
 enum class ContourStart { automatic, seed };                            ///< contour.start
 enum class FeatureSet { five, six };                                    ///< servo.features
-enum class PlaneSearchKind { off, ncc };                                ///< servo.plane_search.method
+enum class PlaneSearchKind { none, ncc };                               ///< servo.plane_search.method
 
 template <class E>
 struct ChoiceNames;
@@ -64,7 +64,7 @@ struct ChoiceNames<FeatureSet> {
 };
 template <>
 struct ChoiceNames<PlaneSearchKind> {
-  static constexpr std::array<const char*, 2> names{"off", "ncc"};
+  static constexpr std::array<const char*, 2> names{"none", "ncc"};
 };
 template <>
 struct ChoiceNames<ContourStart> {
@@ -194,9 +194,9 @@ struct ConvergenceConfig {
 
 /** The search for the learned plane along the five features' free motion (PlaneSearch.h). */
 struct PlaneSearchConfig {
-  /** off: converged when the five features are | ncc: then sweep their free motion for the pose
+  /** none: converged when the five features are | ncc: then sweep their free motion for the pose
    *  whose B-scan correlates best with the taught one (needs servo.features five). */
-  PlaneSearchKind method = PlaneSearchKind::off;
+  PlaneSearchKind method = PlaneSearchKind::none;
   double speed_m_s = 0.5e-3;     ///< key speed_mm_s: ‖D σ̇ n‖ of the sweep (PlaneSearch.h, S1)
   double range_m = 20e-3;        ///< key range_mm: the sweep's extent |σ| on each side of where the five converged
   double min_ncc = 0.3;          ///< a peak of ρ below this is not the taught plane

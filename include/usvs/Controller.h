@@ -53,7 +53,7 @@ struct ControlStep {
   bool out_of_order = false;        ///< older (source time stamp) than the last frame: dropped, counted
   std::size_t fallback_points = 0;  ///< contour points whose normal is the model's fallback (online)
   double measure_ms = 0;            ///< the measurement's share of the step (preprocess to interaction) [ms]
-  /** servo.plane_search: ρ with the taught B-scan (NaN when off or not measured), the phase and σ [m]. */
+  /** servo.plane_search: ρ with the taught B-scan (NaN without the search or not measured), the phase and σ [m]. */
   double ncc = std::numeric_limits<double>::quiet_NaN();
   SearchPhase search_phase = SearchPhase::approach;
   double search_sigma = std::numeric_limits<double>::quiet_NaN();
@@ -91,7 +91,7 @@ class Controller {
   /** Fraction of each pixel inside the last contour (for overlaps with a ground truth). */
   FloatImage coverage(const ImageGeometry& geometry) const { return tracker_.coverage(geometry); }
   const SurfaceNormalModel& model() const { return model_; }
-  /** The search for the plane (servo.plane_search.method not off, after teach()), else null. */
+  /** The search for the plane (servo.plane_search.method not none, after teach()), else null. */
   const PlaneSearch* planeSearch() const { return search_ ? &*search_ : nullptr; }
 
  private:

@@ -71,7 +71,7 @@ struct RunResult {
   BScan initial_image, final_image;   ///< the first and the last segmented frames
   std::vector<Eigen::Vector2d> initial_contour_px, final_contour_px;
   std::vector<std::string> warnings;
-  /** servo.plane_search's outcome (method not off): whether the peak was found, its ρ, the
+  /** servo.plane_search's outcome (method not none): whether the peak was found, its ρ, the
    *  length swept ∫|σ̇| dt [m] and the legs of the sweep. */
   struct PlaneSearchOutcome {
     SearchPhase phase = SearchPhase::approach;
