@@ -80,27 +80,31 @@ def test_cells_share_the_seed_and_differ_only_in_the_model(tmp_path):
     assert own[own.index("--seed") + 1] == wrong[wrong.index("--seed") + 1] == "7"
 
 
-def test_six_feature_cells_differ_from_five_only_in_the_features_and_the_folder(tmp_path):
-    five = campaigns.sweep_args(campaigns.Cell("heart_exvivo", "wrong"), 5, 7, tmp_path, ["--workers", "1"], tmp_path)
-    six = campaigns.sweep_args(
-        campaigns.Cell("heart_exvivo", "wrong", "six"), 5, 7, tmp_path, ["--workers", "1"], tmp_path
-    )
+@pytest.mark.parametrize(
+    ("scene", "model", "features", "folder", "extra"),
+    [
+        ("heart_exvivo", "wrong", "six", "wrong_six", ["--set", "servo.features=six"]),
+        (
+            "egg_simulation",
+            "own",
+            "search",
+            "own_search",
+            ["--set", "servo.plane_search.method=ncc", "--set", "servo.max_iterations=12000"],
+        ),
+    ],
+)
+def test_feature_set_cells_differ_from_five_only_in_their_sets_and_folder(
+    tmp_path, scene, model, features, folder, extra
+):
+    five = campaigns.sweep_args(campaigns.Cell(scene, model), 5, 7, tmp_path, ["--workers", "1"], tmp_path)
+    other = campaigns.sweep_args(campaigns.Cell(scene, model, features), 5, 7, tmp_path, ["--workers", "1"], tmp_path)
     out = five.index("--out") + 1
-    assert six[out] == str(tmp_path / "heart_exvivo" / "wrong_six")
-    del five[out], six[out]
-    assert six == five[:-2] + ["--set", "servo.features=six"] + five[-2:]
+    assert other[out] == str(tmp_path / scene / folder)
+    del five[out], other[out]
+    assert other == five[:-2] + extra + five[-2:]
 
 
-def test_search_cells_turn_the_plane_search_on_with_room_for_its_sweeps(tmp_path):
-    five = campaigns.sweep_args(campaigns.Cell("egg_simulation", "own"), 5, 7, tmp_path, ["--workers", "1"], tmp_path)
-    search = campaigns.sweep_args(
-        campaigns.Cell("egg_simulation", "own", "search"), 5, 7, tmp_path, ["--workers", "1"], tmp_path
-    )
-    out = five.index("--out") + 1
-    assert search[out] == str(tmp_path / "egg_simulation" / "own_search")
-    del five[out], search[out]
-    extra = ["--set", "servo.plane_search.method=ncc", "--set", "servo.max_iterations=12000"]
-    assert search == five[:-2] + extra + five[-2:]
+def test_search_cells_are_named_in_the_tables():
     assert campaigns.FEATURES["search"].label == "five + plane search"
 
 

@@ -146,7 +146,8 @@ void Controller::search(const BScan& image, const vpHomogeneousMatrix& wMp, Cont
   SearchFrame f;
   f.ncc = c.ncc = speckleCorrelation(image, teaching_.image);
   f.wMp = wMp;
-  f.n = freeMotion(featureRows(c.measurement.interaction, Features::size), search_->ell());
+  if (search_->phase() == SearchPhase::sweep || search_->phase() == SearchPhase::back)  // else step() ignores n
+    f.n = freeMotion(featureRows(c.measurement.interaction, Features::size), search_->ell());
   // Two bands from the border: the contour's band would leave the image next.
   f.near_border =
       borderDistance(c.measurement.contour_px, image.geometry) < 2 * config_.contour.band_m / image.geometry.pixel_m;
