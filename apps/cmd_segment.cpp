@@ -101,7 +101,9 @@ void addSegmentCommand(CLI::App& app, Action& action) {
       ->type_name("IMAGE");
   options->add(*cmd, true);
   cmd->add_option("--init", *init,
-                  "initial circle U,V,R in pixels, or a seed point U,V whose radius is estimated from the image "
+                  "initial circle U,V,R in pixels (a smaller R than contour.min_radius_mm starts at it), or a seed "
+                  "point U,V whose radius "
+                  "is estimated from the image "
                   "(default: automatic, Otsu on the smoothed "
                   "image flattened by depth, the largest region off the border nearest the centre; "
                   "ContourInitialisation.h)")
@@ -132,6 +134,8 @@ void addSegmentCommand(CLI::App& app, Action& action) {
             return 1;
           }
           circle = *found;
+        } else {
+          circle = userCircle(circle.centre_px, circle.radius_px, parameters);
         }
       } else {
         const auto start = std::chrono::steady_clock::now();

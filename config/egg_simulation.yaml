@@ -121,6 +121,8 @@ contour:                      # polar Fourier active contour (paper eqs. 4-7) th
                               # (absorbs the depth gradient that a partial TGC leaves; 0: constant means)
   capture_harmonics: 3        # cold start: the capture phase (global means, wide capture range) moves only these harmonics
   capture_tolerance_mm: 0.02  # cold start: the capture phase stops below this RMS motion
+  capture_band_ratio: 0       # cold start: the capture phase's outside band is max(band_mm, this x the curve's
+                              # mean radius) wide: 1 reads the wall beyond a seed circle well inside a large object
   tolerance_mm: 0.004         # converged when the RMS radial motion of one step is below this
   max_iterations: 300         # steps before giving up (status not_converged, exit 1)
   contrast: auto              # object vs surroundings: auto | dark (egg in tissue) | bright (heart in water)

@@ -46,8 +46,8 @@ lv_ed_24:
   seed: [368, 205, 28]
   inner: [368, 205, 34, 40]
   outer: [367, 198, 72, 86]
-  # circle: exit 1, not_star_shaped; point: passes in up to 1500 steps (not_converged at 300)
-  expected: {circle: fail, point: pass}
+  # circle: passes, 100 % of inner covered, 100 % inside (275 steps); point: passes, 100 %, 100 %
+  expected: {circle: pass, point: pass}
 
 lv_es_32:
   file: color3d_jpeg_baseline.dcm
@@ -58,8 +58,8 @@ lv_es_32:
   seed: [362, 203, 24]
   inner: [362, 203, 27, 33]
   outer: [363, 200, 58, 72]
-  # circle: exit 1, collapsed (mean radius 1.3 px); point: exit 1, not_converged (300 steps)
-  expected: {circle: fail, point: fail}
+  # circle: passes, 100 % of inner covered, 99.7 % inside (228 steps); point: passes, 100 %, 99.7 %
+  expected: {circle: pass, point: pass}
 
 la_es_60:
   file: color3d_jpeg_baseline.dcm
@@ -71,7 +71,8 @@ la_es_60:
   seed: [360, 296, 25]
   inner: [360, 296, 32, 30]
   outer: [356, 294, 70, 62]
-  # circle: exit 1, not_converged (300 steps); point: exit 1, not_converged (300 steps)
+  # circle and point: converged, but 71 % inside: the curve leaks through the faint septum into the
+  # right atrium (100 % of inner covered)
   expected: {circle: fail, point: fail}
 
 lv_ed_76:
@@ -83,9 +84,8 @@ lv_ed_76:
   seed: [360, 208, 28]
   inner: [360, 208, 36, 38]
   outer: [360, 205, 76, 90]
-  # circle: exit 1, collapsed (the curve crosses its centre); point: passes, 95.5 % of inner
-  # covered (the curve dents in at the trabeculation), 100 % inside
-  expected: {circle: fail, point: pass}
+  # circle: passes, 100 % of inner covered, 100 % inside (312 steps); point: passes, 100 %, 100 %
+  expected: {circle: pass, point: pass}
 
 lv_es_86:
   file: color3d_jpeg_baseline.dcm
@@ -96,6 +96,5 @@ lv_es_86:
   seed: [352, 200, 24]
   inner: [352, 200, 26, 35]
   outer: [352, 195, 58, 72]
-  # circle: passes in up to 1500 steps (not_converged at 300); point: passes, 100 % of inner
-  # covered, 99.4 % inside
+  # circle: passes, 100 % of inner covered, 99.6 % inside (178 steps); point: passes, 100 %, 99.7 %
   expected: {circle: pass, point: pass}

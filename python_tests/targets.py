@@ -6,12 +6,18 @@ its own area lies inside the outer one."""
 
 from __future__ import annotations
 
+import json
+from collections.abc import Callable, Sequence
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 from matplotlib.path import Path as PolygonPath
 
 MIN_INNER_COVERED, MIN_INSIDE_OUTER = 0.95, 0.95
+#: A user's click about an object's seed circle (u, v, r): the centre off by up to CLICK_OFFSET of the
+#: inner ellipse's smaller semi-axis in any direction, the radius CLICK_RADIUS times the seed's.
+CLICK_OFFSET, CLICK_RADIUS = 0.4, (0.5, 1.2)
 
 
 def ellipse_mask(shape: tuple[int, int], ellipse: list[float]) -> np.ndarray:
@@ -39,5 +45,32 @@ def fractions(region: np.ndarray, inner: list[float], outer: list[float]) -> tup
     return covered, inside
 
 
+def clicks(name: str, seed: list[float], inner: list[float], count: int) -> list[tuple[float, float, float]]:
+    """`count` seed circles (u, v, r) [px] a user's hand could give instead of `seed`, from a stream
+    seeded by the object's name (the same circles on every run)."""
+    rng = np.random.default_rng([ord(c) for c in name])
+    u, v, r = seed
+    offsets = rng.uniform(0.0, CLICK_OFFSET, count) * min(inner[2:])
+    phis = rng.uniform(0.0, 2.0 * np.pi, count)
+    radii = rng.uniform(*CLICK_RADIUS, count) * r
+    return [(u + d * np.cos(p), v + d * np.sin(p), q) for d, p, q in zip(offsets, phis, radii, strict=True)]
+
+
 def passes(covered: float, inside: float) -> bool:
     return covered >= MIN_INNER_COVERED and inside >= MIN_INSIDE_OUTER
+
+
+def judge(
+    usvs: Callable[..., Any], image: Path, init: Sequence[float], args: list[Any], target: dict[str, Any], out: Path
+) -> tuple[bool, str]:
+    """Segments `image` from `init` (a circle u, v, r or a point u, v [px]) with `usvs segment ...
+    args --out out` and judges it against the target's bounds: (passed, what was measured)."""
+    r = usvs("segment", image, "--init", ",".join(f"{x:.2f}" for x in init), *args, "--out", out)
+    features = json.loads((out / "features.json").read_text())
+    seed = ", ".join(f"{x:.1f}" for x in init)
+    if r.returncode != 0:
+        return False, f"from ({seed}): exit {r.returncode}, {features.get('status')}: {features.get('message')}"
+    shape = tuple(features["image_size_px"][::-1])
+    covered, inside = fractions(region_mask(out / "contour.csv", shape), target["inner"], target["outer"])
+    text = f"from ({seed}): {covered:.1%} of the inner ellipse covered, {inside:.1%} inside the outer"
+    return passes(covered, inside), text

@@ -1,7 +1,8 @@
 """The contour on real B-mode images recorded by others (../shared/data/real, read in place):
 every closed object of its targets.yaml is segmented from the seed a user's click gives, as a
-circle and as a point alone. A segmentation passes when its region holds >= 95 % of the
-target's inner ellipse and >= 95 % of its own area lies inside the outer one."""
+circle and as a point alone, and from ten circles a less careful hand gives about it. A
+segmentation passes when its region holds >= 95 % of the target's inner ellipse and >= 95 % of its
+own area lies inside the outer one."""
 
 from __future__ import annotations
 
@@ -11,7 +12,7 @@ from typing import Any
 import pytest
 import yaml
 
-from targets import fractions, passes, region_mask
+from targets import clicks, fractions, judge, passes, region_mask
 from usvs_tools import cli
 
 REAL = cli.SOURCE_ROOT.parent / "shared" / "data" / "real"
@@ -41,3 +42,22 @@ def test_real_object_is_segmented_from_a_click(usvs, tmp_path, name, seed):
     assert passes(covered, inside), (
         f"{name} from a {seed}: {covered:.1%} of the inner ellipse covered, {inside:.1%} of the region inside the outer"
     )
+
+
+#: Of the CLICKS circles about an object's seed (targets.clicks), at least MIN_CLICKS_PASSED must pass.
+CLICKS, MIN_CLICKS_PASSED = 10, 8
+
+
+@pytest.mark.skipif(not (REAL / "targets.yaml").is_file(), reason=f"no real data at {REAL} (../shared/data/real)")
+@pytest.mark.parametrize("name", sorted(targets()) or ["none"])
+def test_real_object_is_segmented_from_a_hand_placed_click(usvs, tmp_path, name):
+    target = targets()[name]
+    args: list[object] = ["--config", CONFIG]
+    if target["pixel_mm"]:
+        args += ["--set", f"image.pixel_mm={target['pixel_mm']}"]
+    results = [
+        judge(usvs, REAL / target["image"], click, args, target, tmp_path / str(i))
+        for i, click in enumerate(clicks(name, target["seed"], target["inner"], CLICKS))
+    ]
+    passed = sum(ok for ok, _ in results)
+    assert passed >= MIN_CLICKS_PASSED, f"{name}: {passed} of {CLICKS} clicks pass\n" + "\n".join(t for _, t in results)

@@ -454,6 +454,7 @@ void describeContour(Archive& ar, ContourConfig& c, double pixel_m) {
   ar.integer("mean_harmonics", c.mean_harmonics, 0, 16);
   ar.integer("capture_harmonics", c.capture_harmonics, 0, 64);
   ar.length("capture_tolerance_mm", "capture_tolerance_px", c.capture_tolerance_m, kPositive, pixel_m);
+  ar.number("capture_band_ratio", c.capture_band_ratio, closed(0.0, 10.0));
   ar.length("tolerance_mm", "tolerance_px", c.tolerance_m, kPositive, pixel_m);
   ar.integer("max_iterations", c.max_iterations, 1, 1000000);
   ar.choice("contrast", c.contrast);
@@ -591,6 +592,7 @@ ContourParameters ContourConfig::inPixels(double pixel_m) const {
   p.mean_harmonics = mean_harmonics;
   p.capture_harmonics = capture_harmonics;
   p.capture_tolerance_px = capture_tolerance_m / pixel_m;
+  p.capture_band_ratio = capture_band_ratio;
   p.tolerance_px = tolerance_m / pixel_m;
   p.max_iterations = max_iterations;
   p.contrast = contrast;

@@ -246,9 +246,13 @@ std::optional<Circle> seedCircle(const BScan& image, const ContourParameters& co
   return Circle{seed_px, std::max(config.min_radius_px, kInside * r[r.size() / 2])};
 }
 
+Circle userCircle(const Eigen::Vector2d& centre_px, double radius_px, const ContourParameters& config) {
+  return Circle{centre_px, std::max(radius_px, config.min_radius_px)};
+}
+
 Circle teachSeedCircle(const BScan& image, const ContourParameters& config, const std::vector<double>& seed_px,
                        const std::string& source_file) {
-  if (seed_px.size() == 3) return Circle{{seed_px[0], seed_px[1]}, seed_px[2]};
+  if (seed_px.size() == 3) return userCircle({seed_px[0], seed_px[1]}, seed_px[2], config);
   std::string why;
   const std::optional<Circle> circle = seedCircle(image, config, {seed_px[0], seed_px[1]}, &why);
   if (!circle)

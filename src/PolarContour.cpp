@@ -26,15 +26,16 @@ const ContourParameters& checkedSamples(const ContourParameters& config) {
 }
 
 /** Mean of J over \p rings equal-area radial samples of [r0, r1] along the ray from \p c in
- *  the direction (\p cu, \p su). */
+ *  the direction (\p cu, \p su), of those in the image and its scan region; none: NaN. */
 double annulusMean(const IntensityMaps& maps, const Eigen::Vector2d& c, double cu, double su, double r0, double r1,
                    int rings) {
+  const double W = maps.smoothed.geometry.width - 0.5, H = maps.smoothed.geometry.height - 0.5;
   double s = 0;
   int in_scan = 0;
   for (int m = 0; m < rings; ++m) {
     const double rm = std::sqrt(r0 * r0 + (m + 0.5) / rings * (r1 * r1 - r0 * r0));
     const double u = c.x() + rm * cu, v = c.y() + rm * su;
-    if (!inScan(maps.scan, u, v)) continue;
+    if (u < -0.5 || v < -0.5 || u > W || v > H || !inScan(maps.scan, u, v)) continue;
     s += maps.smoothed.at(u, v);
     ++in_scan;
   }
@@ -101,7 +102,9 @@ void PolarContour::sampleRho(Workspace& work) const { work.rho.noalias() = curve
 void PolarContour::regionMeans(const IntensityMaps& maps, Means means, Workspace& work) const {
   // The means skip a gap of 2σ + 1 px on each side of the curve: the blurred transition
   // would pull both means towards each other, and the half-way level off the boundary.
-  const double gap = 2 * config_.smoothing_px + 1, band = config_.band_px;
+  const double gap = 2 * config_.smoothing_px + 1;
+  const double band =
+      means == Means::capture ? std::max(config_.band_px, config_.capture_band_ratio * curve_.q()(0)) : config_.band_px;
   const Eigen::MatrixXd& basis = curve_.basis();
   const Eigen::Vector2d& c = curve_.centre();
   const int h = curve_.harmonics();

@@ -14,6 +14,8 @@
 #include "scenes.h"
 #include "usvs/ContourInitialisation.h"
 #include "usvs/GroundTruth.h"
+#include "usvs/PolarContour.h"
+#include "usvs/Preprocessing.h"
 #include "usvs/Simulator.h"
 
 #include <visp3/core/vpThetaUVector.h>
@@ -133,4 +135,22 @@ TEST(SeedCircle, RefusesASeedOutsideTheScan) {
   EXPECT_FALSE(seedCircle(image, ContourParameters{}, {128, 128}, &why));
   EXPECT_NE(why.find("outside the image or its scan region"), std::string::npos) << why;
   EXPECT_FALSE(seedCircle(noisyDisc(30, 170, 40, 5, 8), ContourParameters{}, {-3, 128}, &why));
+}
+
+TEST(UserCircle, ACircleSmallerThanTheCollapseRadiusStartsAtIt) {
+  // An 8 px circle drawn inside a disc of radius 22 would stop `collapsed` (min_radius_px 12)
+  // before its first step; started at 12 px, the curve grows to the disc.
+  ContourParameters c;
+  c.min_radius_px = 12;
+  const Circle small = userCircle({128, 128}, 8, c);
+  EXPECT_EQ(small.centre_px, Eigen::Vector2d(128, 128));
+  EXPECT_EQ(small.radius_px, c.min_radius_px);
+  EXPECT_EQ(userCircle({128, 128}, 25, c).radius_px, 25);
+  const BScan image = noisyDisc(30, 170, 22, 5, 8);
+  Preprocessor pre(c);
+  PolarContour contour(c);
+  contour.initCircle(small.centre_px, small.radius_px);
+  const ContourReport r = contour.segment(pre.intensity(image));
+  EXPECT_EQ(r.status, ContourStatus::converged) << r.message;
+  EXPECT_NEAR(contour.momentsPx().m00 / (M_PI * 22 * 22), 1.0, 0.03) << r.message;
 }

@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <iostream>
 #include <map>
 #include <random>
 #include <sstream>
@@ -675,6 +676,33 @@ TEST(PolarContourStatus, ConvergedOnADarkAndOnABrightDisc) {
   for (const auto& [inside, outside] : {std::pair{60, 160}, std::pair{180, 20}}) {
     const ContourReport r = segmentDisc(noisyDisc(inside, outside, 40, 1, 8), ContourParameters{}, 55, {133, 124});
     EXPECT_EQ(r.status, ContourStatus::converged) << inside << " in " << outside << ": " << r.message;
+  }
+}
+
+TEST(PolarContour, CaptureBandReachesTheWallBeyondASeedWellInsideALargeDisc) {
+  // A seed circle of 40 px in a dark disc of 70 px, on the grey levels (real_bmode.yaml's
+  // intensity): the capture's outside band (8 px) lies in the disc, which then looks the same on
+  // both sides of the curve, and the curve wanders; one as wide as the curve's mean radius reads
+  // the wall and the curve grows to it.
+  const BScan disc = noisyDisc(40, 160, 70, 3, 8);
+  const double true_area = M_PI * 70 * 70;
+  for (const double ratio : {0.0, 1.0}) {
+    ContourParameters c;
+    c.intensity = IntensityKind::log;
+    c.capture_band_ratio = ratio;
+    Preprocessor pre(c);
+    PolarContour contour(c);
+    contour.initCircle({128, 128}, 40);
+    const ContourReport r = contour.segment(pre.intensity(disc));
+    const double area = contour.momentsPx().m00;
+    std::cout << "capture_band_ratio " << ratio << ": " << r.message << ", area " << area << " px^2 (true " << true_area
+              << ")\n";
+    if (ratio == 0.0) {
+      EXPECT_FALSE(r.ok() && std::abs(area / true_area - 1) < 0.02) << r.message;
+    } else {
+      EXPECT_EQ(r.status, ContourStatus::converged) << r.message;
+      EXPECT_NEAR(area / true_area, 1.0, 0.02) << r.message;
+    }
   }
 }
 

@@ -12,3 +12,5 @@ model:
 contour:
   intensity: log              # the grey levels: the log-compressed envelope as the scanner shows it
   max_iterations: 1500        # faint walls (a cine's chambers) move the curve slowly: 300 steps stop them not_converged
+  capture_band_ratio: 1       # a click's circle lies well inside a chamber: the capture reads the wall up to
+                              # twice its radius away, not the band_mm beside it (docs/real_images.md)

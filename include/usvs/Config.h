@@ -292,6 +292,7 @@ struct ContourParameters {
   int mean_harmonics = 2;             ///< L: harmonics of the angular fit of the local means c_in(θ), c_out(θ)
   int capture_harmonics = 3;          ///< cold start: harmonics the capture phase (global means) moves
   double capture_tolerance_px = 0.1;  ///< cold start: the capture phase stops below this RMS motion [px]
+  double capture_band_ratio = 0.0;    ///< cold start: capture band of c_out, max(band_px, this × q0) wide [1]
   double tolerance_px = 0.02;         ///< converged when the RMS radial motion of a step is below this [px]
   int max_iterations = 300;           ///< steps before giving up (status not_converged)
   ContrastKind contrast = ContrastKind::automatic;  ///< object vs surroundings: auto | dark | bright
@@ -330,6 +331,7 @@ struct ContourConfig {
   int mean_harmonics = 2;                           ///< L
   int capture_harmonics = 3;                        ///< of the capture phase
   double capture_tolerance_m = 0.02 * 1e-3;         ///< key capture_tolerance_mm
+  double capture_band_ratio = 0.0;                  ///< of the capture phase's outside band to the mean radius
   double tolerance_m = 0.004 * 1e-3;                ///< key tolerance_mm
   int max_iterations = 300;                         ///< steps before not_converged
   ContrastKind contrast = ContrastKind::automatic;  ///< auto | dark | bright

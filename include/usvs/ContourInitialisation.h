@@ -58,8 +58,13 @@ std::optional<Circle> automaticInitialCircle(const BScan& image, const ContourPa
 std::optional<Circle> seedCircle(const BScan& image, const ContourParameters& config, const Eigen::Vector2d& seed_px,
                                  std::string* why);
 
-/** The initial circle of contour.teach_seed_px: [u, v, r] [px] as given, or [u, v] with its
- *  radius estimated in \p image (seedCircle()).
+/** The initial circle of a user's seed circle (\p centre_px, \p radius_px) [px]: as given, its
+ *  radius raised to min_radius_px, below which the curve would stop `collapsed` before its first
+ *  step (a small circle drawn on fine pixels: 0.6 mm is 10 px at 0.06 mm). */
+Circle userCircle(const Eigen::Vector2d& centre_px, double radius_px, const ContourParameters& config);
+
+/** The initial circle of contour.teach_seed_px: [u, v, r] [px] as userCircle() gives it, or
+ *  [u, v] with its radius estimated in \p image (seedCircle()).
  *  \throws InputError naming \p source_file's contour.teach_seed_px when no edge is found
  *  around [u, v]. */
 Circle teachSeedCircle(const BScan& image, const ContourParameters& config, const std::vector<double>& seed_px,

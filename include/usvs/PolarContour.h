@@ -30,7 +30,9 @@
  *    contour of a convex section would be ~σ_b²/R too small (docs/accuracy.md).
  *    Two kinds of means, both a gap of 2σ + 1 px away from the curve (σ = smoothing_px):
  *    - c_out(θ) over a band of width b outside each ray, least-squares fitted by a Fourier
- *      series of order L (mean_harmonics) along the curve;
+ *      series of order L (mean_harmonics) along the curve; in the capture phase the band is
+ *      max(b, capture_band_ratio · q0) wide (q0 the mean radius), so that a seed circle well
+ *      inside a large object (a heart chamber from a click) still reads the wall beyond it;
  *    - c_in over the whole interior, a constant, in the capture phase of a cold start: a
  *      wide capture range from a far initial circle; only the first capture_harmonics
  *      move then, so that the curve cannot catch on speckle;
