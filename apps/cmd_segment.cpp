@@ -101,11 +101,9 @@ void addSegmentCommand(CLI::App& app, Action& action) {
       ->type_name("IMAGE");
   options->add(*cmd, true);
   cmd->add_option("--init", *init,
-                  "initial circle U,V,R in pixels (a smaller R than contour.min_radius_mm starts at it), or a seed "
-                  "point U,V whose radius "
-                  "is estimated from the image "
-                  "(default: automatic, Otsu on the smoothed "
-                  "image flattened by depth, the largest region off the border nearest the centre; "
+                  "initial circle U,V,R in pixels (an R below contour.min_radius_mm starts at it), or a seed point "
+                  "U,V whose radius is estimated from the image (default: automatic, Otsu on the smoothed image "
+                  "flattened by depth, the largest region off the border nearest the centre; "
                   "ContourInitialisation.h)")
       ->type_name("U,V[,R]");
   cmd->add_option("--frame", *frame, "frame of a multi-frame DICOM, 0-based (default 0)")->type_name("N");
