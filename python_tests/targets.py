@@ -18,6 +18,8 @@ MIN_INNER_COVERED, MIN_INSIDE_OUTER = 0.95, 0.95
 #: A user's click about an object's seed circle (u, v, r): the centre off by up to CLICK_OFFSET of the
 #: inner ellipse's smaller semi-axis in any direction, the radius CLICK_RADIUS times the seed's.
 CLICK_OFFSET, CLICK_RADIUS = 0.4, (0.5, 1.2)
+#: Of the CLICKS circles about an object's seed, at least MIN_CLICKS_PASSED must pass.
+CLICKS, MIN_CLICKS_PASSED = 10, 8
 
 
 def ellipse_mask(shape: tuple[int, int], ellipse: list[float]) -> np.ndarray:
@@ -74,3 +76,16 @@ def judge(
     covered, inside = fractions(region_mask(out / "contour.csv", shape), target["inner"], target["outer"])
     text = f"from ({seed}): {covered:.1%} of the inner ellipse covered, {inside:.1%} inside the outer"
     return passes(covered, inside), text
+
+
+def judge_clicks(
+    usvs: Callable[..., Any], name: str, image: Path, args: list[Any], target: dict[str, Any], out: Path
+) -> tuple[int, str]:
+    """judge() from each of the CLICKS circles about the target's seed (clicks()), outputs in
+    out/<i>: how many passed, and a report of what each gave."""
+    results = [
+        judge(usvs, image, click, args, target, out / str(i))
+        for i, click in enumerate(clicks(name, target["seed"], target["inner"], CLICKS))
+    ]
+    passed = sum(ok for ok, _ in results)
+    return passed, f"{name}: {passed} of {CLICKS} clicks pass\n" + "\n".join(text for _, text in results)

@@ -12,7 +12,7 @@ from typing import Any
 import pytest
 import yaml
 
-from targets import clicks, fractions, judge, passes, region_mask
+from targets import MIN_CLICKS_PASSED, fractions, judge_clicks, passes, region_mask
 from usvs_tools import cli
 
 REAL = cli.SOURCE_ROOT.parent / "shared" / "data" / "real"
@@ -44,10 +44,6 @@ def test_real_object_is_segmented_from_a_click(usvs, tmp_path, name, seed):
     )
 
 
-#: Of the CLICKS circles about an object's seed (targets.clicks), at least MIN_CLICKS_PASSED must pass.
-CLICKS, MIN_CLICKS_PASSED = 10, 8
-
-
 @pytest.mark.skipif(not (REAL / "targets.yaml").is_file(), reason=f"no real data at {REAL} (../shared/data/real)")
 @pytest.mark.parametrize("name", sorted(targets()) or ["none"])
 def test_real_object_is_segmented_from_a_hand_placed_click(usvs, tmp_path, name):
@@ -55,9 +51,5 @@ def test_real_object_is_segmented_from_a_hand_placed_click(usvs, tmp_path, name)
     args: list[object] = ["--config", CONFIG]
     if target["pixel_mm"]:
         args += ["--set", f"image.pixel_mm={target['pixel_mm']}"]
-    results = [
-        judge(usvs, REAL / target["image"], click, args, target, tmp_path / str(i))
-        for i, click in enumerate(clicks(name, target["seed"], target["inner"], CLICKS))
-    ]
-    passed = sum(ok for ok, _ in results)
-    assert passed >= MIN_CLICKS_PASSED, f"{name}: {passed} of {CLICKS} clicks pass\n" + "\n".join(t for _, t in results)
+    passed, report = judge_clicks(usvs, name, REAL / target["image"], args, target, tmp_path)
+    assert passed >= MIN_CLICKS_PASSED, report

@@ -17,7 +17,7 @@ from typing import Any
 import pytest
 import yaml
 
-from targets import clicks, fractions, judge, passes, region_mask
+from targets import MIN_CLICKS_PASSED, fractions, judge_clicks, passes, region_mask
 from usvs_tools import cli
 
 OBJECTS = Path(__file__).with_name("real_objects.yaml")
@@ -92,10 +92,6 @@ def test_shipped_real_object_is_segmented_from_a_click(usvs, tmp_path, name, see
         pytest.fail(miss)
 
 
-#: Of the CLICKS circles about an object's seed (targets.clicks), at least MIN_CLICKS_PASSED must pass.
-CLICKS, MIN_CLICKS_PASSED = 10, 8
-
-
 @pytest.mark.parametrize("name", sorted(n for n, t in objects().items() if t["expected"]["circle"] == "pass"))
 def test_shipped_real_object_is_segmented_from_a_hand_placed_click(usvs, tmp_path, name):
     """The objects that pass from their seed circle also pass from most circles a less careful hand
@@ -103,9 +99,5 @@ def test_shipped_real_object_is_segmented_from_a_hand_placed_click(usvs, tmp_pat
     target = objects()[name]
     image = pydicom_data_file(target["file"])
     args = ["--frame", target["frame"], "--config", CONFIG]
-    results = [
-        judge(usvs, image, click, args, target, tmp_path / str(i))
-        for i, click in enumerate(clicks(name, target["seed"], target["inner"], CLICKS))
-    ]
-    passed = sum(ok for ok, _ in results)
-    assert passed >= MIN_CLICKS_PASSED, f"{name}: {passed} of {CLICKS} clicks pass\n" + "\n".join(t for _, t in results)
+    passed, report = judge_clicks(usvs, name, image, args, target, tmp_path)
+    assert passed >= MIN_CLICKS_PASSED, report

@@ -25,17 +25,23 @@ const ContourParameters& checkedSamples(const ContourParameters& config) {
   return config;
 }
 
+/** Whether (\p u, \p v) [px] lies on the image (within half a pixel of its outer pixels'
+ *  centres) and in its scan region. */
+bool inImageAndScan(const IntensityMaps& maps, double u, double v) {
+  const ImageGeometry& g = maps.smoothed.geometry;
+  return u >= -0.5 && v >= -0.5 && u <= g.width - 0.5 && v <= g.height - 0.5 && inScan(maps.scan, u, v);
+}
+
 /** Mean of J over \p rings equal-area radial samples of [r0, r1] along the ray from \p c in
  *  the direction (\p cu, \p su), of those in the image and its scan region; none: NaN. */
 double annulusMean(const IntensityMaps& maps, const Eigen::Vector2d& c, double cu, double su, double r0, double r1,
                    int rings) {
-  const double W = maps.smoothed.geometry.width - 0.5, H = maps.smoothed.geometry.height - 0.5;
   double s = 0;
   int in_scan = 0;
   for (int m = 0; m < rings; ++m) {
     const double rm = std::sqrt(r0 * r0 + (m + 0.5) / rings * (r1 * r1 - r0 * r0));
     const double u = c.x() + rm * cu, v = c.y() + rm * su;
-    if (u < -0.5 || v < -0.5 || u > W || v > H || !inScan(maps.scan, u, v)) continue;
+    if (!inImageAndScan(maps, u, v)) continue;
     s += maps.smoothed.at(u, v);
     ++in_scan;
   }
@@ -151,14 +157,14 @@ void PolarContour::halfLevelOffsets(Workspace& work) const {
 void PolarContour::regionForce(const IntensityMaps& maps, Workspace& work) const {
   const SmoothedMap& J = maps.smoothed;
   const double s = polarity(work.cin.mean(), work.cout.mean()), contrast = s * (work.cin.mean() - work.cout.mean());
-  const double w = config_.region_weight_px, W = J.geometry.width - 0.5, H = J.geometry.height - 0.5;
+  const double w = config_.region_weight_px;
   const Eigen::MatrixXd& basis = curve_.basis();
   const Eigen::Vector2d& c = curve_.centre();
   const int h = curve_.harmonics();
   for (int n = 0; n < curve_.samples(); ++n) {
     const double r = work.rho(n) - work.offset(n);
     const double u = c.x() + r * basis(n, 1), v = c.y() + r * basis(n, h + 1);
-    const bool in_image = u >= -0.5 && v >= -0.5 && u <= W && v <= H && inScan(maps.scan, u, v);
+    const bool in_image = inImageAndScan(maps, u, v);
     const double delta = std::max(s * (work.cin(n) - work.cout(n)), 0.5 * contrast);
     const double F = in_image ? w * s * (J.at(u, v) - 0.5 * (work.cin(n) + work.cout(n))) / delta : -w;
     work.force(n) = contrast > 0 ? std::clamp(F, -kOutlierClamp * w, kOutlierClamp * w) : 0.0;
