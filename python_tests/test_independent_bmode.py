@@ -7,11 +7,12 @@ starts IMAGES_PER_CASE times from a far seed circle (centre off the true centroi
 object's equivalent radius, radius 0.6-1.4 times it) and is scored on the case's worst image: Dice of
 its polygon against the exact coverage mask, area error and centroid error of its moments
 (features.json) against the exact ones, over the images it segmented; the images where it failed
-(exit 1) are counted (target: none).
+(exit 1) are counted (target: none). Every case runs with two configs (CONFIGS): the default one and
+config/segment/real_bmode.yaml, the one shipped for other scanners' images.
 
 Each metric is held to the issue's target where the contour meets it; where it does not yet, to the
-measured worst (FLOORS), so that nothing gets worse while it is reworked. The table of worst values
-is printed at the end of the run (conftest.py's summary).
+measured worst of that config (FLOORS), so that nothing gets worse while it is reworked. The table
+of worst values is printed at the end of the run (conftest.py's summary).
 """
 
 from __future__ import annotations
@@ -26,7 +27,7 @@ import pytest
 from PIL import Image
 
 from usvs_tools import bmode_generator as gen
-from usvs_tools.cli import UsvsResult
+from usvs_tools.cli import SOURCE_ROOT, UsvsResult
 
 #: The issue's targets, on the worst image of each case.
 TARGET_DICE = 0.97
@@ -43,18 +44,25 @@ SEED_OFFSET = (0.3, 0.4)
 SEED_RADIUS = (0.6, 1.4)
 
 CASES = [(c, s, p) for c in gen.CONTRASTS_DB for s in gen.SHAPES for p in PIXELS_MM]
+#: The configs measured: the default (our simulator's, `power`) and the one shipped for other
+#: scanners' images (`log`, a wide capture band), as `usvs segment` arguments.
+CONFIGS: dict[str, tuple[str, ...]] = {
+    "default": (),
+    "real_bmode": ("--config", str(SOURCE_ROOT / "config" / "segment" / "real_bmode.yaml")),
+}
 
 
 def case_id(contrast: str, shape: str, pixel_mm: float) -> str:
     return f"{contrast}-{shape}-{pixel_mm:g}mm"
 
 
-#: Metrics of cases that miss their target yet: the bound is the measured worst, rounded outwards.
-#: Keys: failures, area_percent, centroid_px (upper bounds), dice (lower bound). To measure them
-#: again: `.venv/bin/python python_tests/test_independent_bmode.py` prints this dict.
+#: Metrics of cases that miss their target yet, per config: the bound is the measured worst, rounded
+#: outwards. Keys: failures, area_percent, centroid_px (upper bounds), dice (lower bound). To measure
+#: them again: `cd python_tests && ../.venv/bin/python test_independent_bmode.py` prints this dict.
+FLOORS: dict[str, dict[str, dict[str, float]]] = {}
 #: target not met yet: floor = measured at 2026-12-17 (build/usvs of 06:25 UTC: b114f0d with the
 #: contour lengths in mm in progress)
-FLOORS: dict[str, dict[str, float]] = {
+FLOORS["default"] = {
     "hypoechoic-ellipse-0.1mm": {"area_percent": 4.1, "centroid_px": 1.09},
     "hypoechoic-ellipse-0.3mm": {"dice": 0.838, "area_percent": 33.6, "centroid_px": 4.4},
     "hypoechoic-rotated_ellipse-0.1mm": {"dice": 0.911, "area_percent": 15.5, "centroid_px": 7.33},
@@ -79,6 +87,35 @@ FLOORS: dict[str, dict[str, float]] = {
     "bright-lobed-0.3mm": {"dice": 0.737, "area_percent": 40.3, "centroid_px": 6.12},
     "bright-egg-0.1mm": {"dice": 0.964, "area_percent": 4.1, "centroid_px": 2.34},
     "bright-egg-0.3mm": {"dice": 0.917, "area_percent": 13.8, "centroid_px": 1.48},
+}
+
+#: target not met yet: floor = measured at 2026-12-24 (374fcf5): no gross failure, but the log
+#: domain's half-way level lies on the dark side of the edge (docs/real_images.md)
+FLOORS["real_bmode"] = {
+    "hypoechoic-ellipse-0.1mm": {"area_percent": 4.9},
+    "hypoechoic-ellipse-0.3mm": {"area_percent": 5.2},
+    "hypoechoic-rotated_ellipse-0.1mm": {"dice": 0.964, "area_percent": 6.7, "centroid_px": 1.08},
+    "hypoechoic-rotated_ellipse-0.3mm": {"dice": 0.96, "area_percent": 7.6},
+    "hypoechoic-lobed-0.1mm": {"dice": 0.968, "area_percent": 5.6},
+    "hypoechoic-lobed-0.3mm": {"dice": 0.962, "area_percent": 6.4},
+    "hypoechoic-egg-0.1mm": {"dice": 0.965, "area_percent": 6.1},
+    "hypoechoic-egg-0.3mm": {"dice": 0.957, "area_percent": 7.7},
+    "anechoic-ellipse-0.1mm": {"dice": 0.935, "area_percent": 12.0},
+    "anechoic-ellipse-0.3mm": {"dice": 0.93, "area_percent": 12.9},
+    "anechoic-rotated_ellipse-0.1mm": {"dice": 0.935, "area_percent": 12.0},
+    "anechoic-rotated_ellipse-0.3mm": {"dice": 0.915, "area_percent": 15.5},
+    "anechoic-lobed-0.1mm": {"dice": 0.935, "area_percent": 11.9},
+    "anechoic-lobed-0.3mm": {"dice": 0.919, "area_percent": 14.8},
+    "anechoic-egg-0.1mm": {"dice": 0.936, "area_percent": 11.8},
+    "anechoic-egg-0.3mm": {"dice": 0.924, "area_percent": 13.9},
+    "bright-ellipse-0.1mm": {"dice": 0.964, "area_percent": 5.6, "centroid_px": 1.2},
+    "bright-ellipse-0.3mm": {"dice": 0.956, "area_percent": 4.4},
+    "bright-rotated_ellipse-0.1mm": {"dice": 0.963, "area_percent": 5.8, "centroid_px": 1.01},
+    "bright-rotated_ellipse-0.3mm": {"area_percent": 5.3},
+    "bright-lobed-0.1mm": {"dice": 0.958, "area_percent": 7.8, "centroid_px": 1.31},
+    "bright-lobed-0.3mm": {"dice": 0.961, "area_percent": 5.9},
+    "bright-egg-0.1mm": {"area_percent": 4.6, "centroid_px": 1.14},
+    "bright-egg-0.3mm": {"dice": 0.966, "area_percent": 6.0},
 }
 
 
@@ -114,16 +151,17 @@ def targets(pixel_mm: float) -> dict[str, float]:
     return {"failures": 0, "dice": TARGET_DICE, "area_percent": TARGET_AREA_ERROR_PERCENT, "centroid_px": centroid_px}
 
 
-def bounds(contrast: str, shape: str, pixel_mm: float) -> dict[str, float]:
+def bounds(config: str, contrast: str, shape: str, pixel_mm: float) -> dict[str, float]:
     """The bound each metric is held to in this case: its floor where it has one, else the target."""
-    return targets(pixel_mm) | FLOORS.get(case_id(contrast, shape, pixel_mm), {})
+    return targets(pixel_mm) | FLOORS[config].get(case_id(contrast, shape, pixel_mm), {})
 
 
 def measure_case(
-    contrast: str, shape: str, pixel_mm: float, workdir: Path, run: Callable[..., UsvsResult]
+    config: str, contrast: str, shape: str, pixel_mm: float, workdir: Path, run: Callable[..., UsvsResult]
 ) -> list[dict[str, float] | None]:
     """Scores of the case's IMAGES_PER_CASE images, each segmented from its far seed by
-    run("segment", ...) (images and outputs in workdir); None for a failed segmentation."""
+    run("segment", ...) with the CONFIGS entry ``config`` (images and outputs in workdir); None for
+    a failed segmentation."""
     rows: list[dict[str, float] | None] = []
     for index in range(IMAGES_PER_CASE):
         image = gen.case_image(shape, contrast, pixel_mm, index)
@@ -133,7 +171,15 @@ def measure_case(
         u, v, r = far_seed(image, key)
         out = workdir / f"seg_{index}"
         result = run(
-            "segment", png, "--init", f"{u:.3f},{v:.3f},{r:.3f}", "--set", f"image.pixel_mm={pixel_mm}", "--out", out
+            "segment",
+            png,
+            *CONFIGS[config],
+            "--init",
+            f"{u:.3f},{v:.3f},{r:.3f}",
+            "--set",
+            f"image.pixel_mm={pixel_mm}",
+            "--out",
+            out,
         )
         assert result.returncode in (0, 1), result.stderr
         rows.append(score(image, out, result))
@@ -169,6 +215,7 @@ def floors_for(pixel_mm: float, worst: dict[str, float]) -> dict[str, float]:
     return out
 
 
+@pytest.mark.parametrize("config", CONFIGS)
 @pytest.mark.parametrize(("contrast", "shape", "pixel_mm"), CASES, ids=[case_id(*c) for c in CASES])
 def test_independent_bmode_accuracy(
     usvs: Callable[..., UsvsResult],
@@ -177,16 +224,18 @@ def test_independent_bmode_accuracy(
     contrast: str,
     shape: str,
     pixel_mm: float,
+    config: str,
 ) -> None:
-    rows = measure_case(contrast, shape, pixel_mm, tmp_path, lambda *a: usvs(*a, cache=False))
+    rows = measure_case(config, contrast, shape, pixel_mm, tmp_path, lambda *a: usvs(*a, cache=False))
     worst = worst_of(rows)
-    bound = bounds(contrast, shape, pixel_mm)
+    bound = bounds(config, contrast, shape, pixel_mm)
     name = case_id(contrast, shape, pixel_mm)
-    floored = FLOORS.get(name, {})
+    floored = FLOORS[config].get(name, {})
     record_property(
         "summary_row",
         {
-            "table": f"independent B-mode: worst of {IMAGES_PER_CASE} images per case (* = floor, target not met)",
+            "table": f"independent B-mode, {config} config: worst of {IMAGES_PER_CASE} images per case"
+            " (* = floor, target not met)",
             "row": {
                 "case": name,
                 "Dice": f"{worst['dice']:.4f}" + ("*" if "dice" in floored else ""),
@@ -208,7 +257,7 @@ def test_independent_bmode_accuracy(
         )
         for i, row in enumerate(rows)
     )
-    message = f"{name}: worst {worst} against bounds {bound}\n{detail}"
+    message = f"{name}, {config} config: worst {worst} against bounds {bound}\n{detail}"
     assert worst["failures"] <= bound["failures"], message
     assert worst["dice"] >= bound["dice"], message
     assert worst["area_percent"] <= bound["area_percent"], message
@@ -285,36 +334,39 @@ def test_generator_truth_is_registered(pixel_mm: float) -> None:
 
 
 def main() -> None:
-    """Measures every case with the usvs of $USVS_BIN (default build/usvs) on all cores and prints
-    the worst values and the FLOORS those values need (to paste above when the contour changes)."""
+    """Measures every case in every config with the usvs of $USVS_BIN (default build/usvs) on all
+    cores and prints the worst values and the FLOORS those values need (to paste above when the
+    contour changes); with arguments, only the CONFIGS they name."""
     import datetime
     import os
+    import sys
     from concurrent.futures import ProcessPoolExecutor
 
-    with ProcessPoolExecutor(os.cpu_count()) as pool:
-        worsts = list(pool.map(_measure_worst, CASES))
-    print(
-        f"{'case':34s} {'failed':>6s} {'Dice':>7s} {'area %':>7s} {'cent px':>8s} {'cent mm':>8s}"
-        f" {'median area %':>14s} {'median cent px':>15s}"
-    )
-    floors = {}
-    for (contrast, shape, pixel_mm), worst in zip(CASES, worsts, strict=True):
-        name = case_id(contrast, shape, pixel_mm)
+    for config in sys.argv[1:] or CONFIGS:
+        with ProcessPoolExecutor(os.cpu_count()) as pool:
+            worsts = list(pool.map(_measure_worst, [(config, *case) for case in CASES]))
         print(
-            f"{name:34s} {worst['failures']:6.0f} {worst['dice']:7.4f} {worst['area_percent']:7.2f}"
-            f" {worst['centroid_px']:8.2f} {worst['centroid_px'] * pixel_mm:8.3f}"
-            f" {worst['median_area_signed_percent']:+14.2f} {worst['median_centroid_px']:15.2f}"
+            f"{config + ' config':34s} {'failed':>6s} {'Dice':>7s} {'area %':>7s} {'cent px':>8s} {'cent mm':>8s}"
+            f" {'median area %':>14s} {'median cent px':>15s}"
         )
-        if needed := floors_for(pixel_mm, worst):
-            floors[name] = needed
-    print(f"\n# target not met yet: floor = measured at {datetime.date.today()}")
-    print("FLOORS: dict[str, dict[str, float]] = {")
-    for name, needed in floors.items():
-        print(f'    "{name}": {needed},'.replace("inf", "math.inf"))
-    print("}")
+        floors = {}
+        for (contrast, shape, pixel_mm), worst in zip(CASES, worsts, strict=True):
+            name = case_id(contrast, shape, pixel_mm)
+            print(
+                f"{name:34s} {worst['failures']:6.0f} {worst['dice']:7.4f} {worst['area_percent']:7.2f}"
+                f" {worst['centroid_px']:8.2f} {worst['centroid_px'] * pixel_mm:8.3f}"
+                f" {worst['median_area_signed_percent']:+14.2f} {worst['median_centroid_px']:15.2f}"
+            )
+            if needed := floors_for(pixel_mm, worst):
+                floors[name] = needed
+        print(f"\n#: target not met yet: floor = measured at {datetime.date.today()}")
+        print(f'FLOORS["{config}"] = {{')
+        for name, needed in floors.items():
+            print(f'    "{name}": {needed},'.replace("inf", "math.inf").replace("'", '"'))
+        print("}\n")
 
 
-def _measure_worst(case: tuple[str, str, float]) -> dict[str, float]:
+def _measure_worst(case: tuple[str, str, str, float]) -> dict[str, float]:
     import tempfile
 
     from usvs_tools.cli import run_usvs
