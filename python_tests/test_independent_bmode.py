@@ -7,7 +7,7 @@ starts IMAGES_PER_CASE times from a far seed circle (centre off the true centroi
 object's equivalent radius, radius 0.6-1.4 times it) and is scored on the case's worst image: Dice of
 its polygon against the exact coverage mask, area error and centroid error of its moments
 (features.json) against the exact ones, over the images it segmented; the images where it failed
-(exit 1) are counted (target: none). Every case runs with two configs (CONFIGS): the default one and
+(exit 1) are counted (target: none). Every image is segmented with two configs (CONFIGS): the default one and
 config/segment/real_bmode.yaml, the one shipped for other scanners' images.
 
 Each metric is held to the issue's target where the contour meets it; where it does not yet, to the
@@ -157,32 +157,33 @@ def bounds(config: str, contrast: str, shape: str, pixel_mm: float) -> dict[str,
 
 
 def measure_case(
-    config: str, contrast: str, shape: str, pixel_mm: float, workdir: Path, run: Callable[..., UsvsResult]
-) -> list[dict[str, float] | None]:
-    """Scores of the case's IMAGES_PER_CASE images, each segmented from its far seed by
-    run("segment", ...) with the CONFIGS entry ``config`` (images and outputs in workdir); None for
-    a failed segmentation."""
-    rows: list[dict[str, float] | None] = []
+    contrast: str, shape: str, pixel_mm: float, workdir: Path, run: Callable[..., UsvsResult]
+) -> dict[str, list[dict[str, float] | None]]:
+    """Per CONFIGS entry, the scores of the case's IMAGES_PER_CASE images, each generated once and
+    segmented from its far seed by run("segment", ...) with every config (images and outputs in
+    workdir); None for a failed segmentation."""
+    rows: dict[str, list[dict[str, float] | None]] = {config: [] for config in CONFIGS}
     for index in range(IMAGES_PER_CASE):
         image = gen.case_image(shape, contrast, pixel_mm, index)
         png = workdir / f"bmode_{index}.png"
         Image.fromarray(image.grey).save(png)
         key = (gen.SHAPES.index(shape), list(gen.CONTRASTS_DB).index(contrast), round(pixel_mm * 1000), index)
         u, v, r = far_seed(image, key)
-        out = workdir / f"seg_{index}"
-        result = run(
-            "segment",
-            png,
-            *CONFIGS[config],
-            "--init",
-            f"{u:.3f},{v:.3f},{r:.3f}",
-            "--set",
-            f"image.pixel_mm={pixel_mm}",
-            "--out",
-            out,
-        )
-        assert result.returncode in (0, 1), result.stderr
-        rows.append(score(image, out, result))
+        for config, args in CONFIGS.items():
+            out = workdir / f"seg_{config}_{index}"
+            result = run(
+                "segment",
+                png,
+                *args,
+                "--init",
+                f"{u:.3f},{v:.3f},{r:.3f}",
+                "--set",
+                f"image.pixel_mm={pixel_mm}",
+                "--out",
+                out,
+            )
+            assert result.returncode in (0, 1), result.stderr
+            rows[config].append(score(image, out, result))
     return rows
 
 
@@ -215,7 +216,12 @@ def floors_for(pixel_mm: float, worst: dict[str, float]) -> dict[str, float]:
     return out
 
 
-@pytest.mark.parametrize("config", CONFIGS)
+def beyond(worst: dict[str, float], bound: dict[str, float]) -> list[str]:
+    """The metrics of `worst` outside their `bound` (Dice a lower bound, the others upper bounds)."""
+    low = ["dice"] if worst["dice"] < bound["dice"] else []
+    return low + [k for k in ("failures", "area_percent", "centroid_px") if worst[k] > bound[k]]
+
+
 @pytest.mark.parametrize(("contrast", "shape", "pixel_mm"), CASES, ids=[case_id(*c) for c in CASES])
 def test_independent_bmode_accuracy(
     usvs: Callable[..., UsvsResult],
@@ -224,44 +230,46 @@ def test_independent_bmode_accuracy(
     contrast: str,
     shape: str,
     pixel_mm: float,
-    config: str,
 ) -> None:
-    rows = measure_case(config, contrast, shape, pixel_mm, tmp_path, lambda *a: usvs(*a, cache=False))
-    worst = worst_of(rows)
-    bound = bounds(config, contrast, shape, pixel_mm)
+    rows = measure_case(contrast, shape, pixel_mm, tmp_path, lambda *a: usvs(*a, cache=False))
     name = case_id(contrast, shape, pixel_mm)
-    floored = FLOORS[config].get(name, {})
-    record_property(
-        "summary_row",
-        {
-            "table": f"independent B-mode, {config} config: worst of {IMAGES_PER_CASE} images per case"
-            " (* = floor, target not met)",
-            "row": {
-                "case": name,
-                "Dice": f"{worst['dice']:.4f}" + ("*" if "dice" in floored else ""),
-                "area err %": f"{worst['area_percent']:.2f}" + ("*" if "area_percent" in floored else ""),
-                "centroid px": f"{worst['centroid_px']:.2f}" + ("*" if "centroid_px" in floored else ""),
-                "centroid mm": f"{worst['centroid_px'] * pixel_mm:.3f}",
-                "median area %": f"{worst['median_area_signed_percent']:+.2f}",
-                "median centroid px": f"{worst['median_centroid_px']:.2f}",
-                "failed": f"{worst['failures']:.0f}" + ("*" if "failures" in floored else ""),
+    messages = []
+    for config, config_rows in rows.items():
+        worst = worst_of(config_rows)
+        bound = bounds(config, contrast, shape, pixel_mm)
+        floored = FLOORS[config].get(name, {})
+        record_property(
+            "summary_row",
+            {
+                "table": f"independent B-mode, {config} config: worst of {IMAGES_PER_CASE} images per case"
+                " (* = floor, target not met)",
+                "row": {
+                    "case": name,
+                    "Dice": f"{worst['dice']:.4f}" + ("*" if "dice" in floored else ""),
+                    "area err %": f"{worst['area_percent']:.2f}" + ("*" if "area_percent" in floored else ""),
+                    "centroid px": f"{worst['centroid_px']:.2f}" + ("*" if "centroid_px" in floored else ""),
+                    "centroid mm": f"{worst['centroid_px'] * pixel_mm:.3f}",
+                    "median area %": f"{worst['median_area_signed_percent']:+.2f}",
+                    "median centroid px": f"{worst['median_centroid_px']:.2f}",
+                    "failed": f"{worst['failures']:.0f}" + ("*" if "failures" in floored else ""),
+                },
             },
-        },
-    )
-    detail = "\n".join(
-        f"  image {i}: "
-        + (
-            "failed"
-            if row is None
-            else f"Dice {row['dice']:.4f}, area {row['area_percent']:.2f} %, centroid {row['centroid_px']:.2f} px"
         )
-        for i, row in enumerate(rows)
-    )
-    message = f"{name}, {config} config: worst {worst} against bounds {bound}\n{detail}"
-    assert worst["failures"] <= bound["failures"], message
-    assert worst["dice"] >= bound["dice"], message
-    assert worst["area_percent"] <= bound["area_percent"], message
-    assert worst["centroid_px"] <= bound["centroid_px"], message
+        if missed := beyond(worst, bound):
+            detail = "\n".join(
+                f"  image {i}: "
+                + (
+                    "failed"
+                    if row is None
+                    else f"Dice {row['dice']:.4f}, area {row['area_percent']:.2f} %,"
+                    f" centroid {row['centroid_px']:.2f} px"
+                )
+                for i, row in enumerate(config_rows)
+            )
+            messages.append(
+                f"{name}, {config} config: {', '.join(missed)} out of bounds: worst {worst} against {bound}\n{detail}"
+            )
+    assert not messages, "\n".join(messages)
 
 
 # --- the generator itself -------------------------------------------------------------------
@@ -335,23 +343,22 @@ def test_generator_truth_is_registered(pixel_mm: float) -> None:
 
 def main() -> None:
     """Measures every case in every config with the usvs of $USVS_BIN (default build/usvs) on all
-    cores and prints the worst values and the FLOORS those values need (to paste above when the
-    contour changes); with arguments, only the CONFIGS they name."""
+    cores and prints, per config, the worst values and the FLOORS those values need (to paste above
+    when the contour changes)."""
     import datetime
     import os
-    import sys
     from concurrent.futures import ProcessPoolExecutor
 
-    for config in sys.argv[1:] or CONFIGS:
-        with ProcessPoolExecutor(os.cpu_count()) as pool:
-            worsts = list(pool.map(_measure_worst, [(config, *case) for case in CASES]))
+    with ProcessPoolExecutor(os.cpu_count()) as pool:
+        worsts = list(pool.map(_measure_worst, CASES))
+    for config in CONFIGS:
         print(
             f"{config + ' config':34s} {'failed':>6s} {'Dice':>7s} {'area %':>7s} {'cent px':>8s} {'cent mm':>8s}"
             f" {'median area %':>14s} {'median cent px':>15s}"
         )
         floors = {}
-        for (contrast, shape, pixel_mm), worst in zip(CASES, worsts, strict=True):
-            name = case_id(contrast, shape, pixel_mm)
+        for (contrast, shape, pixel_mm), case_worsts in zip(CASES, worsts, strict=True):
+            name, worst = case_id(contrast, shape, pixel_mm), case_worsts[config]
             print(
                 f"{name:34s} {worst['failures']:6.0f} {worst['dice']:7.4f} {worst['area_percent']:7.2f}"
                 f" {worst['centroid_px']:8.2f} {worst['centroid_px'] * pixel_mm:8.3f}"
@@ -366,13 +373,13 @@ def main() -> None:
         print("}\n")
 
 
-def _measure_worst(case: tuple[str, str, str, float]) -> dict[str, float]:
+def _measure_worst(case: tuple[str, str, float]) -> dict[str, dict[str, float]]:
     import tempfile
 
     from usvs_tools.cli import run_usvs
 
     with tempfile.TemporaryDirectory() as workdir:
-        return worst_of(measure_case(*case, Path(workdir), run_usvs))
+        return {config: worst_of(rows) for config, rows in measure_case(*case, Path(workdir), run_usvs).items()}
 
 
 if __name__ == "__main__":
