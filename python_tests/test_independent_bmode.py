@@ -7,8 +7,8 @@ starts IMAGES_PER_CASE times from a far seed circle (centre off the true centroi
 object's equivalent radius, radius 0.6-1.4 times it) and is scored on the case's worst image: Dice of
 its polygon against the exact coverage mask, area error and centroid error of its moments
 (features.json) against the exact ones, over the images it segmented; the images where it failed
-(exit 1) are counted (target: none). Every image is segmented with two configs (CONFIGS): the default one and
-config/segment/real_bmode.yaml, the one shipped for other scanners' images.
+(exit 1) are counted (target: none). Every image is segmented with two configs (CONFIGS): the default
+one and config/segment/real_bmode.yaml, the one shipped for other scanners' images.
 
 Each metric is held to the issue's target where the contour meets it; where it does not yet, to the
 measured worst of that config (FLOORS), so that nothing gets worse while it is reworked. The table
@@ -201,25 +201,29 @@ def worst_of(rows: list[dict[str, float] | None]) -> dict[str, float]:
     }
 
 
-def floors_for(pixel_mm: float, worst: dict[str, float]) -> dict[str, float]:
-    """The floors of a case whose worst values are `worst`: those values, rounded outwards, for the
-    metrics that miss their target."""
-    target = targets(pixel_mm)
-    out: dict[str, float] = {}
-    if worst["failures"] > target["failures"]:
-        out["failures"] = worst["failures"]
-    if worst["dice"] < target["dice"]:
-        out["dice"] = math.floor(worst["dice"] * 1000) / 1000
-    for key, digits in (("area_percent", 10), ("centroid_px", 100)):
-        if worst[key] > target[key]:
-            out[key] = math.ceil(worst[key] * digits) / digits if math.isfinite(worst[key]) else math.inf
-    return out
+#: The metrics a case is held to, in the order FLOORS gives them; Dice is bounded below, the others above.
+METRICS = ("failures", "dice", "area_percent", "centroid_px")
 
 
 def beyond(worst: dict[str, float], bound: dict[str, float]) -> list[str]:
-    """The metrics of `worst` outside their `bound` (Dice a lower bound, the others upper bounds)."""
-    low = ["dice"] if worst["dice"] < bound["dice"] else []
-    return low + [k for k in ("failures", "area_percent", "centroid_px") if worst[k] > bound[k]]
+    """The metrics of `worst` outside their `bound`."""
+    return [k for k in METRICS if (worst[k] < bound[k] if k == "dice" else worst[k] > bound[k])]
+
+
+def outwards(key: str, value: float) -> float:
+    """A measured worst `value` of metric `key` rounded away from its target, as a floor."""
+    if key == "failures":
+        return value
+    if key == "dice":
+        return math.floor(value * 1000) / 1000
+    digits = 10 if key == "area_percent" else 100
+    return math.ceil(value * digits) / digits if math.isfinite(value) else math.inf
+
+
+def floors_for(pixel_mm: float, worst: dict[str, float]) -> dict[str, float]:
+    """The floors of a case whose worst values are `worst`: those values, rounded outwards, for the
+    metrics that miss their target."""
+    return {key: outwards(key, worst[key]) for key in beyond(worst, targets(pixel_mm))}
 
 
 @pytest.mark.parametrize(("contrast", "shape", "pixel_mm"), CASES, ids=[case_id(*c) for c in CASES])
