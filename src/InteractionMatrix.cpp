@@ -24,11 +24,6 @@ int momentRow(int k, int l) {
   return rows[k][l];
 }
 
-double binomial(int n, int k) {
-  static const double table[4][4] = {{1, 0, 0, 0}, {1, 1, 0, 0}, {1, 2, 1, 0}, {1, 3, 3, 1}};
-  return table[n][k];
-}
-
 }  // namespace
 
 std::pair<int, int> momentOrder(int k) {

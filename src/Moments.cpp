@@ -14,13 +14,12 @@ double signedArea(const std::vector<Eigen::Vector2d>& xy) {
   return 0.5 * twice;
 }
 
-namespace {
-
-/** Binomial coefficient C(n, k) for n ≤ 3. */
 double binomial(int n, int k) {
   static const double table[4][4] = {{1, 0, 0, 0}, {1, 1, 0, 0}, {1, 2, 1, 0}, {1, 3, 3, 1}};
   return table[n][k];
 }
+
+namespace {
 
 /** ∬ (x + tx)^p (y + ty)^q over the region of moments \p m: Σ C(p,k) C(q,l) tx^(p−k) ty^(q−l) m_kl,
  *  summed from m_pq down (for order ≤ 2 the same sums, in the same order, as before order 3). */

@@ -11,6 +11,10 @@
 
 namespace usvs {
 
+/** Binomial coefficient C(n, k) for 0 ≤ k ≤ n ≤ 3, the moments' highest order (the expansions
+ *  of translated and centred moments). */
+double binomial(int n, int k);
+
 /** Signed area ½∮(x dy − y dx) of a closed polygon [m²]: positive when it turns
  *  counter-clockwise in (x, y) (on screen, with y pointing down: clockwise). */
 double signedArea(const std::vector<Eigen::Vector2d>& xy);
