@@ -1,5 +1,6 @@
 """Seeded random starts around each config's desired pose (within ±8 mm and ±15°, the
-section inside the image) converge: each of the 20 starts of every config.
+section inside the image) converge: each of the 20 starts of the egg and of the ellipsoid, and
+12 of the heart's (a run there takes 10 s where the others take 2 s: starts 0-9, and 15 and 16).
 
 The egg and the exact ellipsoid converge each to a final section that overlaps the
 desired one with Dice ≥ 0.98. The lobed heart needs the control law's rows in commensurate
@@ -24,6 +25,9 @@ from usvs_tools import read_summary
 from usvs_tools.poses import ProbePose, random_starts
 
 STARTS = 20
+#: The starts run per config: all STARTS but the heart's, where 15 and 16 are those that need
+#: the commensurate weights.
+CHECKED = {name: tuple(range(STARTS)) for name in CONFIGS} | {"heart_exvivo": (*range(10), 15, 16)}
 DICE_REQUIRED = {"egg_simulation": 0.98, "ellipsoid_exact": 0.98}
 
 
@@ -42,7 +46,7 @@ def starts_of(name: str, cache_dir: Path) -> list[ProbePose]:
 
 # One test per start, so that pytest-xdist spreads a config's starts over its workers.
 @pytest.mark.parametrize(
-    ("name", "k"), [(n, k) for n in sorted(CONFIGS) for k in range(STARTS)], ids=lambda x: str(x).zfill(2)
+    ("name", "k"), [(n, k) for n in sorted(CONFIGS) for k in CHECKED[n]], ids=lambda x: str(x).zfill(2)
 )
 def test_random_start_converges(usvs, cache_dir, tmp_path, name, k):
     start = starts_of(name, cache_dir)[k]

@@ -238,6 +238,22 @@ TEST(SixthFeature, RowEqualsFiniteDifferenceOfExactLobedSections) {
   EXPECT_EQ(r.poses, 50);
 }
 
+/** Two poses of each shape, other seeds: the comparison that the sanitizer build runs in place
+ *  of the 50 poses above (13 times slower there: 4 minutes of CI). */
+TEST(SixthFeature, RowEqualsFiniteDifferenceAtTwoPosesOfEachShape) {
+  ObjectConfig egg, lobed;
+  egg.shape = ShapeKind::egg;
+  lobed.shape = ShapeKind::lobed;
+  const Eigen::Matrix3d wR0_lobed = Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitX()).matrix();
+  const FiniteDifferenceResult r_egg =
+      compareWithFiniteDifferences(*makeObject(egg), Eigen::Matrix3d::Identity(), 2, 2012u);
+  const FiniteDifferenceResult r_lobed = compareWithFiniteDifferences(*makeObject(lobed), wR0_lobed, 2, 2013u);
+  report("egg", r_egg);
+  report("lobed", r_lobed);
+  EXPECT_EQ(r_egg.poses, 2);
+  EXPECT_EQ(r_lobed.poses, 2);
+}
+
 TEST(SixthFeature, OnTheEllipsoidTheRowVanishesAndSixRowsHaveRankFive) {
   // Every plane section of an ellipsoid is an ellipse: ς ≡ 0, its row is zero and no sixth
   // moment feature can fix the sixth degree of freedom there.
