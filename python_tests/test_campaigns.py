@@ -89,7 +89,7 @@ def test_cells_share_the_seed_and_differ_only_in_the_model(tmp_path):
             "own",
             "search",
             "own_search",
-            ["--set", "servo.plane_search.method=ncc", "--set", "servo.max_iterations=12000"],
+            ["--set", "servo.plane_search.method=ncc", "--set", "servo.max_iterations=20000"],
         ),
     ],
 )

@@ -19,7 +19,8 @@ ON_THE_CURVE = (
     "--set",
     "probe.initial={position_mm: [-0.519287, 18.455561, 4.27198], rotation_deg: [5.923605, -9.767084, 3.931269]}",
 )
-APPROACH, SWEEP, BACK, DONE = 0, 1, 2, 3
+APPROACH, SWEEP, BACK, DONE, HOP = 0, 1, 2, 3, 4
+NO_HOPS = ("--set", "servo.plane_search.mirror_hops=0")
 
 
 @pytest.fixture(scope="module")
@@ -65,8 +66,9 @@ def test_the_log_follows_the_search_phase_by_phase(found):
 
 def test_no_wrong_plane_is_returned_as_converged(usvs, tmp_path):
     # From the config's start the five features converge on a curve of poses that does not pass
-    # through probe.desired: the sweep finds no B-scan like the taught one and says so.
-    r = usvs("run", DEFAULT_CONFIG, "--no-plots", "--out", tmp_path, *NCC)
+    # through probe.desired (its mirror image in the egg's plane z' = 0 does): without the hop to
+    # the mirror twin, the sweep finds no B-scan like the taught one and says so.
+    r = usvs("run", DEFAULT_CONFIG, "--no-plots", "--out", tmp_path, *NCC, *NO_HOPS)
     assert r.returncode == 1, r.stderr
     summary = read_summary(tmp_path / "summary.json")
     assert summary["status"] == "plane_not_found"
@@ -75,6 +77,24 @@ def test_no_wrong_plane_is_returned_as_converged(usvs, tmp_path):
     log = read_log(tmp_path / "log.csv")
     assert log["ncc"].max() < 0.3
     assert np.all(log["vx"][-1:] == 0)  # stopped: zero velocity sent
+
+
+def test_the_mirror_twin_of_where_the_five_converged_leads_to_the_plane(usvs, tmp_path):
+    # The same start: after the first sweep, the probe goes to the mirror twin of where the five
+    # converged in the model's plane across the elevation (MirrorTwins.h), and sweeps from there.
+    r = usvs("run", DEFAULT_CONFIG, "--no-plots", "--out", tmp_path, *NCC, "--set", "servo.max_iterations=8000")
+    assert r.returncode == 0, r.stderr
+    summary = read_summary(tmp_path / "summary.json")
+    assert summary["status"] == "converged", summary["message"]
+    assert summary["plane_search"]["hops"] == 1 and summary["plane_search"]["found"] is True
+    mm, deg = pose_error(summary["final_pose"], summary["desired_pose"])
+    assert mm < 1.0 and deg < 1.0, (mm, deg)
+    assert summary["dice_final_vs_desired"] >= 0.98
+    phase = read_log(tmp_path / "log.csv")["search_phase"]
+    hop = np.flatnonzero(phase == HOP)
+    assert hop.size > 0 and np.all(np.diff(hop) == 1), "one hop, in one piece"
+    assert phase[hop[0] - 1] == SWEEP and phase[hop[-1] + 1] == APPROACH  # after a sweep; then the five again
+    assert phase[-1] == DONE
 
 
 def test_off_by_default_logs_no_correlation(usvs, tmp_path):

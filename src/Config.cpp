@@ -420,6 +420,7 @@ void describeServo(Archive& ar, ServoConfig& c) {
     ar.number("min_ncc", t.min_ncc, closed(0.0, 1.0));
     ar.number("ncc_drop", t.ncc_drop, closed(0.0, 1.0));
     ar.number("tolerance_mm", t.tolerance_m, kPositive, kMm);
+    ar.integer("mirror_hops", t.mirror_hops, 0, 3);
   });
   ar.choice("teach", c.teach);
   ar.text("desired_image", c.desired_image);

@@ -92,7 +92,8 @@ bool Controller::teach(const BScan& image, const vpHomogeneousMatrix& wMp, std::
   dither_ = ElevationDither(config_.model.online, 1.0 / config_.servo.rate_hz);
   search_.reset();
   if (config_.servo.plane_search.method != PlaneSearchKind::none)
-    search_.emplace(config_.servo.plane_search, std::sqrt(teaching_.measurement.s.a / M_PI), config_.servo.rate_hz);
+    search_.emplace(config_.servo.plane_search, std::sqrt(teaching_.measurement.s.a / M_PI), config_.servo.rate_hz,
+                    config_.servo.gain, model_.mirrorPlanes());
   status_ = RunStatus::running;
   message_.clear();
   iteration_ = within_ = dropped_ = out_of_order_ = 0;
@@ -151,7 +152,8 @@ void Controller::search(const BScan& image, const vpHomogeneousMatrix& wMp, Cont
   // Two bands from the border: the contour's band would leave the image next.
   f.near_border =
       borderDistance(c.measurement.contour_px, image.geometry) < 2 * config_.contour.band_m / image.geometry.pixel_m;
-  c.v += search_->step(f);
+  const Screw w = search_->step(f);
+  c.v = search_->phase() == SearchPhase::hop ? w : Screw(c.v + w);
   if (!c.v.allFinite()) {
     stop(RunStatus::numerical_failure,
          "the plane search gave a non-finite velocity (cond(L) = " + std::to_string(c.cond_L) + ")", c);

@@ -23,6 +23,13 @@ ObjectShape::ObjectShape(const Eigen::Vector3d& center_m, const Eigen::Vector3d&
   oMw_ = wMo.inverse();
 }
 
+std::vector<MirrorPlane> ObjectShape::mirrorPlanes() const {
+  std::vector<MirrorPlane> planes;
+  for (int axis = 0; axis < 3; ++axis)
+    if (symmetricIn(axis)) planes.push_back({center_, wRo_.col(axis)});
+  return planes;
+}
+
 Eigen::Vector3d ObjectShape::normal(const Eigen::Vector3d& wP) const {
   constexpr double h = 1e-6;
   Eigen::Vector3d g;
@@ -46,6 +53,8 @@ EllipsoidShape::EllipsoidShape(const Eigen::Vector3d& center_m, const Eigen::Vec
 
 double EllipsoidShape::Fo(const Eigen::Vector3d& oP) const { return oP.cwiseQuotient(semiAxes()).squaredNorm() - 1.0; }
 
+bool EllipsoidShape::symmetricIn(int) const { return true; }
+
 EggShape::EggShape(const Eigen::Vector3d& center_m, const Eigen::Vector3d& semi_axes_m, const Eigen::Matrix3d& wRo,
                    double k)
     : ObjectShape(center_m, semi_axes_m, wRo, 1.0 + std::abs(k)), k_(k) {}
@@ -56,6 +65,8 @@ double EggShape::Fo(const Eigen::Vector3d& oP) const {
   const double profile = (1.0 - t * t) * (1.0 + k_ * t) * (1.0 + k_ * t);
   return q.y() * q.y() + q.z() * q.z() - profile;
 }
+
+bool EggShape::symmetricIn(int axis) const { return axis != 0; }
 
 LobedShape::LobedShape(const Eigen::Vector3d& center_m, const Eigen::Vector3d& semi_axes_m, const Eigen::Matrix3d& wRo,
                        int lobes, double amplitude)
@@ -69,6 +80,8 @@ double LobedShape::Fo(const Eigen::Vector3d& oP) const {
   const double lobe = std::pow(std::complex<double>(d.x(), d.y()), lobes_).real();
   return r / (r_ellipsoid * (1.0 + amplitude_ * lobe)) - 1.0;
 }
+
+bool LobedShape::symmetricIn(int axis) const { return axis != 0 || lobes_ % 2 == 0; }
 
 std::unique_ptr<ObjectShape> makeObject(const ObjectConfig& c) {
   const Eigen::Matrix3d wRo = rotationOf(c.rotation_rad);

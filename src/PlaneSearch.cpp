@@ -21,6 +21,9 @@ constexpr int kMaxLegs = 3;
 constexpr double kFineSpeed = 0.2, kFineRange = 0.1;
 /** The return to the peak: σ̇ = (σ_peak − σ) / τ, capped at the pass's speed, τ = 5 periods. */
 constexpr double kBackPeriods = 5;
+/** The hop (S3) ends when ‖D ξ‖ is below this many tolerance_m: the five features' law takes
+ *  over from there. */
+constexpr double kHopTolerance = 10;
 
 }  // namespace
 
@@ -30,6 +33,7 @@ const char* toString(SearchPhase phase) {
     case SearchPhase::sweep: return "sweep";
     case SearchPhase::back: return "back";
     case SearchPhase::done: return "done";
+    case SearchPhase::hop: return "hop";
   }
   return "unknown";
 }
@@ -72,8 +76,9 @@ Screw freeMotion(const Eigen::MatrixXd& L, double ell) {
   return d_inv.asDiagonal() * Dn;
 }
 
-PlaneSearch::PlaneSearch(const PlaneSearchConfig& config, double ell, double rate_hz)
-    : config_(config), dt_(1.0 / rate_hz) {
+PlaneSearch::PlaneSearch(const PlaneSearchConfig& config, double ell, double rate_hz, double gain,
+                         std::vector<MirrorPlane> mirrors)
+    : config_(config), dt_(1.0 / rate_hz), gain_(gain), mirrors_(std::move(mirrors)) {
   D_ << 1, 1, 1, ell, ell, ell;
 }
 
@@ -101,6 +106,7 @@ void PlaneSearch::advance(const SearchFrame& frame) {
   Screw n = frame.n;
   const Eigen::Matrix<double, 6, 1> Dn = D_.cwiseProduct(n);
   if (!starting_ && Dn.dot(D_.cwiseProduct(n_)) < 0) n = -n;  // keep the sign along the curve
+  if (starting_ && hops_ == 0 && !fine_ && twins_.empty()) twins_ = mirrorTwins(frame.wMp, mirrors_);
   if (!starting_) {
     const vpColVector xi = vpExponentialMap::inverse(last_wMp_.inverse() * frame.wMp, 1.0);  // (S2)
     double d_sigma = 0;
@@ -130,6 +136,16 @@ bool PlaneSearch::reverse() {
 
 Screw PlaneSearch::step(const SearchFrame& frame) {
   if (phase_ == SearchPhase::approach || phase_ == SearchPhase::done) return Screw::Zero();
+  if (phase_ == SearchPhase::hop) {  // (S3)
+    const vpColVector xi = vpExponentialMap::inverse(frame.wMp.inverse() * twins_[hops_ - 1], 1.0);
+    Screw v;
+    for (int i = 0; i < 6; ++i) v(i) = xi[i];
+    if (D_.cwiseProduct(v).norm() < kHopTolerance * config_.tolerance_m) {
+      phase_ = SearchPhase::approach;
+      return Screw::Zero();
+    }
+    return gain_ * v;
+  }
   advance(frame);
   if (phase_ == SearchPhase::sweep) sweep(frame);
   if (phase_ == SearchPhase::back) {
@@ -160,7 +176,19 @@ void PlaneSearch::sweep(const SearchFrame& frame) {
     reached(direction_) = true;
     if (reverse()) return;
     if (fine_ && best_.ncc < config_.min_ncc) best_ = coarse_;  // the fine pass lost it: the first pass's peak
-    phase_ = best_.ncc >= config_.min_ncc ? SearchPhase::back : SearchPhase::done;
+    if (best_.ncc >= config_.min_ncc)
+      phase_ = SearchPhase::back;
+    else
+      endWithoutPeak();
+  }
+}
+
+void PlaneSearch::endWithoutPeak() {
+  if (hops_ < std::min(config_.mirror_hops, int(twins_.size()))) {
+    ++hops_;
+    phase_ = SearchPhase::hop;
+  } else {
+    phase_ = SearchPhase::done;
   }
 }
 

@@ -118,11 +118,8 @@ nlohmann::json runSummary(const Config& config, const Teaching& teaching, const 
   j["out_of_order_frames"] = result.out_of_order_frames;
   j["warnings"] = result.warnings;
   if (const auto& p = result.plane_search)
-    j["plane_search"] = {{"phase", toString(p->phase)},
-                         {"found", p->found},
-                         {"best_ncc", number(p->best_ncc)},
-                         {"swept_mm", 1e3 * p->swept_m},
-                         {"legs", p->legs}};
+    j["plane_search"] = {{"phase", toString(p->phase)},  {"found", p->found}, {"best_ncc", number(p->best_ncc)},
+                         {"swept_mm", 1e3 * p->swept_m}, {"legs", p->legs},   {"hops", p->hops}};
   return j;
 }
 

@@ -101,8 +101,8 @@ RunResult servo(Controller& controller, ImageSource& source, ProbeHolder& holder
   }
   result.out_of_order_frames = controller.outOfOrderFrames();
   if (const PlaneSearch* search = controller.planeSearch())
-    result.plane_search = RunResult::PlaneSearchOutcome{search->phase(), search->found(), search->bestNcc(),
-                                                        search->sweptLength(), search->legs()};
+    result.plane_search = RunResult::PlaneSearchOutcome{search->phase(),       search->found(), search->bestNcc(),
+                                                        search->sweptLength(), search->legs(),  search->hops()};
   if (!stopped) holder.stop(result.iterations, result.status, result.message);
   return result;
 }

@@ -35,6 +35,7 @@ class TrueSurfaceNormals : public SurfaceNormalModel {
  public:
   explicit TrueSurfaceNormals(const ObjectShape& object) : object_(object) {}
   Eigen::Vector3d normal(const Eigen::Vector3d& wP, std::size_t) const override { return object_.normal(wP); }
+  std::vector<MirrorPlane> mirrorPlanes() const override { return object_.mirrorPlanes(); }
 
  private:
   const ObjectShape& object_;

@@ -10,6 +10,7 @@
 
 #include "usvs/Config.h"
 #include "usvs/Ellipsoid.h"
+#include "usvs/MirrorTwins.h"
 
 namespace usvs {
 
@@ -27,12 +28,17 @@ class ObjectShape {
   Eigen::AlignedBox3d bounds() const;
   /** The exact ellipsoid when the object is one, to use closed-form sections. */
   virtual const Ellipsoid* ellipsoid() const { return nullptr; }
+  /** Its planes of symmetry (world frame): through its centre, normal to those of its axes x', y',
+   *  z' whose reversal leaves Fo unchanged. */
+  std::vector<MirrorPlane> mirrorPlanes() const;
 
  protected:
   ObjectShape(const Eigen::Vector3d& center_m, const Eigen::Vector3d& semi_axes_m, const Eigen::Matrix3d& wRo,
               double bound_scale);
   /** Implicit function in the object frame. */
   virtual double Fo(const Eigen::Vector3d& oP) const = 0;
+  /** Whether Fo is even in the object coordinate \p axis (0, 1, 2 for x', y', z'). */
+  virtual bool symmetricIn(int axis) const = 0;
   const Eigen::Vector3d& semiAxes() const { return axes_; }
 
  private:
@@ -51,6 +57,7 @@ class EllipsoidShape : public ObjectShape {
 
  protected:
   double Fo(const Eigen::Vector3d& oP) const override;
+  bool symmetricIn(int axis) const override;  ///< every axis
 
  private:
   Ellipsoid ellipsoid_;
@@ -63,6 +70,7 @@ class EggShape : public ObjectShape {
 
  protected:
   double Fo(const Eigen::Vector3d& oP) const override;
+  bool symmetricIn(int axis) const override;  ///< y' and z' (the egg's x' profile is not even)
 
  private:
   double k_;
@@ -78,6 +86,8 @@ class LobedShape : public ObjectShape {
 
  protected:
   double Fo(const Eigen::Vector3d& oP) const override;
+  bool symmetricIn(int axis) const
+      override;  ///< y' and z', and x' for an even number of lobes (Re((x + iy)^n) is even in y, and in x for even n)
 
  private:
   int lobes_;

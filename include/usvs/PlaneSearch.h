@@ -20,6 +20,14 @@
  *  unit vector of that norm, σ [m] the coordinate along the curve:
  *
  *      σ_k = σ_(k−1) + (D n)ᵀ D ξ_k,   ξ_k = log(p_(k−1)M p_k) (vpExponentialMap, dt = 1)     (S2)
+ *
+ *  The curve through where the five converged may not pass through the taught plane: its mirror
+ *  image in a plane of symmetry of the object has the same five features (MirrorTwins.h). When a
+ *  sweep finds no peak, the probe goes to the next mirror twin of where the five first converged,
+ *
+ *      v = λ ξ,   ξ = log(pM_twin) (vpExponentialMap, dt = 1), the five features' law off,       (S3)
+ *
+ *  and the search begins again from there: approach, sweep.
  */
 #include <array>
 #include <vector>
@@ -29,6 +37,7 @@
 
 #include "usvs/BScan.h"
 #include "usvs/Config.h"
+#include "usvs/MirrorTwins.h"
 #include "usvs/Pose.h"
 
 namespace usvs {
@@ -38,7 +47,8 @@ enum class SearchPhase {
   approach,  ///< the five features have not converged yet: no secondary motion
   sweep,     ///< along ±n, recording ρ
   back,      ///< to the σ where ρ peaked
-  done,      ///< at the peak (found()) or swept out without a peak of min_ncc
+  done,      ///< at the peak (found()) or swept out without a peak of min_ncc and without a twin left
+  hop,       ///< to a mirror twin of where the five first converged (S3), then approach again
 };
 const char* toString(SearchPhase phase);
 
@@ -72,12 +82,15 @@ struct SearchFrame {
  *  range, and back to that pass's peak. */
 class PlaneSearch {
  public:
-  /** \param ell ℓ [m] \param rate_hz the frames' rate (servo.rate_hz) */
-  PlaneSearch(const PlaneSearchConfig& config, double ell, double rate_hz);
+  /** \param ell ℓ [m] \param rate_hz the frames' rate (servo.rate_hz) \param gain λ of (S3) [1/s]
+   *  \param mirrors the planes of symmetry of the normals' model (SurfaceNormalModel::mirrorPlanes) */
+  PlaneSearch(const PlaneSearchConfig& config, double ell, double rate_hz, double gain = 0.3,
+              std::vector<MirrorPlane> mirrors = {});
 
   /** Begins the sweep at the next frame (σ = 0 there), first along +n. */
   void start();
-  /** The secondary velocity for \p frame [m/s, rad/s], probe frame; zero in approach and done. */
+  /** The secondary velocity for \p frame [m/s, rad/s], probe frame; zero in approach and done;
+   *  in hop, the whole velocity (S3), in place of the five features' law. */
   Screw step(const SearchFrame& frame);
 
   SearchPhase phase() const { return phase_; }
@@ -88,6 +101,7 @@ class PlaneSearch {
   double bestNcc() const { return best_.ncc; }               ///< the peak's ρ so far (−1 before the sweep)
   double sweptLength() const { return swept_; }              ///< ∫|σ̇| dt so far [m]
   int legs() const { return fine_ ? coarse_legs_ : legs_; }  ///< sweeps along one way of the first pass
+  int hops() const { return hops_; }                         ///< mirror twins gone to so far
 
  private:
   struct Sample {
@@ -104,10 +118,16 @@ class PlaneSearch {
   void begin(double speed_m_s, double range_m);
   /** One sample of a sweep: turns, or ends the pass at a peak or at both ends. */
   void sweep(const SearchFrame& frame);
+  /** Without a peak: to the next mirror twin if one is left (hop), else done. */
+  void endWithoutPeak();
 
   PlaneSearchConfig config_;
   Eigen::Matrix<double, 6, 1> D_;  ///< the diagonal of D
   double dt_;                      ///< the frames' period [s]
+  double gain_;                    ///< λ of (S3) [1/s]
+  std::vector<MirrorPlane> mirrors_;
+  std::vector<vpHomogeneousMatrix> twins_;  ///< mirrorTwins() of where the five first converged
+  int hops_ = 0;
   SearchPhase phase_ = SearchPhase::approach;
   bool found_ = false, starting_ = false;
   vpHomogeneousMatrix last_wMp_;

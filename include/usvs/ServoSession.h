@@ -72,12 +72,12 @@ struct RunResult {
   std::vector<Eigen::Vector2d> initial_contour_px, final_contour_px;
   std::vector<std::string> warnings;
   /** servo.plane_search's outcome (method not none): whether the peak was found, its ρ, the
-   *  length swept ∫|σ̇| dt [m] and the legs of the sweep. */
+   *  length swept ∫|σ̇| dt [m] and the legs of the sweep, the mirror twins gone to. */
   struct PlaneSearchOutcome {
     SearchPhase phase = SearchPhase::approach;
     bool found = false;
     double best_ncc = -1, swept_m = 0;
-    int legs = 0;
+    int legs = 0, hops = 0;
   };
   std::optional<PlaneSearchOutcome> plane_search;
 };

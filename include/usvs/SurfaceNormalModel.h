@@ -9,6 +9,7 @@
 #include <Eigen/Core>
 
 #include "usvs/Ellipsoid.h"
+#include "usvs/MirrorTwins.h"
 
 namespace usvs {
 
@@ -31,6 +32,9 @@ class SurfaceNormalModel {
   virtual void reset() {}
   /** Contour points whose normal is a documented fallback rather than the model's. */
   virtual std::size_t fallbackCount() const { return 0; }
+  /** The model's planes of symmetry (world frame), whose mirror twins (MirrorTwins.h) show the
+   *  same section; none when the model knows no global shape. */
+  virtual std::vector<MirrorPlane> mirrorPlanes() const { return {}; }
 };
 
 /** The normals of an ellipsoid model F(P) = (P − c)ᵀ Q (P − c) − 1:
@@ -42,6 +46,8 @@ class EllipsoidNormalModel : public SurfaceNormalModel {
   /** \copydoc SurfaceNormalModel::normal
    *  Zero only at the centre c, where ∇F vanishes; \p index is unused. */
   Eigen::Vector3d normal(const Eigen::Vector3d& wP, std::size_t index) const override;
+  /** Its three principal planes: through c, normal to each of its axes. */
+  std::vector<MirrorPlane> mirrorPlanes() const override;
   const Ellipsoid& ellipsoid() const { return model_; }
 
  private:
