@@ -92,8 +92,9 @@ servo:
     min_ncc: 0.3              # a peak of the speckle's correlation below this is not the taught plane (off it: < 0.05)
     ncc_drop: 0.1             # the correlation must fall by this on both sides of a peak
     tolerance_mm: 0.01        # of the return to the peak (the correlation's peak is about 0.3 mm wide)
-    mirror_hops: 2            # after a sweep without a peak, go to the next mirror twin of where the five converged
-                              # (the same section, mirrored in a plane of symmetry of the model) and search again
+    mirror_hops: 0            # after a sweep without a peak, go to the next mirror twin of where the five converged
+                              # (the same section, mirrored in a plane of symmetry of the model) and search again;
+                              # up to 3 (with a wrong model the way there can lose the object: docs/sixth_feature.md)
   convergence:                # converged: every feature error below its tolerance for hold_frames frames
     xg_mm: 0.1
     yg_mm: 0.1

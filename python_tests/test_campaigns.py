@@ -89,7 +89,14 @@ def test_cells_share_the_seed_and_differ_only_in_the_model(tmp_path):
             "own",
             "search",
             "own_search",
-            ["--set", "servo.plane_search.method=ncc", "--set", "servo.max_iterations=20000"],
+            [
+                "--set",
+                "servo.plane_search.method=ncc",
+                "--set",
+                "servo.plane_search.mirror_hops=2",
+                "--set",
+                "servo.max_iterations=20000",
+            ],
         ),
     ],
 )

@@ -20,7 +20,7 @@ ON_THE_CURVE = (
     "probe.initial={position_mm: [-0.519287, 18.455561, 4.27198], rotation_deg: [5.923605, -9.767084, 3.931269]}",
 )
 APPROACH, SWEEP, BACK, DONE, HOP = 0, 1, 2, 3, 4
-NO_HOPS = ("--set", "servo.plane_search.mirror_hops=0")
+HOPS = ("--set", "servo.plane_search.mirror_hops=2")
 
 
 @pytest.fixture(scope="module")
@@ -67,8 +67,10 @@ def test_the_log_follows_the_search_phase_by_phase(found):
 def test_no_wrong_plane_is_returned_as_converged(usvs, tmp_path):
     # From the config's start the five features converge on a curve of poses that does not pass
     # through probe.desired (its mirror image in the egg's plane z' = 0 does): without the hop to
-    # the mirror twin, the sweep finds no B-scan like the taught one and says so.
-    r = usvs("run", DEFAULT_CONFIG, "--no-plots", "--out", tmp_path, *NCC, *NO_HOPS)
+    # the mirror twin (servo.plane_search.mirror_hops, 0 by default), the sweep finds no B-scan
+    # like the taught one and says so. (Over 5 mm each way: that the whole 20 mm hold none, the
+    # next test's first sweep shows.)
+    r = usvs("run", DEFAULT_CONFIG, "--no-plots", "--out", tmp_path, *NCC, "--set", "servo.plane_search.range_mm=5")
     assert r.returncode == 1, r.stderr
     summary = read_summary(tmp_path / "summary.json")
     assert summary["status"] == "plane_not_found"
@@ -82,7 +84,7 @@ def test_no_wrong_plane_is_returned_as_converged(usvs, tmp_path):
 def test_the_mirror_twin_of_where_the_five_converged_leads_to_the_plane(usvs, tmp_path):
     # The same start: after the first sweep, the probe goes to the mirror twin of where the five
     # converged in the model's plane across the elevation (MirrorTwins.h), and sweeps from there.
-    r = usvs("run", DEFAULT_CONFIG, "--no-plots", "--out", tmp_path, *NCC, "--set", "servo.max_iterations=8000")
+    r = usvs("run", DEFAULT_CONFIG, "--no-plots", "--out", tmp_path, *NCC, *HOPS, "--set", "servo.max_iterations=8000")
     assert r.returncode == 0, r.stderr
     summary = read_summary(tmp_path / "summary.json")
     assert summary["status"] == "converged", summary["message"]
@@ -94,6 +96,9 @@ def test_the_mirror_twin_of_where_the_five_converged_leads_to_the_plane(usvs, tm
     hop = np.flatnonzero(phase == HOP)
     assert hop.size > 0 and np.all(np.diff(hop) == 1), "one hop, in one piece"
     assert phase[hop[0] - 1] == SWEEP and phase[hop[-1] + 1] == APPROACH  # after a sweep; then the five again
+    log = read_log(tmp_path / "log.csv")
+    first = slice(0, hop[0])  # the first sweep: its whole range each way, no B-scan like the taught one
+    assert log["ncc"][first].max() < 0.3 and np.ptp(log["search_sigma"][first]) > 39e-3
     assert phase[-1] == DONE
 
 

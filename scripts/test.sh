@@ -12,7 +12,7 @@ status=0
 scripts/lint.sh || status=1
 scripts/build.sh
 ctest --preset release -j"$(nproc)" || status=1
-.venv/bin/python -m pytest python_tests -q -p no:cacheprovider -n "$(nproc)" --dist load || status=1
+.venv/bin/python -m pytest python_tests -q -p no:cacheprovider -n "$(nproc)" --dist worksteal || status=1
 
 echo "usvs: the installed package (examples/consumer, installed usvs)"
 scratch=$(mktemp -d)

@@ -203,8 +203,9 @@ struct PlaneSearchConfig {
   double ncc_drop = 0.1;         ///< ρ must fall by this on both sides of a peak for it to be one
   double tolerance_m = 0.01e-3;  ///< key tolerance_mm: |σ − σ_peak| at which the return to the peak ends
   /** Mirror twins of where the five converged to try after a sweep without a peak (PlaneSearch.h,
-   *  S3), of those that the normals' model's planes of symmetry give (none for model.kind online). */
-  int mirror_hops = 2;
+   *  S3), of those that the normals' model's planes of symmetry give (none for model.kind online);
+   *  0: none. */
+  int mirror_hops = 0;
 };
 
 /** The number of features of \p set: 5 or 6. */

@@ -102,7 +102,8 @@ class Controller {
   /** Scales the screw down (direction kept) to the linear and angular speed limits. */
   Screw saturate(const Screw& v, bool& saturated) const;
   void stop(RunStatus status, std::string message, ControlStep& c);
-  /** Adds the search's σ̇ n (PlaneSearch.h, S1) to c.v, saturated again; fills c.ncc and the phase. */
+  /** Adds the search's σ̇ n (PlaneSearch.h, S1) to c.v, or during a hop puts its (S3) in place of c.v,
+   *  saturated again; fills c.ncc and the phase. */
   void search(const BScan& image, const vpHomogeneousMatrix& wMp, ControlStep& c);
   /** Stops converged when the five features held their tolerance, and the search (if any) is done. */
   void checkConvergence(ControlStep& c);

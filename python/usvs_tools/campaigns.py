@@ -90,7 +90,14 @@ FEATURES = {
     "five": FeatureSet((), "", "five"),
     "six": FeatureSet(("--set", "servo.features=six"), "_six", "six"),
     "search": FeatureSet(
-        ("--set", "servo.plane_search.method=ncc", "--set", "servo.max_iterations=20000"),
+        (
+            "--set",
+            "servo.plane_search.method=ncc",
+            "--set",
+            "servo.plane_search.mirror_hops=2",
+            "--set",
+            "servo.max_iterations=20000",
+        ),
         "_search",
         "five + plane search",
     ),
