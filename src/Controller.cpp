@@ -235,8 +235,13 @@ ControlStep Controller::step(const Frame& frame, double now_s) {
     stop(RunStatus::plane_not_found,
          "no B-scan along the five features' free motion correlates with the taught one (best NCC " +
              std::to_string(search_->bestNcc()) +
-             " < servo.plane_search.min_ncc = " + std::to_string(config_.servo.plane_search.min_ncc) +
-             "); cond(L) = " + std::to_string(c.cond_L) + " where it ended",
+             " < servo.plane_search.min_ncc = " + std::to_string(config_.servo.plane_search.min_ncc) + ")" +
+             (search_->hops() > 0 ? ", nor after " + std::to_string(search_->hops()) + " hop(s) to mirror twins" +
+                                        (search_->hopCutShort() ? " (the last one stopped where the section neared "
+                                                                  "the image's border)"
+                                                                : "")
+                                  : "") +
+             "; cond(L) = " + std::to_string(c.cond_L) + " where it ended",
          c);
   if (status_ == RunStatus::running && iteration_ >= config_.servo.max_iterations)
     stop(RunStatus::max_iterations,

@@ -137,6 +137,11 @@ bool PlaneSearch::reverse() {
 Screw PlaneSearch::step(const SearchFrame& frame) {
   if (phase_ == SearchPhase::approach || phase_ == SearchPhase::done) return Screw::Zero();
   if (phase_ == SearchPhase::hop) {  // (S3)
+    if (frame.near_border) {         // the way there would lose the section: no twin reached
+      hop_cut_short_ = true;
+      phase_ = SearchPhase::done;
+      return Screw::Zero();
+    }
     const vpColVector xi = vpExponentialMap::inverse(frame.wMp.inverse() * twins_[hops_ - 1], 1.0);
     Screw v;
     for (int i = 0; i < 6; ++i) v(i) = xi[i];

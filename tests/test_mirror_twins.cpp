@@ -137,5 +137,34 @@ TEST(MirrorTwins, ThePlaneSearchGoesToTheTwinWhenASweepFindsNoPeakAndGivesUpAfte
   EXPECT_EQ(search.step(frame()), Screw::Zero());
 }
 
+TEST(MirrorTwins, AHopThatBringsTheSectionNearTheBorderEndsTheSearchWithoutAPeak) {
+  PlaneSearchConfig config;
+  config.mirror_hops = 2;
+  const MirrorPlane plane{{0.0, 0.04, 0.0}, Eigen::Vector3d::UnitZ()};
+  const double ell = 0.01, dt = 0.04;
+  PlaneSearch search(config, ell, 1 / dt, 0.3, {plane});
+  Screw n0;
+  n0 << 0, 0, 0.8, 0.6 / ell, 0, 0;
+  vpHomogeneousMatrix wMp = eggDesired();
+  SearchFrame f;
+  f.n = n0;
+  f.ncc = 0.02;
+  search.start();
+  for (int k = 0; k < 100000 && search.phase() == SearchPhase::sweep; ++k) {
+    f.wMp = wMp;
+    const Screw v = search.step(f);
+    wMp = wMp * vpExponentialMap::direct(vpColVector({v(0), v(1), v(2), v(3), v(4), v(5)}), dt);
+  }
+  ASSERT_EQ(search.phase(), SearchPhase::hop);
+  f.wMp = wMp;
+  EXPECT_NE(search.step(f), Screw::Zero());  // on its way
+  f.near_border = true;
+  EXPECT_EQ(search.step(f), Screw::Zero());
+  EXPECT_EQ(search.phase(), SearchPhase::done);
+  EXPECT_FALSE(search.found());
+  EXPECT_TRUE(search.hopCutShort());
+  EXPECT_EQ(search.hops(), 1);
+}
+
 }  // namespace
 }  // namespace usvs

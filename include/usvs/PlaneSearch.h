@@ -47,7 +47,8 @@ enum class SearchPhase {
   approach,  ///< the five features have not converged yet: no secondary motion
   sweep,     ///< along ±n, recording ρ
   back,      ///< to the σ where ρ peaked
-  done,      ///< at the peak (found()) or swept out without a peak of min_ncc and without a twin left
+  done,      ///< at the peak (found()), or swept out without a peak of min_ncc and without a twin left, or a
+             ///< hop cut short where the section neared the image's border
   hop,       ///< to a mirror twin of where the five first converged (S3), then approach again
 };
 const char* toString(SearchPhase phase);
@@ -102,6 +103,8 @@ class PlaneSearch {
   double sweptLength() const { return swept_; }              ///< ∫|σ̇| dt so far [m]
   int legs() const { return fine_ ? coarse_legs_ : legs_; }  ///< sweeps along one way of the first pass
   int hops() const { return hops_; }                         ///< mirror twins gone to so far
+  /** Whether the last hop ended where the section neared the image's border (then done, not found). */
+  bool hopCutShort() const { return hop_cut_short_; }
 
  private:
   struct Sample {
@@ -128,6 +131,7 @@ class PlaneSearch {
   std::vector<MirrorPlane> mirrors_;
   std::vector<vpHomogeneousMatrix> twins_;  ///< mirrorTwins() of where the five first converged
   int hops_ = 0;
+  bool hop_cut_short_ = false;
   SearchPhase phase_ = SearchPhase::approach;
   bool found_ = false, starting_ = false;
   vpHomogeneousMatrix last_wMp_;
