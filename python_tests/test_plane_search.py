@@ -92,11 +92,11 @@ def test_the_mirror_twin_of_where_the_five_converged_leads_to_the_plane(usvs, tm
     mm, deg = pose_error(summary["final_pose"], summary["desired_pose"])
     assert mm < 1.0 and deg < 1.0, (mm, deg)
     assert summary["dice_final_vs_desired"] >= 0.98
-    phase = read_log(tmp_path / "log.csv")["search_phase"]
+    log = read_log(tmp_path / "log.csv")
+    phase = log["search_phase"]
     hop = np.flatnonzero(phase == HOP)
     assert hop.size > 0 and np.all(np.diff(hop) == 1), "one hop, in one piece"
     assert phase[hop[0] - 1] == SWEEP and phase[hop[-1] + 1] == APPROACH  # after a sweep; then the five again
-    log = read_log(tmp_path / "log.csv")
     first = slice(0, hop[0])  # the first sweep: its whole range each way, no B-scan like the taught one
     assert log["ncc"][first].max() < 0.3 and np.ptp(log["search_sigma"][first]) > 39e-3
     assert phase[-1] == DONE

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <iostream>
+#include <memory>
 #include <optional>
 #include <random>
 #include <sstream>
@@ -217,10 +218,18 @@ void report(const char* name, const FiniteDifferenceResult& r) {
             << r.worst_snake_error << ", skew row " << r.worst_snake_skew_error << '\n';
 }
 
-TEST(SixthFeature, RowEqualsFiniteDifferenceOfExactEggSections) {
+/** The object of \p shape with the default ObjectConfig. */
+std::unique_ptr<ObjectShape> objectOf(ShapeKind shape) {
   ObjectConfig c;
-  c.shape = ShapeKind::egg;
-  const auto object = makeObject(c);
+  c.shape = shape;
+  return makeObject(c);
+}
+
+/** The image plane near x'z' (θu = (90°, 0, 0), as the lobed scenes), across the lobes. */
+Eigen::Matrix3d acrossTheLobes() { return Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitX()).matrix(); }
+
+TEST(SixthFeature, RowEqualsFiniteDifferenceOfExactEggSections) {
+  const auto object = objectOf(ShapeKind::egg);
   // The image plane near the egg's long axis x' (probe.desired's orientation), tilted ≤ 25°.
   const FiniteDifferenceResult r = compareWithFiniteDifferences(*object, Eigen::Matrix3d::Identity(), 50, 2010u);
   report("egg", r);
@@ -228,12 +237,8 @@ TEST(SixthFeature, RowEqualsFiniteDifferenceOfExactEggSections) {
 }
 
 TEST(SixthFeature, RowEqualsFiniteDifferenceOfExactLobedSections) {
-  ObjectConfig c;
-  c.shape = ShapeKind::lobed;
-  const auto object = makeObject(c);
-  // The image plane near x'z' (θu = (90°, 0, 0), as the lobed scenes), across the lobes.
-  const Eigen::Matrix3d wR0 = Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitX()).matrix();
-  const FiniteDifferenceResult r = compareWithFiniteDifferences(*object, wR0, 50, 2011u);
+  const auto object = objectOf(ShapeKind::lobed);
+  const FiniteDifferenceResult r = compareWithFiniteDifferences(*object, acrossTheLobes(), 50, 2011u);
   report("lobed", r);
   EXPECT_EQ(r.poses, 50);
 }
@@ -241,13 +246,10 @@ TEST(SixthFeature, RowEqualsFiniteDifferenceOfExactLobedSections) {
 /** Two poses of each shape, other seeds: the comparison that the sanitizer build runs in place
  *  of the 50 poses above (13 times slower there: 4 minutes of CI). */
 TEST(SixthFeature, RowEqualsFiniteDifferenceAtTwoPosesOfEachShape) {
-  ObjectConfig egg, lobed;
-  egg.shape = ShapeKind::egg;
-  lobed.shape = ShapeKind::lobed;
-  const Eigen::Matrix3d wR0_lobed = Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitX()).matrix();
   const FiniteDifferenceResult r_egg =
-      compareWithFiniteDifferences(*makeObject(egg), Eigen::Matrix3d::Identity(), 2, 2012u);
-  const FiniteDifferenceResult r_lobed = compareWithFiniteDifferences(*makeObject(lobed), wR0_lobed, 2, 2013u);
+      compareWithFiniteDifferences(*objectOf(ShapeKind::egg), Eigen::Matrix3d::Identity(), 2, 2012u);
+  const FiniteDifferenceResult r_lobed =
+      compareWithFiniteDifferences(*objectOf(ShapeKind::lobed), acrossTheLobes(), 2, 2013u);
   report("egg", r_egg);
   report("lobed", r_lobed);
   EXPECT_EQ(r_egg.poses, 2);
