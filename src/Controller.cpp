@@ -19,6 +19,17 @@ double borderDistance(const std::vector<Eigen::Vector2d>& contour_px, const Imag
   return d;
 }
 
+/** Why the search ended without the taught plane: its best ρ, and its hops to mirror twins. */
+std::string planeNotFound(const PlaneSearch& search, const PlaneSearchConfig& config) {
+  std::string why = "no B-scan along the five features' free motion correlates with the taught one (best NCC " +
+                    std::to_string(search.bestNcc()) +
+                    " < servo.plane_search.min_ncc = " + std::to_string(config.min_ncc) + ")";
+  if (search.hops() == 0) return why;
+  why += ", nor after " + std::to_string(search.hops()) + " hop(s) to mirror twins";
+  if (search.hopCutShort()) why += " (the last one stopped where the section neared the image's border)";
+  return why;
+}
+
 }  // namespace
 
 vpServo::vpServoIteractionMatrixType interactionType(InteractionKind kind) {
@@ -233,15 +244,8 @@ ControlStep Controller::step(const Frame& frame, double now_s) {
   if (c.measurement.ok() && status_ == RunStatus::running) checkConvergence(c);
   if (search_ && status_ == RunStatus::running && search_->phase() == SearchPhase::done && !search_->found())
     stop(RunStatus::plane_not_found,
-         "no B-scan along the five features' free motion correlates with the taught one (best NCC " +
-             std::to_string(search_->bestNcc()) +
-             " < servo.plane_search.min_ncc = " + std::to_string(config_.servo.plane_search.min_ncc) + ")" +
-             (search_->hops() > 0 ? ", nor after " + std::to_string(search_->hops()) + " hop(s) to mirror twins" +
-                                        (search_->hopCutShort() ? " (the last one stopped where the section neared "
-                                                                  "the image's border)"
-                                                                : "")
-                                  : "") +
-             "; cond(L) = " + std::to_string(c.cond_L) + " where it ended",
+         planeNotFound(*search_, config_.servo.plane_search) + "; cond(L) = " + std::to_string(c.cond_L) +
+             " where it ended",
          c);
   if (status_ == RunStatus::running && iteration_ >= config_.servo.max_iterations)
     stop(RunStatus::max_iterations,

@@ -11,12 +11,7 @@ vpHomogeneousMatrix mirrored(const vpHomogeneousMatrix& wMp, const MirrorPlane& 
   const Eigen::Matrix3d S = Eigen::Matrix3d::Identity() - 2 * plane.normal * plane.normal.transpose();
   const Eigen::Matrix3d wRp = S * toEigen(wMp.getRotationMatrix()) * Eigen::Vector3d(1, 1, -1).asDiagonal();
   const Eigen::Vector3d wtp = S * (toEigen(wMp.getTranslationVector()) - plane.point_m) + plane.point_m;
-  vpHomogeneousMatrix m;
-  for (int r = 0; r < 3; ++r) {
-    for (int c = 0; c < 3; ++c) m[r][c] = wRp(r, c);
-    m[r][3] = wtp(r);
-  }
-  return m;
+  return homogeneous(wRp, wtp);
 }
 
 std::vector<vpHomogeneousMatrix> mirrorTwins(const vpHomogeneousMatrix& wMp, const std::vector<MirrorPlane>& planes) {

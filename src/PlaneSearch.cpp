@@ -106,7 +106,7 @@ void PlaneSearch::advance(const SearchFrame& frame) {
   Screw n = frame.n;
   const Eigen::Matrix<double, 6, 1> Dn = D_.cwiseProduct(n);
   if (!starting_ && Dn.dot(D_.cwiseProduct(n_)) < 0) n = -n;  // keep the sign along the curve
-  if (starting_ && hops_ == 0 && !fine_ && twins_.empty()) twins_ = mirrorTwins(frame.wMp, mirrors_);
+  if (starting_ && twins_.empty()) twins_ = mirrorTwins(frame.wMp, mirrors_);
   if (!starting_) {
     const vpColVector xi = vpExponentialMap::inverse(last_wMp_.inverse() * frame.wMp, 1.0);  // (S2)
     double d_sigma = 0;

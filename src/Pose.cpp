@@ -62,4 +62,13 @@ Eigen::Vector3d transformPoint(const vpHomogeneousMatrix& aMb, const Eigen::Vect
   return toEigen(aMb.getRotationMatrix()) * bP + toEigen(aMb.getTranslationVector());
 }
 
+vpHomogeneousMatrix homogeneous(const Eigen::Matrix3d& aRb, const Eigen::Vector3d& atb) {
+  vpHomogeneousMatrix aMb;
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) aMb[r][c] = aRb(r, c);
+    aMb[r][3] = atb(r);
+  }
+  return aMb;
+}
+
 }  // namespace usvs

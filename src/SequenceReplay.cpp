@@ -4,6 +4,7 @@
 #include <cstdio>
 
 #include "usvs/Error.h"
+#include "usvs/Pose.h"
 
 namespace usvs {
 
@@ -23,14 +24,9 @@ vpHomogeneousMatrix probePoseOfImageToReference(const Eigen::Matrix4d& rMi, int 
   const Eigen::Vector3d a_u = rMi.block<3, 1>(0, 0), a_v = rMi.block<3, 1>(0, 1);
   const Eigen::Vector3d x = a_u.normalized(), y = a_v.normalized(), z = x.cross(y);
   const Eigen::Vector3d t_m = 1e-3 * (rMi.block<3, 1>(0, 3) + 0.5 * (width - 1) * a_u);
-  vpHomogeneousMatrix wMp;
-  for (int r = 0; r < 3; ++r) {
-    wMp[r][0] = x(r);
-    wMp[r][1] = y(r);
-    wMp[r][2] = z(r);
-    wMp[r][3] = t_m(r);
-  }
-  return wMp;
+  Eigen::Matrix3d wRp;
+  wRp << x, y, z;
+  return homogeneous(wRp, t_m);
 }
 
 SequenceReplay::SequenceReplay(TrackedSequence sequence, const std::string& source, double frame_period_s)

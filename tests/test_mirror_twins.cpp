@@ -142,7 +142,7 @@ TEST(MirrorTwins, AHopThatBringsTheSectionNearTheBorderEndsTheSearchWithoutAPeak
   config.mirror_hops = 2;
   const MirrorPlane plane{{0.0, 0.04, 0.0}, Eigen::Vector3d::UnitZ()};
   const double ell = 0.01, dt = 0.04;
-  PlaneSearch search(config, ell, 1 / dt, 0.3, {plane});
+  PlaneSearch search(config, ell, 1 / dt, ServoConfig().gain, {plane});
   Screw n0;
   n0 << 0, 0, 0.8, 0.6 / ell, 0, 0;
   vpHomogeneousMatrix wMp = eggDesired();

@@ -124,7 +124,7 @@ struct Line {
   };
 
   Outcome run(int max_frames = 20000) const {
-    PlaneSearch search(config, ell, 25);
+    PlaneSearch search(config, ell, 25, ServoConfig().gain);
     search.start();
     const double dt = 0.04;
     double sigma = 0;  // the line's own coordinate, as the test moves the probe
@@ -243,7 +243,7 @@ TEST(PlaneSearch, TakesTheHigherOfTwoPeaksWhenTheFirstIsWeak) {
 
 TEST(PlaneSearch, MovesOnlyOnceStartedAndStaysStillWhenDone) {
   Line line;
-  PlaneSearch search(line.config, line.ell, 25);
+  PlaneSearch search(line.config, line.ell, 25, ServoConfig().gain);
   SearchFrame f;
   f.n = line.n0;
   f.ncc = 0.9;

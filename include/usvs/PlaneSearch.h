@@ -85,7 +85,7 @@ class PlaneSearch {
  public:
   /** \param ell ℓ [m] \param rate_hz the frames' rate (servo.rate_hz) \param gain λ of (S3) [1/s]
    *  \param mirrors the planes of symmetry of the normals' model (SurfaceNormalModel::mirrorPlanes) */
-  PlaneSearch(const PlaneSearchConfig& config, double ell, double rate_hz, double gain = 0.3,
+  PlaneSearch(const PlaneSearchConfig& config, double ell, double rate_hz, double gain,
               std::vector<MirrorPlane> mirrors = {});
 
   /** Begins the sweep at the next frame (σ = 0 there), first along +n. */

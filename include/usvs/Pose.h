@@ -32,5 +32,7 @@ Pose parsePose(const std::string& text, const std::string& argument);
 Eigen::Vector3d toEigen(const vpTranslationVector& t);
 Eigen::Matrix3d toEigen(const vpRotationMatrix& R);
 Eigen::Vector3d transformPoint(const vpHomogeneousMatrix& aMb, const Eigen::Vector3d& bP);
+/** The homogeneous matrix aMb of the rotation \p aRb (orthonormal, det +1) and translation \p atb [m]. */
+vpHomogeneousMatrix homogeneous(const Eigen::Matrix3d& aRb, const Eigen::Vector3d& atb);
 
 }  // namespace usvs
