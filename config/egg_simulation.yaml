@@ -86,7 +86,9 @@ servo:
   plane_search:               # the learned plane along the motion five features leave free (docs/sixth_feature.md)
     method: none              # none: converged when the five features are | ncc: then sweep that motion, the five
                               # held, for the B-scan whose speckle correlates best with the taught one's,
-                              # and go back there; plane_not_found when no peak reaches min_ncc (features five only)
+                              # and go back there; plane_not_found when no peak reaches min_ncc. The sweep's law
+                              # is on the five features and the current L, whatever servo.features and
+                              # servo.interaction say for the approach (with six, the skew picks the family of planes)
     speed_mm_s: 0.5           # of the sweep, at the equivalent radius of the desired section
     range_mm: 20              # swept on each side of where the five features converged
     min_ncc: 0.3              # a peak of the speckle's correlation below this is not the taught plane (off it: < 0.05)

@@ -102,6 +102,32 @@ def test_the_mirror_twin_of_where_the_five_converged_leads_to_the_plane(usvs, tm
     assert phase[-1] == DONE
 
 
+# Seed 7's start 3 of that campaign: the five features on the current L converge on planes parallel to
+# the egg's long axis, off it, whose curve of equal five features passes neither through
+# probe.desired nor through its mirror twin (docs/sixth_feature.md, "Two families of planes").
+FAMILY_B = (
+    "--set",
+    "probe.initial={position_mm: [3.044061, 5.734938, -4.945258], rotation_deg: [-10.724882, -26.092911, 6.861391]}",
+)
+
+
+def test_the_mean_interaction_converges_on_the_curve_through_the_plane(usvs, tmp_path):
+    # L̂ = (L + L*)/2 until the five converge, on the planes through the long axis, turned about it:
+    # the sweep, on the current L (S1), finds the plane from there without a hop.
+    r = usvs("run", DEFAULT_CONFIG, "--no-plots", "--out", tmp_path / "mean", *NCC, *FAMILY_B,
+             "--set", "servo.interaction=mean")  # fmt: skip
+    assert r.returncode == 0, r.stderr
+    summary = read_summary(tmp_path / "mean" / "summary.json")
+    assert summary["status"] == "converged", summary["message"]
+    assert summary["plane_search"]["found"] is True and summary["plane_search"]["hops"] == 0
+    mm, deg = pose_error(summary["final_pose"], summary["desired_pose"])
+    assert mm < 1.0 and deg < 1.0, (mm, deg)
+    # The current L from the same start: the other family, no B-scan like the taught one.
+    r = usvs("run", DEFAULT_CONFIG, "--no-plots", "--out", tmp_path / "current", *NCC, *FAMILY_B)
+    assert r.returncode == 1, r.stderr
+    assert read_summary(tmp_path / "current" / "summary.json")["status"] == "plane_not_found"
+
+
 def test_off_by_default_logs_no_correlation(usvs, tmp_path):
     r = usvs("run", DEFAULT_CONFIG, "--no-plots", "--out", tmp_path, *ON_THE_CURVE)
     assert r.returncode == 0, r.stderr
@@ -113,8 +139,22 @@ def test_off_by_default_logs_no_correlation(usvs, tmp_path):
     assert mm > 1.0 or deg > 1.0  # five features alone stop short of the plane from this start
 
 
-def test_plane_search_with_six_features_exits_2_naming_the_key(usvs, tmp_path):
-    r = usvs("run", "--set", "servo.features=six", *NCC, "--out", tmp_path / "never")
-    assert r.returncode == 2
-    assert "servo.plane_search.method" in r.stderr and "servo.features six" in r.stderr
-    assert not (tmp_path / "never").exists()
+# Start 2: five features converge in family B there too; six, whose skew is 16-23 % off in B, in A.
+START_2 = (
+    "--set",
+    "probe.initial={position_mm: [4.527512, 12.235762, -1.005941], rotation_deg: [3.413006, -6.529057, 2.96614]}",
+)
+
+
+def test_six_features_until_the_sweep_then_five_find_the_plane(usvs, tmp_path):
+    r = usvs("run", DEFAULT_CONFIG, "--no-plots", "--out", tmp_path, *NCC, *START_2, "--set", "servo.features=six")
+    assert r.returncode == 0, r.stderr
+    summary = read_summary(tmp_path / "summary.json")
+    assert summary["status"] == "converged", summary["message"]
+    assert summary["plane_search"]["found"] is True and summary["plane_search"]["hops"] == 0
+    mm, deg = pose_error(summary["final_pose"], summary["desired_pose"])
+    assert mm < 1.0 and deg < 1.0, (mm, deg)
+    log = read_log(tmp_path / "log.csv")
+    start = np.argmax(log["search_phase"] == SWEEP)
+    assert start > 0 and abs(log["skew"][start] - log["skew_d"][start]) < 1e-4  # the six held their tolerance
+    assert "skew" in summary["feature_names"]

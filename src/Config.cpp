@@ -549,10 +549,6 @@ void validate(const Config& c, const Reader& r) {
            "current with model.kind online (L* at the desired pose is not known before the "
            "online estimate has seen the probe move)",
            toString(c.servo.interaction));
-  if (c.servo.plane_search.method != PlaneSearchKind::none && c.servo.features != FeatureSet::five)
-    r.fail("servo.plane_search.method",
-           "none with servo.features six (the search moves along the one motion five features leave free)",
-           toString(c.servo.plane_search.method));
   if (c.contour.teach_seed_px.size() == 3 && !(c.contour.teach_seed_px[2] > 0))
     r.fail("contour.teach_seed_px", "[u, v] or [u, v, r] with a radius r > 0 px",
            std::to_string(c.contour.teach_seed_px[2]));

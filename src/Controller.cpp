@@ -65,6 +65,10 @@ Controller::Controller(const Config& config, SurfaceNormalModel& model, StageTim
       s_star_(count_),
       dither_(config.model.online, 1.0 / config.servo.rate_hz) {}
 
+Controller::~Controller() {
+  if (task_) task_->kill();
+}
+
 bool Controller::teach(const BScan& image, const vpHomogeneousMatrix& wMp, std::string* why) {
   Teaching t;
   t.pose = Pose::fromMatrix(wMp);
@@ -95,11 +99,7 @@ bool Controller::teach(const BScan& image, const vpHomogeneousMatrix& wMp, std::
       commensurateWeights(teaching_.measurement.s, count_);  // rows in metres for vpServo's pseudo-inverse
   s_.setWeights(w);
   s_star_.setWeights(w);
-  task_.kill();
-  task_.setServo(vpServo::EYEINHAND_CAMERA);
-  task_.setInteractionMatrixType(interactionType(config_.servo.interaction), vpServo::PSEUDO_INVERSE);
-  task_.setLambda(config_.servo.gain);
-  task_.addFeature(s_, s_star_);
+  setLaw({config_.servo.interaction, count_});
   dither_ = ElevationDither(config_.model.online, 1.0 / config_.servo.rate_hz);
   search_.reset();
   if (config_.servo.plane_search.method != PlaneSearchKind::none)
@@ -111,6 +111,19 @@ bool Controller::teach(const BScan& image, const vpHomogeneousMatrix& wMp, std::
   has_last_ = false;
   previous_ = BScan();
   return true;
+}
+
+void Controller::setLaw(const Law& law) {
+  unsigned int select = 0;
+  for (int i = 0; i < law.rows; ++i) select |= vpBasicFeature::FEATURE_LINE[i];
+  // A new task: vpServo::kill() empties the feature lists only once, and never the selections.
+  if (task_) task_->kill();
+  task_.emplace();
+  task_->setServo(vpServo::EYEINHAND_CAMERA);
+  task_->setInteractionMatrixType(interactionType(law.interaction), vpServo::PSEUDO_INVERSE);
+  task_->setLambda(config_.servo.gain);
+  task_->addFeature(s_, s_star_, select);
+  law_ = law;
 }
 
 bool Controller::withinTolerance(const Eigen::VectorXd& e) const {
@@ -143,7 +156,7 @@ Screw Controller::control(ControlStep& c) {
   s_.build(m.s, L);
   c.error = featureError(m.s, teaching_.measurement.s, count_);
   c.cond_L = conditionNumber(L);
-  const vpColVector v = task_.computeControlLaw();
+  const vpColVector v = task_->computeControlLaw();
   Screw screw;
   for (int i = 0; i < 6; ++i) screw(i) = v[i];
   if (!screw.allFinite()) {
@@ -176,11 +189,17 @@ void Controller::search(const BScan& image, const vpHomogeneousMatrix& wMp, Cont
 }
 
 void Controller::checkConvergence(ControlStep& c) {
-  within_ = withinTolerance(c.error) ? within_ + 1 : 0;
+  within_ = withinTolerance(c.error.head(law_.rows)) ? within_ + 1 : 0;
   if (within_ < config_.servo.convergence.hold_frames) return;
   const std::string held = "every feature error within tolerance for " + std::to_string(within_) + " frames";
   if (!search_) return stop(RunStatus::converged, held, c);
-  if (search_->phase() == SearchPhase::approach) search_->start();
+  if (search_->phase() == SearchPhase::approach) {
+    // (S1) needs L̂ n = 0 for the n of the current five-feature L: from the sweep on, the law is
+    // on the five features and L̂ = L, whatever servo.features and servo.interaction.
+    const Law sweep{InteractionKind::current, Features::size};
+    if (law_.rows != sweep.rows || law_.interaction != sweep.interaction) setLaw(sweep);
+    search_->start();
+  }
   if (search_->phase() == SearchPhase::done && search_->found())
     stop(RunStatus::converged,
          held + ", at the peak of the B-scan's correlation with the taught one along the free motion (NCC " +

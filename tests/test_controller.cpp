@@ -216,3 +216,29 @@ TEST(Controller, RefusesToTeachFromAnImageWithoutAnObject) {
   EXPECT_FALSE(t.controller->taught());
   EXPECT_NE(why.find("no_initial_circle"), std::string::npos) << why;
 }
+
+TEST(Controller, TheSweepRunsOnTheFiveFeaturesAndTheCurrentLWhateverTheApproachUsed) {
+  // (S1): n is the null vector of the current five-feature L, so the law from the sweep on is on
+  // those; the approach keeps servo.features and servo.interaction.
+  for (const auto& [features, interaction] :
+       {std::pair{FeatureSet::six, InteractionKind::current}, std::pair{FeatureSet::five, InteractionKind::mean}}) {
+    Taught t([&](Config& c) {
+      c.servo.features = features;
+      c.servo.interaction = interaction;
+      c.servo.plane_search.method = PlaneSearchKind::ncc;
+    });
+    const int rows = features == FeatureSet::six ? 6 : 5;
+    EXPECT_EQ(t.controller->law().rows, rows);
+    EXPECT_EQ(t.controller->law().interaction, interaction);
+    const int hold = t.config.servo.convergence.hold_frames;
+    for (int k = 0; k <= hold; ++k) {
+      const Frame f = t.frame(k, t.config.probe.desired.matrix());
+      const ControlStep c = t.controller->step(f, f.received_s);
+      ASSERT_EQ(c.status, RunStatus::running) << c.message;
+      EXPECT_EQ(c.error.size(), rows);  // measured and logged as configured throughout
+    }
+    ASSERT_EQ(t.controller->planeSearch()->phase(), SearchPhase::sweep);
+    EXPECT_EQ(t.controller->law().rows, 5);
+    EXPECT_EQ(t.controller->law().interaction, InteractionKind::current);
+  }
+}

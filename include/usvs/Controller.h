@@ -59,6 +59,12 @@ struct ControlStep {
   double search_sigma = std::numeric_limits<double>::quiet_NaN();
 };
 
+/** The law v = −λ L̂⁺ (s − s*): its L̂, on the first \p rows features of s. */
+struct Law {
+  InteractionKind interaction = InteractionKind::current;
+  int rows = Features::size;
+};
+
 /** The controller. Not copyable: vpServo keeps pointers to its features. */
 class Controller {
  public:
@@ -67,6 +73,7 @@ class Controller {
   Controller(const Config& config, SurfaceNormalModel& model, StageTimer* timer = nullptr);
   Controller(const Controller&) = delete;
   Controller& operator=(const Controller&) = delete;
+  ~Controller();
 
   /** Learns s* from \p image taken at \p wMp: the contour starts from contour.teach_seed_px when
    *  given (the user's click), else from the automatic initial circle; the servo's first frame
@@ -93,6 +100,9 @@ class Controller {
   const SurfaceNormalModel& model() const { return model_; }
   /** The search for the plane (servo.plane_search.method not none, after teach()), else null. */
   const PlaneSearch* planeSearch() const { return search_ ? &*search_ : nullptr; }
+  /** The law now: servo.interaction on servo.features's count after teach(); the current L on the
+   *  five from the plane search's sweep on, for (S1) needs L̂ n = 0 (PlaneSearch.h). */
+  const Law& law() const { return law_; }
 
  private:
   bool withinTolerance(const Eigen::VectorXd& e) const;
@@ -105,6 +115,8 @@ class Controller {
   /** Adds the search's σ̇ n (PlaneSearch.h, S1) to c.v, or during a hop puts its (S3) in place of c.v,
    *  saturated again; fills c.ncc and the phase. */
   void search(const BScan& image, const vpHomogeneousMatrix& wMp, ControlStep& c);
+  /** Sets the law to \p law, a new vpServo task. */
+  void setLaw(const Law& law);
   /** Stops converged when the five features held their tolerance, and the search (if any) is done. */
   void checkConvergence(ControlStep& c);
 
@@ -112,11 +124,12 @@ class Controller {
   SurfaceNormalModel& model_;
   StageTimer* timer_;
   SectionTracker tracker_;
-  int count_;  ///< features of the law: 5 or 6 (servo.features)
+  int count_;  ///< features measured and logged: 5 or 6 (servo.features)
+  Law law_;    ///< servo.interaction on count_ features, then the plane search's (current L, five)
   Teaching teaching_;
   bool taught_ = false;
   FeatureMoments s_, s_star_;
-  vpServo task_;
+  std::optional<vpServo> task_;  ///< the law; set up anew by setLaw()
   ElevationDither dither_;
   std::optional<PlaneSearch> search_;
   RunStatus status_ = RunStatus::running;

@@ -6,13 +6,16 @@
  *  Five features fix five of the probe's six degrees of freedom: the poses whose section has the
  *  learned s* form a curve through probe.desired, tangent to n, the null space of the 5 × 6 L.
  *  Along that curve the section keeps its five features, but the B-scan does not: the tissue's
- *  speckle is the taught one only in the taught plane. Once the five features are within
- *  tolerance, the probe sweeps the curve,
+ *  speckle is the taught one only in the taught plane. Once the features (five, or six with the
+ *  skew, which tells apart curves of equal five: docs/sixth_feature.md) are within tolerance, the
+ *  probe sweeps the curve,
  *
  *      v = −λ L̂⁺ (s − s*) + σ̇ n,      L̂ n = 0,                                          (S1)
  *
  *  the redundancy formalism of vpServo::secondaryTask with P = I − L̂⁺L̂ (P n = n, so the
- *  sweep does not disturb the five), records ρ, the normalised cross-correlation of each B-scan
+ *  sweep does not disturb the five; hence the law from the sweep on is on the five features and
+ *  L̂ = L, whatever servo.features and servo.interaction gave the approach: Controller::law()),
+ *  records ρ, the normalised cross-correlation of each B-scan
  *  with the taught one, and goes back to where ρ peaked.
  *
  *  Units: D = diag(1, 1, 1, ℓ, ℓ, ℓ) with ℓ = √(a* / π) [m], the equivalent radius of the desired
