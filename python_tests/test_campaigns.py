@@ -113,6 +113,23 @@ def test_feature_set_cells_differ_from_five_only_in_their_sets_and_folder(
 
 def test_search_cells_are_named_in_the_tables():
     assert campaigns.FEATURES["search"].label == "five + plane search"
+    assert campaigns.FEATURES["search_six"].label == "six + plane search"
+
+
+@pytest.mark.parametrize(
+    ("features", "extra"),
+    [
+        ("search_mean", ["--set", "servo.interaction=mean"]),
+        ("search_six", ["--set", "servo.features=six"]),
+    ],
+)
+def test_the_search_after_mean_or_six_adds_its_sets_to_the_search(tmp_path, features, extra):
+    search = campaigns.sweep_args(campaigns.Cell("egg_simulation", "own", "search"), 5, 7, tmp_path, [], tmp_path)
+    other = campaigns.sweep_args(campaigns.Cell("egg_simulation", "own", features), 5, 7, tmp_path, [], tmp_path)
+    out = search.index("--out") + 1
+    assert other[out] == str(tmp_path / "egg_simulation" / f"own_{features}")
+    del search[out], other[out]
+    assert other == [*search, *extra]  # the cell's sets come last (no executor arguments here)
 
 
 def test_only_takes_each_feature_set_or_the_one_named():

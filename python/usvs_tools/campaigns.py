@@ -3,13 +3,13 @@ for every shipped scene, each with the exact normals, the config's own model, a 
 and no model.
 
 ``python -m usvs_tools.campaigns --out DIR [--runs 200] [--seed 7] [--workers N |
---scheduler ADDRESS] [--only egg_simulation:wrong,...] [--features five,six,search] [--config-dir DIR]``
+--scheduler ADDRESS] [--only egg_simulation:wrong,...] [--features five,six,search,...] [--config-dir DIR]``
 runs, for each cell of :data:`SCENES` × :data:`MODELS` × :data:`FEATURES`, the campaign
 ``DIR/<scene>/<model>`` (five features), ``DIR/<scene>/<model>_six`` or
-``DIR/<scene>/<model>_search`` (resumable, as every sweep), then writes ``DIR/table.md``: per
-cell the runs, the successes, the runs that end at the learned plane, the final pose error,
-the convergence time and the final Dice, and the commit each cell's binary was built from
-(``--commit``, kept in the cell's ``commit.txt``).
+``DIR/<scene>/<model>_search`` (``_search_mean``, ``_search_six``) (resumable, as every
+sweep), then writes ``DIR/table.md``: per cell the runs, the successes, the runs that end at
+the learned plane, the final pose error, the convergence time and the final Dice, and the
+commit each cell's binary was built from (``--commit``, kept in the cell's ``commit.txt``).
 Every cell of one scene draws the same initial poses (the draws of a run depend on (seed, run
 index) only, in separate streams for the start and the model error), so the models and the
 feature sets are compared on the same starts.
@@ -83,24 +83,26 @@ class FeatureSet(NamedTuple):
     label: str
 
 
-#: The feature sets: five (the paper's), six (and the skew invariant), and search: five, then
-#: the plane search along their free motion (servo.plane_search; docs/sixth_feature.md), whose
-#: sweeps take more frames than the scenes' servo.max_iterations allow.
+#: The plane search along the five features' free motion (servo.plane_search; docs/sixth_feature.md),
+#: whose sweeps take more frames than the scenes' servo.max_iterations allow.
+SEARCH = (
+    "--set",
+    "servo.plane_search.method=ncc",
+    "--set",
+    "servo.plane_search.mirror_hops=2",
+    "--set",
+    "servo.max_iterations=20000",
+)
+#: The feature sets: five (the paper's), six (and the skew invariant), and the search after five,
+#: after five on L̂ = (L + L*)/2 (not with online normals), or after six.
 FEATURES = {
     "five": FeatureSet((), "", "five"),
     "six": FeatureSet(("--set", "servo.features=six"), "_six", "six"),
-    "search": FeatureSet(
-        (
-            "--set",
-            "servo.plane_search.method=ncc",
-            "--set",
-            "servo.plane_search.mirror_hops=2",
-            "--set",
-            "servo.max_iterations=20000",
-        ),
-        "_search",
-        "five + plane search",
+    "search": FeatureSet(SEARCH, "_search", "five + plane search"),
+    "search_mean": FeatureSet(
+        (*SEARCH, "--set", "servo.interaction=mean"), "_search_mean", "five on (L + L*)/2 + plane search"
     ),
+    "search_six": FeatureSet((*SEARCH, "--set", "servo.features=six"), "_search_six", "six + plane search"),
 }
 #: A run ends at the learned plane within this distance [mm] and angle [deg] of probe.desired.
 PLANE_MM = 1.0
@@ -338,7 +340,8 @@ def parser() -> argparse.ArgumentParser:
         "--features",
         type=_features,
         default=["five"],
-        help="feature sets of the cells, servo.features: five,six, or search (five, then servo.plane_search)",
+        help="feature sets of the cells: five, six (servo.features), or search, search_mean, search_six "
+        "(five, five on (L + L*)/2, or six, then servo.plane_search)",
     )
     p.add_argument(
         "--against",
