@@ -122,8 +122,10 @@ def test_the_mean_interaction_converges_on_the_curve_through_the_plane(usvs, tmp
     assert summary["plane_search"]["found"] is True and summary["plane_search"]["hops"] == 0
     mm, deg = pose_error(summary["final_pose"], summary["desired_pose"])
     assert mm < 1.0 and deg < 1.0, (mm, deg)
-    # The current L from the same start: the other family, no B-scan like the taught one.
-    r = usvs("run", DEFAULT_CONFIG, "--no-plots", "--out", tmp_path / "current", *NCC, *FAMILY_B)
+    # The current L from the same start: the other family, no B-scan like the taught one (5 mm
+    # each way here; the whole 20 mm and both hops hold none either: docs/sixth_feature.md).
+    r = usvs("run", DEFAULT_CONFIG, "--no-plots", "--out", tmp_path / "current", *NCC, *FAMILY_B,
+             "--set", "servo.plane_search.range_mm=5")  # fmt: skip
     assert r.returncode == 1, r.stderr
     assert read_summary(tmp_path / "current" / "summary.json")["status"] == "plane_not_found"
 
