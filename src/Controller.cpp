@@ -156,9 +156,7 @@ Screw Controller::control(ControlStep& c) {
   s_.build(m.s, L);
   c.error = featureError(m.s, teaching_.measurement.s, count_);
   c.cond_L = conditionNumber(L);
-  const vpColVector v = task_->computeControlLaw();
-  Screw screw;
-  for (int i = 0; i < 6; ++i) screw(i) = v[i];
+  const Screw screw = toScrew(task_->computeControlLaw());
   if (!screw.allFinite()) {
     stop(RunStatus::numerical_failure,
          "the control law gave a non-finite velocity (cond(L) = " + std::to_string(c.cond_L) + ")", c);
@@ -197,7 +195,7 @@ void Controller::checkConvergence(ControlStep& c) {
     // (S1) needs L̂ n = 0 for the n of the current five-feature L: from the sweep on, the law is
     // on the five features and L̂ = L, whatever servo.features and servo.interaction.
     const Law sweep{InteractionKind::current, Features::size};
-    if (law_.rows != sweep.rows || law_.interaction != sweep.interaction) setLaw(sweep);
+    if (law_ != sweep) setLaw(sweep);
     search_->start();
   }
   if (search_->phase() == SearchPhase::done && search_->found())

@@ -3,6 +3,8 @@
 #include <visp3/core/vpExponentialMap.h>
 #include <nlohmann/json.hpp>
 
+#include "usvs/Pose.h"
+
 namespace usvs {
 
 const char* toString(ServoState state) {
@@ -28,9 +30,7 @@ IgtlRobot::IgtlRobot(const Config& config, IgtlConnection& connection)
     : igtl_(config.igtl), dt_(1.0 / config.servo.rate_hz), connection_(connection) {}
 
 void IgtlRobot::send(int iteration, ServoState state, const Screw& v, RunStatus status) {
-  vpColVector screw(6);
-  for (int i = 0; i < 6; ++i) screw[i] = v(i);
-  const vpHomogeneousMatrix target = wMp_ * vpExponentialMap::direct(screw, dt_);
+  const vpHomogeneousMatrix target = wMp_ * vpExponentialMap::direct(toColVector(v), dt_);
   nlohmann::json j;
   j["iteration"] = iteration;
   j["state"] = toString(state);

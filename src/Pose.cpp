@@ -58,6 +58,18 @@ Eigen::Matrix3d toEigen(const vpRotationMatrix& R) {
   return m;
 }
 
+Screw toScrew(const vpColVector& v) {
+  Screw s;
+  for (int i = 0; i < 6; ++i) s(i) = v[i];
+  return s;
+}
+
+vpColVector toColVector(const Screw& v) {
+  vpColVector c(6);
+  for (int i = 0; i < 6; ++i) c[i] = v(i);
+  return c;
+}
+
 Eigen::Vector3d transformPoint(const vpHomogeneousMatrix& aMb, const Eigen::Vector3d& bP) {
   return toEigen(aMb.getRotationMatrix()) * bP + toEigen(aMb.getTranslationVector());
 }

@@ -4,6 +4,8 @@
 
 #include <visp3/robot/vpSimulatorCamera.h>
 
+#include "usvs/Pose.h"
+
 namespace usvs {
 
 SimulatedProbe::SimulatedProbe(const ServoConfig& servo, const Pose& initial)
@@ -31,10 +33,6 @@ void SimulatedProbe::stop(int, RunStatus, const std::string&) {
   move(Screw::Zero());
 }
 
-void SimulatedProbe::move(const Screw& v) {
-  vpColVector screw(6);
-  for (int i = 0; i < 6; ++i) screw[i] = v(i);
-  robot_->setVelocity(vpRobot::CAMERA_FRAME, screw);
-}
+void SimulatedProbe::move(const Screw& v) { robot_->setVelocity(vpRobot::CAMERA_FRAME, toColVector(v)); }
 
 }  // namespace usvs

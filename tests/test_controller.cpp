@@ -228,8 +228,7 @@ TEST(Controller, TheSweepRunsOnTheFiveFeaturesAndTheCurrentLWhateverTheApproachU
       c.servo.plane_search.method = PlaneSearchKind::ncc;
     });
     const int rows = features == FeatureSet::six ? 6 : 5;
-    EXPECT_EQ(t.controller->law().rows, rows);
-    EXPECT_EQ(t.controller->law().interaction, interaction);
+    EXPECT_TRUE(t.controller->law() == (Law{interaction, rows}));
     const int hold = t.config.servo.convergence.hold_frames;
     for (int k = 0; k <= hold; ++k) {
       const Frame f = t.frame(k, t.config.probe.desired.matrix());
@@ -238,7 +237,6 @@ TEST(Controller, TheSweepRunsOnTheFiveFeaturesAndTheCurrentLWhateverTheApproachU
       EXPECT_EQ(c.error.size(), rows);  // measured and logged as configured throughout
     }
     ASSERT_EQ(t.controller->planeSearch()->phase(), SearchPhase::sweep);
-    EXPECT_EQ(t.controller->law().rows, 5);
-    EXPECT_EQ(t.controller->law().interaction, InteractionKind::current);
+    EXPECT_TRUE(t.controller->law() == (Law{InteractionKind::current, 5}));
   }
 }

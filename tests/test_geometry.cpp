@@ -50,6 +50,16 @@ TEST(Pose, MatrixRoundTrip) {
   }
 }
 
+TEST(Pose, ScrewsKeepViSPsOrderOfTheVelocityTwist) {
+  // ViSP's twist is (v, ω): the exponential map of a pure vx is a translation along x.
+  const Screw v = (Screw() << 0.01, 0, 0, 0, 0, 0).finished();
+  const vpHomogeneousMatrix M = vpExponentialMap::direct(toColVector(v), 1.0);
+  EXPECT_NEAR(M[0][3], 0.01, 1e-15);
+  const Screw w = (Screw() << 1, -2, 3, -0.4, 0.5, -0.6).finished();
+  EXPECT_EQ(toScrew(toColVector(w)), w);
+  EXPECT_EQ(toColVector(w).size(), 6u);
+}
+
 namespace {
 
 /** A volume holding the linear ramp V(i, j, k) = 10 + i + 2 j + k: trilinear interpolation

@@ -63,6 +63,8 @@ struct ControlStep {
 struct Law {
   InteractionKind interaction = InteractionKind::current;
   int rows = Features::size;
+  bool operator==(const Law& o) const { return interaction == o.interaction && rows == o.rows; }
+  bool operator!=(const Law& o) const { return !(*this == o); }
 };
 
 /** The controller. Not copyable: vpServo keeps pointers to its features. */

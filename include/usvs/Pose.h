@@ -31,6 +31,9 @@ Pose parsePose(const std::string& text, const std::string& argument);
 /** Converts between Eigen and ViSP 3-vectors / rotations. */
 Eigen::Vector3d toEigen(const vpTranslationVector& t);
 Eigen::Matrix3d toEigen(const vpRotationMatrix& R);
+/** The screw of ViSP's 6-vector (vx, vy, vz, ωx, ωy, ωz) \p v, and back; \p v must have 6 rows. */
+Screw toScrew(const vpColVector& v);
+vpColVector toColVector(const Screw& v);
 Eigen::Vector3d transformPoint(const vpHomogeneousMatrix& aMb, const Eigen::Vector3d& bP);
 /** The homogeneous matrix aMb of the rotation \p aRb (orthonormal, det +1) and translation \p atb [m]. */
 vpHomogeneousMatrix homogeneous(const Eigen::Matrix3d& aRb, const Eigen::Vector3d& atb);
