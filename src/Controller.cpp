@@ -175,7 +175,7 @@ void Controller::search(const BScan& image, const vpHomogeneousMatrix& wMp, Cont
   f.near_border =
       borderDistance(c.measurement.contour_px, image.geometry) < 2 * config_.contour.band_m / image.geometry.pixel_m;
   const Screw w = search_->step(f);
-  c.v = search_->phase() == SearchPhase::hop ? w : Screw(c.v + w);
+  c.v = search_->drives() ? w : Screw(c.v + w);
   if (!c.v.allFinite()) {
     stop(RunStatus::numerical_failure,
          "the plane search gave a non-finite velocity (cond(L) = " + std::to_string(c.cond_L) + ")", c);

@@ -24,6 +24,8 @@ constexpr double kBackPeriods = 5;
 /** The hop (S3) ends when ‖D ξ‖ is below this many tolerance_m: the five features' law takes
  *  over from there. */
 constexpr double kHopTolerance = 10;
+/** The retrace goes back this many of its way's frames a frame: 4 times the sweep's speed. */
+constexpr std::size_t kRetraceStride = 4;
 
 }  // namespace
 
@@ -34,6 +36,7 @@ const char* toString(SearchPhase phase) {
     case SearchPhase::back: return "back";
     case SearchPhase::done: return "done";
     case SearchPhase::hop: return "hop";
+    case SearchPhase::retrace: return "retrace";
   }
   return "unknown";
 }
@@ -88,6 +91,7 @@ void PlaneSearch::start() {
   found_ = false;
   sigma_ = swept_ = 0;
   fine_ = false;
+  path_.clear();
   begin(config_.speed_m_s, config_.range_m);
 }
 
@@ -134,24 +138,64 @@ bool PlaneSearch::reverse() {
   return true;
 }
 
+double PlaneSearch::distance(const vpHomogeneousMatrix& a, const vpHomogeneousMatrix& b) const {
+  return D_.cwiseProduct(toScrew(vpExponentialMap::inverse(a.inverse() * b, 1.0))).norm();
+}
+
+std::size_t PlaneSearch::nearestSwept(const vpHomogeneousMatrix& twin) const {
+  std::size_t best = 0;
+  double nearest = distance(path_[0], twin);
+  for (std::size_t k = 1; k <= hop_start_; ++k) {
+    const double d = distance(path_[k], twin);
+    if (d < nearest) {
+      nearest = d;
+      best = k;
+    }
+  }
+  return best;
+}
+
+Screw PlaneSearch::retrace(const SearchFrame& frame) {
+  waypoint_ = std::max(waypoint_, retrace_to_ + kRetraceStride) - kRetraceStride;
+  const Screw xi = toScrew(vpExponentialMap::inverse(frame.wMp.inverse() * path_[waypoint_], 1.0));
+  if (waypoint_ == retrace_to_ && D_.cwiseProduct(xi).norm() < kHopTolerance * config_.tolerance_m) {
+    phase_ = SearchPhase::hop;
+    return hop(frame);
+  }
+  return xi / (kBackPeriods * dt_);
+}
+
+Screw PlaneSearch::hop(const SearchFrame& frame) {  // (S3)
+  const vpHomogeneousMatrix& twin = twins_[hops_ - 1];
+  if (frame.near_border) {  // the way there would lose the section
+    if (!retraced_) {       // from the sweep's pose nearest the twin, once
+      retrace_to_ = nearestSwept(twin);
+      if (retrace_to_ != hop_start_) {
+        retraced_ = true;
+        waypoint_ = path_.size() - 1;
+        phase_ = SearchPhase::retrace;
+        return retrace(frame);
+      }
+    }
+    hop_cut_short_ = true;
+    phase_ = SearchPhase::done;
+    return Screw::Zero();
+  }
+  path_.push_back(frame.wMp);
+  const Screw xi = toScrew(vpExponentialMap::inverse(frame.wMp.inverse() * twin, 1.0));
+  if (D_.cwiseProduct(xi).norm() < kHopTolerance * config_.tolerance_m) {
+    phase_ = SearchPhase::approach;
+    return Screw::Zero();
+  }
+  return gain_ * xi;
+}
+
 Screw PlaneSearch::step(const SearchFrame& frame) {
   if (phase_ == SearchPhase::approach || phase_ == SearchPhase::done) return Screw::Zero();
-  if (phase_ == SearchPhase::hop) {  // (S3)
-    if (frame.near_border) {         // the way there would lose the section: no twin reached
-      hop_cut_short_ = true;
-      phase_ = SearchPhase::done;
-      return Screw::Zero();
-    }
-    const vpColVector xi = vpExponentialMap::inverse(frame.wMp.inverse() * twins_[hops_ - 1], 1.0);
-    Screw v;
-    for (int i = 0; i < 6; ++i) v(i) = xi[i];
-    if (D_.cwiseProduct(v).norm() < kHopTolerance * config_.tolerance_m) {
-      phase_ = SearchPhase::approach;
-      return Screw::Zero();
-    }
-    return gain_ * v;
-  }
+  if (phase_ == SearchPhase::retrace) return retrace(frame);
+  if (phase_ == SearchPhase::hop) return hop(frame);
   advance(frame);
+  path_.push_back(frame.wMp);
   if (phase_ == SearchPhase::sweep) sweep(frame);
   if (phase_ == SearchPhase::back) {
     const double e = best_.sigma - sigma_;
@@ -191,6 +235,8 @@ void PlaneSearch::sweep(const SearchFrame& frame) {
 void PlaneSearch::endWithoutPeak() {
   if (hops_ < std::min(config_.mirror_hops, int(twins_.size()))) {
     ++hops_;
+    hop_start_ = path_.size() - 1;
+    retraced_ = false;
     phase_ = SearchPhase::hop;
   } else {
     phase_ = SearchPhase::done;

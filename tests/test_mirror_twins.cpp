@@ -1,8 +1,11 @@
 /** Tests of the mirror twins (MirrorTwins.h, M1): the twin of a pose in a plane of symmetry of
  *  the object sees the same section, and the twins a probe can reach come in their order; the
- *  plane search goes to them when a sweep finds no peak (PlaneSearch.h, S3). */
+ *  plane search goes to them when a sweep finds no peak (PlaneSearch.h, S3), once more from the
+ *  swept pose nearest the twin when the way there nears the image's border. */
+#include <algorithm>
 #include <cmath>
 #include <random>
+#include <vector>
 
 #include <gtest/gtest.h>
 #include <visp3/core/vpExponentialMap.h>
@@ -97,73 +100,106 @@ TEST(MirrorTwins, LeaveOutThePlaneAcrossTheDepthAndPutTheOneAcrossTheElevationFi
   EXPECT_NEAR(std::abs(normalOf(twins[1]).x()), 1.0, 1e-12);
 }
 
-TEST(MirrorTwins, ThePlaneSearchGoesToTheTwinWhenASweepFindsNoPeakAndGivesUpAfterIt) {
-  PlaneSearchConfig config;
-  config.mirror_hops = 2;
-  const MirrorPlane plane{{0.0, 0.04, 0.0}, Eigen::Vector3d::UnitZ()};
-  const double ell = 0.01, gain = 0.3, dt = 0.04;
-  PlaneSearch search(config, ell, 1 / dt, gain, {plane});
-  Screw n0;
-  n0 << 0, 0, 0.8, 0.6 / ell, 0, 0;
-  vpHomogeneousMatrix wMp = eggDesired();
-  const vpHomogeneousMatrix twin = mirrored(wMp, plane);
-  auto move = [&](const Screw& v) {
-    wMp = wMp * vpExponentialMap::direct(vpColVector({v(0), v(1), v(2), v(3), v(4), v(5)}), dt);
-  };
-  auto frame = [&] {
-    SearchFrame f;
-    f.wMp = wMp;
-    f.n = n0;
-    f.ncc = 0.02;  // nowhere the taught plane
-    return f;
-  };
-  search.start();
-  int frames = 0;
-  while (search.phase() == SearchPhase::sweep && ++frames < 100000) move(search.step(frame()));
-  ASSERT_EQ(search.phase(), SearchPhase::hop);
-  EXPECT_EQ(search.hops(), 1);
-  vpHomogeneousMatrix origin = wMp;
-  while (search.phase() == SearchPhase::hop && ++frames < 200000) move(search.step(frame()));
-  ASSERT_EQ(search.phase(), SearchPhase::approach);  // the five features' law takes over
-  const Eigen::Vector3d dt_m = toEigen(wMp.getTranslationVector()) - toEigen(twin.getTranslationVector());
-  const vpColVector xi = vpExponentialMap::inverse(wMp.inverse() * twin, 1.0);
-  EXPECT_LE(std::hypot(dt_m.norm(), ell * std::sqrt(xi[3] * xi[3] + xi[4] * xi[4] + xi[5] * xi[5])),
-            10 * config.tolerance_m)
-      << "from " << test::poseText(origin) << "\nto " << test::poseText(wMp) << "\ntwin " << test::poseText(twin);
-  search.start();
-  while (search.phase() == SearchPhase::sweep && ++frames < 300000) move(search.step(frame()));
-  EXPECT_EQ(search.phase(), SearchPhase::done);  // one plane, one twin: none left
-  EXPECT_FALSE(search.found());
-  EXPECT_EQ(search.step(frame()), Screw::Zero());
+/** ‖D log(aM_b)‖ [m] for D = diag(1, 1, 1, ℓ, ℓ, ℓ) (PlaneSearch.h). */
+double distance(const vpHomogeneousMatrix& a, const vpHomogeneousMatrix& b, double ell) {
+  const vpColVector xi = vpExponentialMap::inverse(a.inverse() * b, 1.0);
+  return std::hypot(xi.extract(0, 3).frobeniusNorm(), ell * xi.extract(3, 3).frobeniusNorm());
 }
 
-TEST(MirrorTwins, AHopThatBringsTheSectionNearTheBorderEndsTheSearchWithoutAPeak) {
-  PlaneSearchConfig config;
-  config.mirror_hops = 2;
-  const MirrorPlane plane{{0.0, 0.04, 0.0}, Eigen::Vector3d::UnitZ()};
-  const double ell = 0.01, dt = 0.04;
-  PlaneSearch search(config, ell, 1 / dt, ServoConfig().gain, {plane});
-  Screw n0;
-  n0 << 0, 0, 0.8, 0.6 / ell, 0, 0;
+/** A plane search about the egg's probe.desired along a fixed n, one mirror plane, and ρ nowhere
+ *  the taught plane's, with the robot doing exactly what it is told. */
+struct NoPeakSearch {
+  PlaneSearchConfig config = [] {
+    PlaneSearchConfig c;
+    c.mirror_hops = 2;
+    return c;
+  }();
+  MirrorPlane plane{{0.0, 0.04, 0.0}, Eigen::Vector3d::UnitZ()};
+  double ell = 0.01, dt = 0.04;
+  PlaneSearch search{config, ell, 1 / dt, ServoConfig().gain, {plane}};
   vpHomogeneousMatrix wMp = eggDesired();
-  SearchFrame f;
-  f.n = n0;
-  f.ncc = 0.02;
-  search.start();
-  for (int k = 0; k < 100000 && search.phase() == SearchPhase::sweep; ++k) {
+  vpHomogeneousMatrix twin = mirrored(wMp, plane);
+  bool near_border = false;
+  std::vector<vpHomogeneousMatrix> swept, hopped;  ///< the poses of the sweep and its returns; of the hop
+
+  SearchFrame frame() const {
+    SearchFrame f;
     f.wMp = wMp;
-    const Screw v = search.step(f);
+    f.n << 0, 0, 0.8, 0.6 / ell, 0, 0;
+    f.ncc = 0.02;
+    f.near_border = near_border;
+    return f;
+  }
+  void step() {
+    if (search.phase() == SearchPhase::sweep || search.phase() == SearchPhase::back) swept.push_back(wMp);
+    if (search.phase() == SearchPhase::hop) hopped.push_back(wMp);
+    const Screw v = search.step(frame());
     wMp = wMp * vpExponentialMap::direct(vpColVector({v(0), v(1), v(2), v(3), v(4), v(5)}), dt);
   }
-  ASSERT_EQ(search.phase(), SearchPhase::hop);
-  f.wMp = wMp;
-  EXPECT_NE(search.step(f), Screw::Zero());  // on its way
-  f.near_border = true;
-  EXPECT_EQ(search.step(f), Screw::Zero());
-  EXPECT_EQ(search.phase(), SearchPhase::done);
-  EXPECT_FALSE(search.found());
-  EXPECT_TRUE(search.hopCutShort());
-  EXPECT_EQ(search.hops(), 1);
+  /** Steps while in \p phase, at most \p frames. */
+  void stepWhile(SearchPhase phase, int frames = 100000) {
+    for (int k = 0; k < frames && search.phase() == phase; ++k) step();
+  }
+  /** The distance [m] of \p pose to the nearest pose of \p poses. */
+  double nearest(const vpHomogeneousMatrix& pose, const std::vector<vpHomogeneousMatrix>& poses) const {
+    double d = INFINITY;
+    for (const vpHomogeneousMatrix& p : poses) d = std::min(d, distance(pose, p, ell));
+    return d;
+  }
+};
+
+TEST(MirrorTwins, ThePlaneSearchGoesToTheTwinWhenASweepFindsNoPeakAndGivesUpAfterIt) {
+  NoPeakSearch s;
+  s.search.start();
+  s.stepWhile(SearchPhase::sweep);
+  ASSERT_EQ(s.search.phase(), SearchPhase::hop);  // from where the sweep ended
+  EXPECT_EQ(s.search.hops(), 1);
+  const vpHomogeneousMatrix origin = s.wMp;
+  s.stepWhile(SearchPhase::hop, 200000);
+  ASSERT_EQ(s.search.phase(), SearchPhase::approach);  // the five features' law takes over
+  EXPECT_LE(distance(s.wMp, s.twin, s.ell), 10 * s.config.tolerance_m)
+      << "from " << test::poseText(origin) << "\nto " << test::poseText(s.wMp) << "\ntwin " << test::poseText(s.twin);
+  s.search.start();
+  s.stepWhile(SearchPhase::sweep);
+  EXPECT_EQ(s.search.phase(), SearchPhase::done);  // one plane, one twin: none left
+  EXPECT_FALSE(s.search.found());
+  EXPECT_EQ(s.search.step(s.frame()), Screw::Zero());
+}
+
+TEST(MirrorTwins, AHopCutShortRetracesItsWayToTheSweptPoseNearestTheTwinAndEndsTheSearchWhenCutShortAgain) {
+  NoPeakSearch s;
+  s.search.start();
+  s.stepWhile(SearchPhase::sweep);
+  ASSERT_EQ(s.search.phase(), SearchPhase::hop);
+  const double nearest = s.nearest(s.twin, s.swept);
+  ASSERT_GT(distance(s.wMp, s.twin, s.ell), nearest + 1e-3) << "the sweep ends at its pose nearest the twin";
+  for (int k = 0; k < 50; ++k) s.step();  // on its way
+  ASSERT_EQ(s.search.phase(), SearchPhase::hop);
+  s.near_border = true;
+  s.step();
+  ASSERT_EQ(s.search.phase(), SearchPhase::retrace);
+  EXPECT_FALSE(s.search.hopCutShort());
+  std::vector<vpHomogeneousMatrix> way = s.swept;
+  way.insert(way.end(), s.hopped.begin(), s.hopped.end());
+  double worst_off_way = 0;
+  for (int k = 0; k < 100000 && s.search.phase() == SearchPhase::retrace; ++k) {
+    s.step();  // near the border where it turned, and the retrace goes back all the same
+    worst_off_way = std::max(worst_off_way, s.nearest(s.wMp, way));
+    s.near_border = false;
+  }
+  ASSERT_EQ(s.search.phase(), SearchPhase::hop);
+  EXPECT_LE(worst_off_way, 0.2e-3) << "the retrace leaves the way it came";
+  EXPECT_LE(distance(s.wMp, s.twin, s.ell), nearest + 10 * s.config.tolerance_m)
+      << "the second hop starts at " << test::poseText(s.wMp) << ", not at the swept pose nearest the twin "
+      << test::poseText(s.twin);
+  s.step();
+  ASSERT_EQ(s.search.phase(), SearchPhase::hop);
+  s.near_border = true;
+  EXPECT_EQ(s.search.step(s.frame()), Screw::Zero());
+  EXPECT_EQ(s.search.phase(), SearchPhase::done);
+  EXPECT_FALSE(s.search.found());
+  EXPECT_TRUE(s.search.hopCutShort());
+  EXPECT_EQ(s.search.hops(), 1);
 }
 
 }  // namespace

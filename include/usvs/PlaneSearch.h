@@ -26,11 +26,19 @@
  *
  *  The curve through where the five converged may not pass through the taught plane: its mirror
  *  image in a plane of symmetry of the object has the same five features (MirrorTwins.h). When a
- *  sweep finds no peak, the probe goes to the next mirror twin of where the five first converged,
+ *  sweep finds no peak, the probe goes from where the sweep ended to the next mirror twin of where
+ *  the five first converged,
  *
  *      v = λ ξ,   ξ = log(pM_twin) (vpExponentialMap, dt = 1), the five features' law off,       (S3)
  *
- *  and the search begins again from there: approach, sweep.
+ *  and the search begins again from there: approach, sweep. A hop whose way brings the section
+ *  near the image's border is tried once more from another start: the probe goes back the way it
+ *  came, through the poses p_k of the hop and of the sweep in reverse (retrace), to the pose of
+ *  the sweep nearest the twin, k* = argmin_k ‖D log(p_kM_twin)‖, and hops from there. The retrace
+ *  follows p_k, k falling by kRetraceStride a frame, with v = ξ_k / τ, ξ_k = log(pM_(p_k)), τ = 5
+ *  frame periods. The sweep's σ is no coordinate to go back by: off the taught plane cond(L)
+ *  reaches 10⁴, n turns from frame to frame, and the same σ is not the same pose on the way out and
+ *  back.
  */
 #include <array>
 #include <vector>
@@ -51,8 +59,9 @@ enum class SearchPhase {
   sweep,     ///< along ±n, recording ρ
   back,      ///< to the σ where ρ peaked
   done,      ///< at the peak (found()), or swept out without a peak of min_ncc and without a twin left, or a
-             ///< hop cut short where the section neared the image's border
+             ///< hop cut short twice where the section neared the image's border
   hop,       ///< to a mirror twin of where the five first converged (S3), then approach again
+  retrace,   ///< after a hop cut short, back through its poses and the sweep's to the sweep's nearest the twin
 };
 const char* toString(SearchPhase phase);
 
@@ -94,8 +103,10 @@ class PlaneSearch {
   /** Begins the sweep at the next frame (σ = 0 there), first along +n. */
   void start();
   /** The secondary velocity for \p frame [m/s, rad/s], probe frame; zero in approach and done;
-   *  in hop, the whole velocity (S3), in place of the five features' law. */
+   *  in retrace and hop (drives()), the whole velocity, in place of the five features' law. */
   Screw step(const SearchFrame& frame);
+  /** Whether step() gives the whole velocity, the five features' law off (retrace, hop). */
+  bool drives() const { return phase_ == SearchPhase::retrace || phase_ == SearchPhase::hop; }
 
   SearchPhase phase() const { return phase_; }
   double ell() const { return D_(3); }  ///< ℓ [m]
@@ -106,7 +117,8 @@ class PlaneSearch {
   double sweptLength() const { return swept_; }              ///< ∫|σ̇| dt so far [m]
   int legs() const { return fine_ ? coarse_legs_ : legs_; }  ///< sweeps along one way of the first pass
   int hops() const { return hops_; }                         ///< mirror twins gone to so far
-  /** Whether the last hop ended where the section neared the image's border (then done, not found). */
+  /** Whether the last hop ended where the section neared the image's border, after its retry from
+   *  the nearest swept pose if there was another (then done, not found). */
   bool hopCutShort() const { return hop_cut_short_; }
 
  private:
@@ -126,6 +138,15 @@ class PlaneSearch {
   void sweep(const SearchFrame& frame);
   /** Without a peak: to the next mirror twin if one is left (hop), else done. */
   void endWithoutPeak();
+  /** The velocity of the retrace along path_ to path_[retrace_to_], then hop. */
+  Screw retrace(const SearchFrame& frame);
+  /** The velocity of (S3) to the current twin; approach once there; when cut short, retrace to
+   *  the sweep's pose nearest the twin the first time, done the second. */
+  Screw hop(const SearchFrame& frame);
+  /** k* of the hop to \p twin: the index of the sweep's pose (path_ up to hop_start_) nearest it. */
+  std::size_t nearestSwept(const vpHomogeneousMatrix& twin) const;
+  /** ‖D log(aM_b)‖ [m]: the D-norm of the screw from \p a to \p b (dt = 1). */
+  double distance(const vpHomogeneousMatrix& a, const vpHomogeneousMatrix& b) const;
 
   PlaneSearchConfig config_;
   Eigen::Matrix<double, 6, 1> D_;  ///< the diagonal of D
@@ -146,6 +167,10 @@ class PlaneSearch {
   std::array<bool, 2> reached_{};  ///< the sweep reached its end along +n, −n
   Sample best_, coarse_;           ///< the current pass's peak; the first pass's
   std::vector<Sample> samples_;
+  std::vector<vpHomogeneousMatrix> path_;      ///< the poses of the sweep since start(), then of the hop
+  std::size_t hop_start_ = 0;                  ///< path_'s index where the current hop began
+  std::size_t waypoint_ = 0, retrace_to_ = 0;  ///< the retrace's current pose of path_, and its last
+  bool retraced_ = false;                      ///< the current hop is the second try
 };
 
 }  // namespace usvs
