@@ -353,10 +353,22 @@ def sixteen_bit_image() -> bytes:
     return bytes(pyigtl.ImageMessage(pixels, np.diag([0.2, 0.2, 0.2, 1]), device_name="Image_Reference").pack())
 
 
+def sheared_image() -> bytes:
+    pixels = np.zeros((1, 256, 256), dtype=np.uint8)
+    j = 0.2 * np.array([np.sin(np.pi / 6), np.cos(np.pi / 6), 0])  # square 0.2 mm pixels, i and j at 60°
+    ijk_to_world = np.array([[0.2, j[0], 0, 0], [0, j[1], 0, 0], [0, 0, 0.2, 0], [0, 0, 0, 1]])
+    return bytes(pyigtl.ImageMessage(pixels, ijk_to_world, device_name="Image_Reference").pack())
+
+
 @pytest.mark.parametrize(
     ("payload", "why"),
-    [(corrupted_crc, "CRC"), (oversized, "bytes (at most"), (sixteen_bit_image, "8-bit grey")],
-    ids=["bad_crc", "oversized", "wrong_image_type"],
+    [
+        (corrupted_crc, "CRC"),
+        (oversized, "bytes (at most"),
+        (sixteen_bit_image, "8-bit grey"),
+        (sheared_image, "orthonormal right-handed axes"),
+    ],
+    ids=["bad_crc", "oversized", "wrong_image_type", "sheared_axes"],
 )
 def test_a_bad_message_stops_the_run_with_zero_velocity(tmp_path, payload, why):
     listener = socket.create_server(("127.0.0.1", 0))

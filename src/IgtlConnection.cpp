@@ -22,6 +22,8 @@
 #include <igtl_header.h>
 #include <Eigen/LU>
 
+#include "usvs/Pose.h"
+
 namespace usvs {
 
 namespace {
@@ -103,9 +105,7 @@ void stamp(igtl::MessageBase& message, double timestamp_s) {
 
 /** Whether \p M's 3×3 block is a rotation (unit orthogonal axes, right-handed) to float precision. */
 bool isRotation(const vpHomogeneousMatrix& M) {
-  Eigen::Matrix3d R;
-  for (int r = 0; r < 3; ++r)
-    for (int c = 0; c < 3; ++c) R(r, c) = M[r][c];
+  const Eigen::Matrix3d R = toEigen(M.getRotationMatrix());  // the block as it is, checked or not
   return (R.transpose() * R - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff() < 1e-4 && R.determinant() > 0;
 }
 
