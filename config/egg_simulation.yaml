@@ -138,8 +138,10 @@ contour:                      # polar Fourier active contour (paper eqs. 4-7) th
   edge_fit:                   # after each convergence, a least-squares fit of an erf edge to the unsmoothed
                               # intensity along 4N rays (PolarContour.h, eq. E): the precision the smoothing
                               # costs, and the egg's lateral bias (the speckle's pull towards the bright side)
+    profile: erf              # erf: the profile of the intensity itself | rank: of the samples' ranks among the
+                              # bright band's, which no monotone grey map changes (log, gamma: EdgeFit.h, eq. E_r)
     iterations: 3             # Gauss-Newton steps (0: no edge fit)
-    sigma_mm: 0.14            # sigma_e of the erf edge profile
+    sigma_mm: 0.14            # sigma_e of the erf edge profile (with rank: the scanner's blur of the edge)
     step_mm: 0.1              # spacing of the fit's samples along each ray, at least half a pixel (in mm, so
                               # that the fit's cost does not grow with the pixel density)
     noise_floor: 1.5          # weights 1/(|mu| + noise_floor * contrast)^2: the speckle's sd, floored

@@ -89,33 +89,27 @@ FLOORS["default"] = {
     "bright-egg-0.3mm": {"dice": 0.917, "area_percent": 13.8, "centroid_px": 1.48},
 }
 
-#: target not met yet: floor = measured at 2026-12-24 (374fcf5): no gross failure, but the log
-#: domain's half-way level lies on the dark side of the edge (docs/real_images.md)
+#: target not met yet: floor = measured at 2026-12-24 with the rank edge fit (eq. E_r): the log
+#: domain's bias is gone from the medians (docs/real_images.md); what is left is the spread
 FLOORS["real_bmode"] = {
-    "hypoechoic-ellipse-0.1mm": {"area_percent": 4.9},
-    "hypoechoic-ellipse-0.3mm": {"area_percent": 5.2},
-    "hypoechoic-rotated_ellipse-0.1mm": {"dice": 0.964, "area_percent": 6.7, "centroid_px": 1.08},
-    "hypoechoic-rotated_ellipse-0.3mm": {"dice": 0.96, "area_percent": 7.6},
-    "hypoechoic-lobed-0.1mm": {"dice": 0.968, "area_percent": 5.6},
-    "hypoechoic-lobed-0.3mm": {"dice": 0.962, "area_percent": 6.4},
-    "hypoechoic-egg-0.1mm": {"dice": 0.965, "area_percent": 6.1},
-    "hypoechoic-egg-0.3mm": {"dice": 0.957, "area_percent": 7.7},
-    "anechoic-ellipse-0.1mm": {"dice": 0.935, "area_percent": 12.0},
-    "anechoic-ellipse-0.3mm": {"dice": 0.93, "area_percent": 12.9},
-    "anechoic-rotated_ellipse-0.1mm": {"dice": 0.935, "area_percent": 12.0},
-    "anechoic-rotated_ellipse-0.3mm": {"dice": 0.915, "area_percent": 15.5},
-    "anechoic-lobed-0.1mm": {"dice": 0.935, "area_percent": 11.9},
-    "anechoic-lobed-0.3mm": {"dice": 0.919, "area_percent": 14.8},
-    "anechoic-egg-0.1mm": {"dice": 0.936, "area_percent": 11.8},
-    "anechoic-egg-0.3mm": {"dice": 0.924, "area_percent": 13.9},
-    "bright-ellipse-0.1mm": {"dice": 0.964, "area_percent": 5.6, "centroid_px": 1.2},
-    "bright-ellipse-0.3mm": {"dice": 0.956, "area_percent": 4.4},
-    "bright-rotated_ellipse-0.1mm": {"dice": 0.963, "area_percent": 5.8, "centroid_px": 1.01},
-    "bright-rotated_ellipse-0.3mm": {"area_percent": 5.3},
-    "bright-lobed-0.1mm": {"dice": 0.958, "area_percent": 7.8, "centroid_px": 1.31},
-    "bright-lobed-0.3mm": {"dice": 0.961, "area_percent": 5.9},
-    "bright-egg-0.1mm": {"area_percent": 4.6, "centroid_px": 1.14},
-    "bright-egg-0.3mm": {"dice": 0.966, "area_percent": 6.0},
+    "hypoechoic-ellipse-0.1mm": {"area_percent": 2.2},
+    "hypoechoic-rotated_ellipse-0.1mm": {"centroid_px": 1.15},
+    "hypoechoic-rotated_ellipse-0.3mm": {"dice": 0.969, "area_percent": 3.4},
+    "hypoechoic-lobed-0.1mm": {"area_percent": 2.4},
+    "hypoechoic-egg-0.3mm": {"area_percent": 3.9},
+    "anechoic-ellipse-0.3mm": {"area_percent": 2.7},
+    "anechoic-rotated_ellipse-0.1mm": {"area_percent": 2.9},
+    "anechoic-rotated_ellipse-0.3mm": {"dice": 0.969, "area_percent": 4.4},
+    "anechoic-lobed-0.1mm": {"area_percent": 2.7},
+    "anechoic-egg-0.3mm": {"area_percent": 2.7},
+    "bright-ellipse-0.1mm": {"centroid_px": 1.11},
+    "bright-ellipse-0.3mm": {"dice": 0.962, "area_percent": 4.0},
+    "bright-rotated_ellipse-0.1mm": {"centroid_px": 1.12},
+    "bright-rotated_ellipse-0.3mm": {"area_percent": 2.1},
+    "bright-lobed-0.1mm": {"dice": 0.965, "area_percent": 5.2, "centroid_px": 1.27},
+    "bright-lobed-0.3mm": {"dice": 0.964, "area_percent": 2.6, "centroid_px": 0.69},
+    "bright-egg-0.1mm": {"area_percent": 2.3, "centroid_px": 1.82},
+    "bright-egg-0.3mm": {"dice": 0.958, "area_percent": 6.5, "centroid_px": 0.61},
 }
 
 

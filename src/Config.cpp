@@ -464,6 +464,7 @@ void describeContour(Archive& ar, ContourConfig& c, double pixel_m) {
   ar.length("min_radius_mm", "min_radius_px", c.min_radius_m, closed(0.05, 200.0), pixel_m);
   ar.length("init_smoothing_mm", "init_smoothing_px", c.init_smoothing_m, closed(0.0, 10.0), pixel_m);
   ar.section("edge_fit", [&] {
+    ar.choice("profile", c.edge_fit.profile);
     ar.integer("iterations", c.edge_fit.iterations, 0, 100);
     ar.length("sigma_mm", "sigma_px", c.edge_fit.sigma_m, closed(0.01, 4.0), pixel_m);
     ar.length("step_mm", "step_px", c.edge_fit.step_m, closed(0.005, 2.0), pixel_m);
@@ -597,11 +598,13 @@ ContourParameters ContourConfig::inPixels(double pixel_m) const {
   p.min_edge_support = min_edge_support;
   p.min_radius_px = min_radius_m / pixel_m;
   p.init_smoothing_px = init_smoothing_m / pixel_m;
+  p.edge_fit.profile = edge_fit.profile;
   p.edge_fit.iterations = edge_fit.iterations;
   p.edge_fit.sigma_px = edge_fit.sigma_m / pixel_m;
   // Samples closer than half a pixel read the same bilinear data again.
   p.edge_fit.step_px = std::max(edge_fit.step_m / pixel_m, kMinEdgeStepPx);
   p.edge_fit.noise_floor = edge_fit.noise_floor;
+  p.edge_fit.band_px = p.band_px;
   return p;
 }
 

@@ -1,7 +1,9 @@
 #include "usvs/EdgeFit.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <numeric>
 
 #include "Bilinear.h"
 
@@ -11,6 +13,24 @@ namespace {
 /** Ridge of the normal equations, relative to their mean diagonal: keeps the step defined
  *  when some rays see no data (off the image). */
 constexpr double kEdgeRidge = 1e-4;
+/** Rank (eq. E_r): with fewer samples in a band, or ρ = μ_d / μ_b above kMaxMuRatio (under
+ *  0.5 dB of contrast), there is nothing to fit. */
+constexpr std::size_t kMinBandSamples = 50;
+constexpr double kMaxMuRatio = 0.9;
+/** Rank: the floor of Var[U | s] in the weights of eq. E_r. */
+constexpr double kRankVarianceFloor = 0.01;
+
+/** P at the pixel nearest to (u, v), which must lie on the image. */
+float nearestPixel(const cv::Mat1f& P, double u, double v) { return P(int(std::lround(v)), int(std::lround(u))); }
+
+/** The mid-rank of \p x among \p sorted [0, 1]: the fraction below it, ties counted half. */
+double midRank(const std::vector<float>& sorted, float x) {
+  const auto lo = std::lower_bound(sorted.begin(), sorted.end(), x);
+  const auto hi = std::upper_bound(lo, sorted.end(), x);
+  return 0.5 * double((lo - sorted.begin()) + (hi - sorted.begin())) / double(sorted.size());
+}
+
+double mean(const std::vector<float>& v) { return std::accumulate(v.begin(), v.end(), 0.0) / double(v.size()); }
 
 }  // namespace
 
@@ -25,6 +45,35 @@ EdgeFit::EdgeFit(const EdgeFitParameters& parameters, int harmonics, int samples
       [&](double t) { return std::exp(-0.5 * t * t / (sigma_e * sigma_e)) / (sigma_e * std::sqrt(2 * M_PI)); });
   dense_2h_ = fourierBasis(4 * samples, 2 * h_, false);
   for (Eigen::VectorXd* v : {&data_.num, &data_.den}) v->resize(4 * samples);
+}
+
+bool EdgeFit::rankBands(const cv::Mat1f& P, const cv::Mat1b& scan, const FourierCurve& curve, EdgeFitData& data) const {
+  data.rho.noalias() = curve.dense() * curve.q();
+  const double W = P.cols - 1.0, H = P.rows - 1.0, gap = parameters_.band_px;
+  const Eigen::MatrixXd& dense = curve.dense();
+  const Eigen::Vector2d& centre = curve.centre();
+  std::vector<float>& inside = data.dark;
+  std::vector<float>& outside = data.bright;
+  inside.clear();
+  outside.clear();
+  for (int m = 0; m < int(dense.rows()); ++m) {
+    const double cu = dense(m, 1), su = dense(m, h_ + 1);
+    for (double t = gap; t <= 2 * gap; t += parameters_.step_px)
+      for (const int side : {-1, 1}) {
+        const double r = data.rho(m) + side * t, u = centre.x() + r * cu, v = centre.y() + r * su;
+        if (r <= 0 || u < 0 || v < 0 || u > W || v > H || !inScan(scan, u, v)) continue;
+        (side > 0 ? outside : inside).push_back(nearestPixel(P, u, v));
+      }
+  }
+  if (inside.size() < kMinBandSamples || outside.size() < kMinBandSamples) return false;
+  data.bright_side = mean(outside) > mean(inside) ? 1 : -1;
+  if (data.bright_side < 0) std::swap(data.bright, data.dark);
+  std::sort(data.bright.begin(), data.bright.end());
+  double p = 0;
+  for (const float x : data.dark) p += midRank(data.bright, x);
+  p /= double(data.dark.size());
+  data.mu_ratio = p / (1 - p);
+  return data.mu_ratio < kMaxMuRatio;
 }
 
 void EdgeFit::linearise(const cv::Mat1f& P, const cv::Mat1b& scan, const Eigen::VectorXd& c_in,
@@ -47,9 +96,19 @@ void EdgeFit::linearise(const cv::Mat1f& P, const cv::Mat1b& scan, const Eigen::
     double num = 0, den = 0;
     for (int k = 0; k < K; ++k) {
       if (!all_inside && !inside(t_(k))) continue;
+      const double u = u0 + t_(k) * cu, v = v0 + t_(k) * su;
+      if (parameters_.profile == EdgeProfile::rank) {  // eq. E_r: E[U] and ∂E[U]/∂δ at δ = 0
+        const double rho = data.mu_ratio, side = data.bright_side;
+        const double s = rho + (1 - rho) * (side > 0 ? Phi_(k) : 1 - Phi_(k));
+        const double mu = s / (1 + s), dmu = -side * (1 - rho) * dPhi_(k) / ((1 + s) * (1 + s));
+        const double var = 1 - 2 / (1 + s) + 1 / (1 + 2 * s) - mu * mu, w = 1 / (var + kRankVarianceFloor);
+        num += w * (midRank(data.bright, nearestPixel(P, u, v)) - mu) * dmu;
+        den += w * dmu * dmu;
+        continue;
+      }
       const double mu = ci + d * Phi_(k), dmu = -d * dPhi_(k);  // μ and ∂μ/∂δ at δ = 0
       const double sd = 1.0 / (std::abs(mu) + floor), w = sd * sd;
-      num += w * (interiorBilinear(P, u0 + t_(k) * cu, v0 + t_(k) * su) - mu) * dmu;
+      num += w * (interiorBilinear(P, u, v) - mu) * dmu;
       den += w * dmu * dmu;
     }
     data.num(m) = num;
@@ -96,6 +155,7 @@ bool EdgeFit::gaussNewtonStep(const cv::Mat1f& P, const cv::Mat1b& scan, const E
 
 void EdgeFit::fit(const cv::Mat1f& P, const cv::Mat1b& scan, const Eigen::VectorXd& c_in, const Eigen::VectorXd& c_out,
                   FourierCurve& curve) {
+  if (parameters_.profile == EdgeProfile::rank && !rankBands(P, scan, curve, data_)) return;
   for (int it = 0; it < parameters_.iterations; ++it) {
     if (!gaussNewtonStep(P, scan, c_in, c_out, curve, data_)) return;
     // At most 1 px RMS of radial motion per step.

@@ -14,3 +14,7 @@ contour:
   max_iterations: 1500        # faint walls (a cine's chambers) move the curve slowly: 300 steps stop them not_converged
   capture_band_ratio: 1       # a click's circle lies well inside a chamber: the capture reads the wall up to
                               # twice its radius away, not the band_mm beside it (docs/real_images.md)
+  edge_fit:
+    profile: rank             # the edge where the ranks say the powers mix half and half, whatever the
+                              # scanner's grey map: the grey levels' own half-way level lies on the dark side
+                              # (docs/real_images.md)

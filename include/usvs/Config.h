@@ -35,6 +35,7 @@ enum class PoseSource { image, transform };                             ///< igt
 enum class ContourStart { automatic, seed };                            ///< contour.start
 enum class FeatureSet { five, six };                                    ///< servo.features
 enum class PlaneSearchKind { none, ncc };                               ///< servo.plane_search.method
+enum class EdgeProfile { erf, rank };                                   ///< contour.edge_fit.profile
 
 template <class E>
 struct ChoiceNames;
@@ -65,6 +66,10 @@ struct ChoiceNames<FeatureSet> {
 template <>
 struct ChoiceNames<PlaneSearchKind> {
   static constexpr std::array<const char*, 2> names{"none", "ncc"};
+};
+template <>
+struct ChoiceNames<EdgeProfile> {
+  static constexpr std::array<const char*, 2> names{"erf", "rank"};
 };
 template <>
 struct ChoiceNames<ContourStart> {
@@ -268,10 +273,12 @@ constexpr double kMinEdgeStepPx = 0.5;
 /** The least-squares edge fit that refines the converged contour on the unsmoothed
  *  intensity (PolarContour.h, eq. E), in pixels of the B-scan it runs on. */
 struct EdgeFitParameters {
-  int iterations = 3;        ///< Gauss–Newton iterations after each convergence (0: no edge fit)
-  double sigma_px = 0.7;     ///< σ_e of the erf edge profile the fit matches [px]
-  double step_px = 0.5;      ///< spacing of the samples t_k along each ray [px]
-  double noise_floor = 1.5;  ///< ε: weights 1/(|μ| + ε|c_out − c_in|)², in units of the contrast
+  EdgeProfile profile = EdgeProfile::erf;  ///< erf: the intensity's profile (eq. E) | rank: its ranks' (eq. E_r)
+  int iterations = 3;                      ///< Gauss–Newton iterations after each convergence (0: no edge fit)
+  double sigma_px = 0.7;                   ///< σ_e of the erf edge profile the fit matches [px]
+  double step_px = 0.5;                    ///< spacing of the samples t_k along each ray [px]
+  double noise_floor = 1.5;                ///< erf: ε, weights 1/(|μ| + ε|c_out − c_in|)², in units of the contrast
+  double band_px = 8.0;                    ///< rank: the width of the two bands, and their gap from the curve [px]
 };
 
 /** The polar Fourier active contour (paper eqs. 4–7, PolarContour.h) and its preprocessing
@@ -309,10 +316,11 @@ struct ContourParameters {
 
 /** The config's edge fit (key contour.edge_fit), its length in metres. */
 struct EdgeFitConfig {
-  int iterations = 3;            ///< Gauss–Newton iterations after each convergence (0: no edge fit)
-  double sigma_m = 0.14 * 1e-3;  ///< key sigma_mm: σ_e of the erf edge profile the fit matches
-  double step_m = 0.1 * 1e-3;    ///< key step_mm: spacing of the samples along each ray (≥ kMinEdgeStepPx)
-  double noise_floor = 1.5;      ///< ε: weights 1/(|μ| + ε|c_out − c_in|)², in units of the contrast
+  EdgeProfile profile = EdgeProfile::erf;  ///< erf | rank (EdgeFit.h)
+  int iterations = 3;                      ///< Gauss–Newton iterations after each convergence (0: no edge fit)
+  double sigma_m = 0.14 * 1e-3;            ///< key sigma_mm: σ_e of the erf edge profile the fit matches
+  double step_m = 0.1 * 1e-3;              ///< key step_mm: spacing of the samples along each ray (≥ kMinEdgeStepPx)
+  double noise_floor = 1.5;                ///< ε: weights 1/(|μ| + ε|c_out − c_in|)², in units of the contrast
 };
 
 /** The config's contour (key contour): ContourParameters with every length in metres (keys

@@ -15,7 +15,27 @@
  *  The weights follow the speckle's standard deviation (proportional to the mean power),
  *  floored by ε: ε → 0 (the weights of exponential speckle) is unbiased only for an edge that
  *  is exactly an erf, and weighs its dark tail most; ε = 1.5 (the default) keeps most of the
- *  gain in spread and little of the tail's weight (docs/accuracy.md). */
+ *  gain in spread and little of the tail's weight (docs/accuracy.md).
+ *
+ *  With profile rank (eq. E_r) the fit reads the ranks of the samples, not their grey levels, so
+ *  that it does not depend on the grey map the scanner applied (log compression, gamma, any
+ *  monotone curve). U(x) = F_b(P(x)) ∈ [0, 1] is the mid-rank of P(x), at the pixel nearest to x,
+ *  among the samples of the bright band: the band of band_px on the brighter side of the curve,
+ *  band_px away from it (beyond the blurred edge), the dark band likewise on the other side.
+ *  Fully developed speckle has an exponential power whose mean across a blurred edge is
+ *  μ(t) = μ_b s(t), s = ρ + (1 − ρ) Φ_b(t), ρ = μ_d / μ_b, Φ_b rising towards the bright side;
+ *  as P(E(μ_b) < E(μ_b s)) = s / (1 + s) for two exponentials, and a monotone map keeps ranks,
+ *    E[U](t) = s(t) / (1 + s(t)),  ρ = p / (1 − p),  p the mean of U over the dark band,
+ *    Δq = argmin Σ_m Σ_k w_mk (U(x(ψ_m) + t_k e_m) − s_m(t_k) / (1 + s_m(t_k)))²,
+ *         Φ_b = Φ(±(t − δ_m)/σ_e) (+ when the bright side is outside),
+ *         w = 1 / (Var[U | s] + 0.01),  Var[U | s] = 1 − 2/(1 + s) + 1/(1 + 2s) − (s/(1 + s))²  (eq. E_r)
+ *  linearised in δ_m as eq. E (the variance is the exponentials', floored where U is nearly
+ *  constant, deep on the dark side). σ_e must be the image's blur of the edge: too sharp a
+ *  profile puts the edge on the dark side (for σ_e a third of the blur, by 0.3 blur σ). The edge lies where the PSF
+ * mixes the two powers half and half, Φ_b = 1/2: not where the grey levels are half-way (biased towards the dark side
+ * by the log, 1 σ of the blur at 15 dB: docs/real_images.md). */
+#include <vector>
+
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
 #include <opencv2/core.hpp>
@@ -28,6 +48,9 @@ namespace usvs {
 /** The edge fit's work buffers, one Gauss–Newton step (4N rays, 2h + 1 coefficients). */
 struct EdgeFitData {
   Eigen::VectorXd rho;              ///< ρ(ψ_m) [px], 4N
+  std::vector<float> bright, dark;  ///< rank: the bands' samples of P, the bright one sorted
+  double mu_ratio = 0;              ///< rank: ρ = μ_d / μ_b of eq. E_r
+  int bright_side = 1;              ///< rank: +1 when the bright band is outside the curve, −1 inside
   Eigen::VectorXd num, den;         ///< per ray: Σ_k w r ∂μ/∂δ, Σ_k w (∂μ/∂δ)², 4N
   Eigen::VectorXd sums;             ///< the 4h+1 trigonometric sums Σ_m den_m φ_j(ψ_m), j ≤ 2h
   Eigen::MatrixXd normal;           ///< A = Σ_m den_m φ(ψ_m) φ(ψ_m)ᵀ + ridge, (2h+1)²
@@ -50,6 +73,9 @@ class EdgeFit {
            FourierCurve& curve);
 
  private:
+  /** The bands of eq. E_r about \p curve into data (bright, dark, mu_ratio, bright_side); false
+   *  when a band holds too few samples or the two do not differ (ρ ≥ kMaxMuRatio). */
+  bool rankBands(const cv::Mat1f& P, const cv::Mat1b& scan, const FourierCurve& curve, EdgeFitData& data) const;
   /** The linearised residuals of ray m into data.num(m), data.den(m), from the dense
    *  samples data.rho. */
   void linearise(const cv::Mat1f& P, const cv::Mat1b& scan, const Eigen::VectorXd& c_in, const Eigen::VectorXd& c_out,
