@@ -113,14 +113,14 @@ def test_feature_set_cells_differ_from_five_only_in_their_sets_and_folder(
 
 def test_search_cells_are_named_in_the_tables():
     assert campaigns.FEATURES["search"].label == "five + plane search"
-    assert campaigns.FEATURES["search_six"].label == "six + plane search"
+    assert campaigns.FEATURES["search_six"].label == "six + plane search over 60 mm"
 
 
 @pytest.mark.parametrize(
     ("features", "extra"),
     [
         ("search_mean", ["--set", "servo.interaction=mean"]),
-        ("search_six", ["--set", "servo.features=six"]),
+        ("search_six", ["--set", "servo.features=six", "--set", "servo.plane_search.range_mm=60"]),
     ],
 )
 def test_the_search_after_mean_or_six_adds_its_sets_to_the_search(tmp_path, features, extra):

@@ -94,7 +94,8 @@ SEARCH = (
     "servo.max_iterations=20000",
 )
 #: The feature sets: five (the paper's), six (and the skew invariant), and the search after five,
-#: after five on L̂ = (L + L*)/2 (not with online normals), or after six.
+#: after five on L̂ = (L + L*)/2 (not with online normals), or after six, which leave the probe
+#: anywhere along the curve through the plane and so sweep it further (docs/sixth_feature.md).
 FEATURES = {
     "five": FeatureSet((), "", "five"),
     "six": FeatureSet(("--set", "servo.features=six"), "_six", "six"),
@@ -102,7 +103,11 @@ FEATURES = {
     "search_mean": FeatureSet(
         (*SEARCH, "--set", "servo.interaction=mean"), "_search_mean", "five on (L + L*)/2 + plane search"
     ),
-    "search_six": FeatureSet((*SEARCH, "--set", "servo.features=six"), "_search_six", "six + plane search"),
+    "search_six": FeatureSet(
+        (*SEARCH, "--set", "servo.features=six", "--set", "servo.plane_search.range_mm=60"),
+        "_search_six",
+        "six + plane search over 60 mm",
+    ),
 }
 #: A run ends at the learned plane within this distance [mm] and angle [deg] of probe.desired.
 PLANE_MM = 1.0
