@@ -510,7 +510,8 @@ def write_report(
         " morphological snakes until at most max(%d px, %.1f %% of the area) of the level set changes over %d"
         " iterations (cap %d), active_contour until its own test (%.1f px over 10 iterations, cap %d)."
         " Ours runs untuned with the shipped configs: the default (`contour.intensity: power`) and"
-        " `config/segment/real_bmode.yaml` (`log`, the config for other scanners' images), `contrast: auto`; the peers"
+        " `config/segment/real_bmode.yaml` (`log` and the rank edge fit, the config for other scanners' images),"
+        " `contrast: auto`; the peers"
         " are told the object's polarity where they need it (OpenCV's threshold side, active_contour's"
         " w_line sign) from the mean inside the seed against the ring around it."
         % (
