@@ -15,6 +15,9 @@ namespace {
 /** The legs of a sweep: out one way, back through the start and out the other, and once more
  *  the first way when the peak lies behind the first leg's start. */
 constexpr int kMaxLegs = 3;
+/** A leg also ends when it has swept this many times the range without reaching its end (σ
+ *  going back and forth where the five features' law opposes the sweep). */
+constexpr double kMaxLegLength = 4;
 /** The second, fine pass about the first pass's peak: at a fifth of the speed (a fifth of the
  *  five features' lag behind the sweep, which a wrong L̂ makes cross the curve), over a tenth
  *  of the range (2 mm by default) each way. */
@@ -101,6 +104,7 @@ void PlaneSearch::begin(double speed_m_s, double range_m) {
   origin_ = sigma_;
   direction_ = 1;
   legs_ = 1;
+  leg_swept_ = 0;
   reached_ = {false, false};
   best_ = Sample();
   samples_.clear();
@@ -117,6 +121,7 @@ void PlaneSearch::advance(const SearchFrame& frame) {
     for (int i = 0; i < 6; ++i) d_sigma += D_(i) * D_(i) * n(i) * xi[i];
     sigma_ += d_sigma;
     swept_ += std::abs(d_sigma);
+    leg_swept_ += std::abs(d_sigma);
   }
   n_ = n;
   last_wMp_ = frame.wMp;
@@ -135,6 +140,7 @@ bool PlaneSearch::reverse() {
   if (reached(-direction_) || legs_ >= kMaxLegs) return false;
   direction_ = -direction_;
   ++legs_;
+  leg_swept_ = 0;
   return true;
 }
 
@@ -221,7 +227,7 @@ void PlaneSearch::sweep(const SearchFrame& frame) {
   if (best_.ncc >= config_.min_ncc && fallsOn(direction_)) {
     // Past a peak this way: it is the peak when ρ fell behind it too, else the rest lies behind.
     if (fallsOn(-direction_) || !reverse()) phase_ = SearchPhase::back;
-  } else if (direction_ * (sigma_ - origin_) >= range_ || frame.near_border) {
+  } else if (direction_ * (sigma_ - origin_) >= range_ || frame.near_border || leg_swept_ > kMaxLegLength * range_) {
     reached(direction_) = true;
     if (reverse()) return;
     if (fine_ && best_.ncc < config_.min_ncc) best_ = coarse_;  // the fine pass lost it: the first pass's peak

@@ -110,6 +110,7 @@ struct Line {
   std::function<double(double)> rho;
   bool flip_sign = false;  ///< n's sign alternates from frame to frame, as an SVD may give it
   double border_at = 1e9;  ///< σ beyond which (either way) the section is near the border [m]
+  bool opposed = false;    ///< the probe goes back and forth at the sweep's speed, whatever it is told
 
   Line() {
     n0 << 0, 0, 0.8, 0.6 / 0.01, 0, 0;  // ‖D n0‖ = 1 at ell = 1 cm
@@ -142,7 +143,10 @@ struct Line {
         o.fastest = std::max(o.fastest, Dv.norm());
         o.slowest = std::min(o.slowest, Dv.norm());
       }
-      sigma += n0.dot(v) / n0.squaredNorm() * dt;  // v is along n0: its coordinate
+      if (opposed)
+        sigma += (k % 2 ? -1 : 1) * config.speed_m_s * dt;
+      else
+        sigma += n0.dot(v) / n0.squaredNorm() * dt;  // v is along n0: its coordinate
       o.frames = k + 1;
     }
     o.found = search.found();
@@ -216,8 +220,21 @@ TEST(PlaneSearch, GivesUpAfterBothRangesWithoutAStrongPeak) {
   EXPECT_EQ(o.phase, SearchPhase::done);
   EXPECT_FALSE(o.found);
   EXPECT_EQ(o.legs, 2);
-  EXPECT_NEAR(o.sigma, -line.config.range_m,
-              0.1e-3);  // swept to the end of the second way  // swept to the end of the second way
+  EXPECT_NEAR(o.sigma, -line.config.range_m, 0.1e-3);  // swept to the end of the second way
+}
+
+TEST(PlaneSearch, ALegThatGoesBackAndForthEndsAfterFourRangesSwept) {
+  // As where the five features' law on a wrong model opposes the sweep: σ never reaches the
+  // range, and without a bound on the leg's swept length the search never ends.
+  Line line;
+  line.opposed = true;
+  line.rho = [](double) { return 0.02; };
+  const Line::Outcome o = line.run(20000);
+  EXPECT_EQ(o.phase, SearchPhase::done);
+  EXPECT_FALSE(o.found);
+  EXPECT_EQ(o.legs, 2);
+  const double frames_per_leg = 4 * line.config.range_m / (line.config.speed_m_s * 0.04);
+  EXPECT_NEAR(o.frames, 2 * frames_per_leg, 10);
 }
 
 TEST(PlaneSearch, ALegEndsWhereTheSectionNearsTheBorder) {

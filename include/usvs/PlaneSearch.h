@@ -159,10 +159,10 @@ class PlaneSearch {
   SearchPhase phase_ = SearchPhase::approach;
   bool found_ = false, starting_ = false;
   vpHomogeneousMatrix last_wMp_;
-  Screw n_ = Screw::Zero();  ///< last frame's n, sign kept continuous
-  double sigma_ = 0, swept_ = 0;
-  bool fine_ = false;                          ///< the second pass, about the first one's peak
-  double speed_ = 0, range_ = 0, origin_ = 0;  ///< of the current pass [m/s, m, m]
+  Screw n_ = Screw::Zero();                       ///< last frame's n, sign kept continuous
+  double sigma_ = 0, swept_ = 0, leg_swept_ = 0;  ///< σ, ∫|σ̇| dt, and that of the current leg [m]
+  bool fine_ = false;                             ///< the second pass, about the first one's peak
+  double speed_ = 0, range_ = 0, origin_ = 0;     ///< of the current pass [m/s, m, m]
   int direction_ = 1, legs_ = 0, coarse_legs_ = 0;
   std::array<bool, 2> reached_{};  ///< the sweep reached its end along +n, −n
   Sample best_, coarse_;           ///< the current pass's peak; the first pass's
