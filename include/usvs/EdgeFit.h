@@ -31,9 +31,10 @@
  *         w = 1 / (Var[U | s] + 0.01),  Var[U | s] = 1 − 2/(1 + s) + 1/(1 + 2s) − (s/(1 + s))²  (eq. E_r)
  *  linearised in δ_m as eq. E (the variance is the exponentials', floored where U is nearly
  *  constant, deep on the dark side). σ_e must be the image's blur of the edge: too sharp a
- *  profile puts the edge on the dark side (for σ_e a third of the blur, by 0.3 blur σ). The edge lies where the PSF
- * mixes the two powers half and half, Φ_b = 1/2: not where the grey levels are half-way (biased towards the dark side
- * by the log, 1 σ of the blur at 15 dB: docs/real_images.md). */
+ *  profile puts the edge on the dark side (for σ_e a third of the blur, by 0.3 blur σ). The
+ *  edge lies where the PSF mixes the two powers half and half, Φ_b = 1/2: not where the grey
+ *  levels are half-way (biased towards the dark side by the log, 1 σ of the blur at 15 dB:
+ *  docs/real_images.md). */
 #include <vector>
 
 #include <Eigen/Cholesky>
