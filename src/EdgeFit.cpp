@@ -73,7 +73,15 @@ bool EdgeFit::rankBands(const cv::Mat1f& P, const cv::Mat1b& scan, const Fourier
   for (const float x : data.dark) p += midRank(data.bright, x);
   p /= double(data.dark.size());
   data.mu_ratio = p / (1 - p);
-  return data.mu_ratio < kMaxMuRatio;
+  if (data.mu_ratio >= kMaxMuRatio) return false;
+  const double ratio = data.mu_ratio, side = data.bright_side;
+  const Eigen::ArrayXd Phi_b = side > 0 ? Eigen::ArrayXd(Phi_) : Eigen::ArrayXd(1 - Phi_.array());
+  const Eigen::ArrayXd s = ratio + (1 - ratio) * Phi_b;
+  data.mu = s / (1 + s);
+  data.dmu = -side * (1 - ratio) * dPhi_.array() / ((1 + s) * (1 + s));
+  const Eigen::ArrayXd var = 1 - 2 / (1 + s) + 1 / (1 + 2 * s) - data.mu.array().square();
+  data.weight = 1 / (var + kRankVarianceFloor);
+  return true;
 }
 
 void EdgeFit::linearise(const cv::Mat1f& P, const cv::Mat1b& scan, const Eigen::VectorXd& c_in,
@@ -97,12 +105,9 @@ void EdgeFit::linearise(const cv::Mat1f& P, const cv::Mat1b& scan, const Eigen::
     for (int k = 0; k < K; ++k) {
       if (!all_inside && !inside(t_(k))) continue;
       const double u = u0 + t_(k) * cu, v = v0 + t_(k) * su;
-      if (parameters_.profile == EdgeProfile::rank) {  // eq. E_r: E[U] and ∂E[U]/∂δ at δ = 0
-        const double rho = data.mu_ratio, side = data.bright_side;
-        const double s = rho + (1 - rho) * (side > 0 ? Phi_(k) : 1 - Phi_(k));
-        const double mu = s / (1 + s), dmu = -side * (1 - rho) * dPhi_(k) / ((1 + s) * (1 + s));
-        const double var = 1 - 2 / (1 + s) + 1 / (1 + 2 * s) - mu * mu, w = 1 / (var + kRankVarianceFloor);
-        num += w * (midRank(data.bright, nearestPixel(P, u, v)) - mu) * dmu;
+      if (parameters_.profile == EdgeProfile::rank) {  // eq. E_r, the profile of rankBands
+        const double w = data.weight(k), dmu = data.dmu(k);
+        num += w * (midRank(data.bright, nearestPixel(P, u, v)) - data.mu(k)) * dmu;
         den += w * dmu * dmu;
         continue;
       }

@@ -144,8 +144,10 @@ bool PlaneSearch::reverse() {
   return true;
 }
 
+double PlaneSearch::normD(const Screw& xi) const { return D_.cwiseProduct(xi).norm(); }
+
 double PlaneSearch::distance(const vpHomogeneousMatrix& a, const vpHomogeneousMatrix& b) const {
-  return D_.cwiseProduct(toScrew(vpExponentialMap::inverse(a.inverse() * b, 1.0))).norm();
+  return normD(toScrew(vpExponentialMap::inverse(a.inverse() * b, 1.0)));
 }
 
 std::size_t PlaneSearch::nearestSwept(const vpHomogeneousMatrix& twin) const {
@@ -164,7 +166,7 @@ std::size_t PlaneSearch::nearestSwept(const vpHomogeneousMatrix& twin) const {
 Screw PlaneSearch::retrace(const SearchFrame& frame) {
   waypoint_ = std::max(waypoint_, retrace_to_ + kRetraceStride) - kRetraceStride;
   const Screw xi = toScrew(vpExponentialMap::inverse(frame.wMp.inverse() * path_[waypoint_], 1.0));
-  if (waypoint_ == retrace_to_ && D_.cwiseProduct(xi).norm() < kHopTolerance * config_.tolerance_m) {
+  if (waypoint_ == retrace_to_ && normD(xi) < kHopTolerance * config_.tolerance_m) {
     phase_ = SearchPhase::hop;
     return hop(frame);
   }
@@ -189,7 +191,7 @@ Screw PlaneSearch::hop(const SearchFrame& frame) {  // (S3)
   }
   path_.push_back(frame.wMp);
   const Screw xi = toScrew(vpExponentialMap::inverse(frame.wMp.inverse() * twin, 1.0));
-  if (D_.cwiseProduct(xi).norm() < kHopTolerance * config_.tolerance_m) {
+  if (normD(xi) < kHopTolerance * config_.tolerance_m) {
     phase_ = SearchPhase::approach;
     return Screw::Zero();
   }

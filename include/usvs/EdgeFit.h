@@ -52,6 +52,7 @@ struct EdgeFitData {
   std::vector<float> bright, dark;  ///< rank: the bands' samples of P, the bright one sorted
   double mu_ratio = 0;              ///< rank: ρ = μ_d / μ_b of eq. E_r
   int bright_side = 1;              ///< rank: +1 when the bright band is outside the curve, −1 inside
+  Eigen::VectorXd mu, dmu, weight;  ///< rank: E[U](t_k), ∂E[U]/∂δ and w_k of eq. E_r, one per t_k
   Eigen::VectorXd num, den;         ///< per ray: Σ_k w r ∂μ/∂δ, Σ_k w (∂μ/∂δ)², 4N
   Eigen::VectorXd sums;             ///< the 4h+1 trigonometric sums Σ_m den_m φ_j(ψ_m), j ≤ 2h
   Eigen::MatrixXd normal;           ///< A = Σ_m den_m φ(ψ_m) φ(ψ_m)ᵀ + ridge, (2h+1)²
@@ -74,8 +75,9 @@ class EdgeFit {
            FourierCurve& curve);
 
  private:
-  /** The bands of eq. E_r about \p curve into data (bright, dark, mu_ratio, bright_side); false
-   *  when a band holds too few samples or the two do not differ (ρ ≥ kMaxMuRatio). */
+  /** The bands of eq. E_r about \p curve into data (bright, dark, mu_ratio, bright_side) and the
+   *  profile they give (mu, dmu, weight at the t_k); false when a band holds too few samples or
+   *  the two do not differ (ρ ≥ kMaxMuRatio). */
   bool rankBands(const cv::Mat1f& P, const cv::Mat1b& scan, const FourierCurve& curve, EdgeFitData& data) const;
   /** The linearised residuals of ray m into data.num(m), data.den(m), from the dense
    *  samples data.rho. */

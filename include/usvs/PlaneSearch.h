@@ -145,6 +145,8 @@ class PlaneSearch {
   Screw hop(const SearchFrame& frame);
   /** k* of the hop to \p twin: the index of the sweep's pose (path_ up to hop_start_) nearest it. */
   std::size_t nearestSwept(const vpHomogeneousMatrix& twin) const;
+  /** ‖D ξ‖ [m]: the D-norm of the screw \p xi (ℓ-scaled rotations, as σ). */
+  double normD(const Screw& xi) const;
   /** ‖D log(aM_b)‖ [m]: the D-norm of the screw from \p a to \p b (dt = 1). */
   double distance(const vpHomogeneousMatrix& a, const vpHomogeneousMatrix& b) const;
 
