@@ -22,8 +22,14 @@ if(BUILD_SHARED_LIBS)
   set(CMAKE_INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
 endif()
 
-find_package(VISP 3.5 REQUIRED COMPONENTS visp_core visp_vs visp_visual_features visp_robot)
-find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs videoio)
+# Not visp_robot, OpenCV's imgcodecs or videoio: with their dependencies they load 270 shared
+# libraries into every process, 0.25 s of each start (docs/development.md). The free-flying probe
+# is integrated in SimulatedProbe.cpp, PNG files go through libspng, the video through libjpeg-turbo.
+find_package(VISP 3.5 REQUIRED COMPONENTS visp_core visp_vs visp_visual_features)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(SPNG REQUIRED IMPORTED_TARGET spng)
+pkg_check_modules(TURBOJPEG REQUIRED IMPORTED_TARGET libturbojpeg)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
 find_package(CLI11 REQUIRED)
@@ -54,11 +60,11 @@ target_compile_features(usvs_lib PUBLIC cxx_std_17)
 target_include_directories(usvs_lib PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
                                            $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 # What the headers of include/usvs/ include.
-target_link_libraries(usvs_lib PUBLIC visp_core visp_vs visp_visual_features opencv_core opencv_videoio Eigen3::Eigen
+target_link_libraries(usvs_lib PUBLIC visp_core visp_vs visp_visual_features opencv_core Eigen3::Eigen
                                       nlohmann_json::nlohmann_json)
 # What only src/ uses.
-target_link_libraries(usvs_lib PRIVATE visp_robot opencv_imgproc opencv_imgcodecs yaml-cpp ZLIB::ZLIB Threads::Threads
-                                       gdcmMSFF ${ITK_LIBRARIES} ${USVS_OPENIGTLINK_LIBRARY})
+target_link_libraries(usvs_lib PRIVATE opencv_imgproc PkgConfig::SPNG PkgConfig::TURBOJPEG yaml-cpp ZLIB::ZLIB
+                                       Threads::Threads gdcmMSFF ${ITK_LIBRARIES} ${USVS_OPENIGTLINK_LIBRARY})
 target_include_directories(usvs_lib SYSTEM PRIVATE ${ITK_INCLUDE_DIRS} ${OpenIGTLink_INCLUDE_DIRS})
 target_compile_options(usvs_lib PRIVATE -Wall -Wextra -Wpedantic)
 # Precompiled headers: most of the 150 000 lines each translation unit reads are ViSP, Eigen,
@@ -89,7 +95,7 @@ target_compile_definitions(usvs_lib PRIVATE USVS_SOURCE_DIR="${CMAKE_CURRENT_SOU
 # Thin command-line program: parse, wire, run.
 file(GLOB USVS_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/apps/*.cpp)
 add_executable(usvs ${USVS_APP_SOURCES})
-target_link_libraries(usvs PRIVATE usvs::usvs CLI11::CLI11 opencv_imgproc opencv_imgcodecs)
+target_link_libraries(usvs PRIVATE usvs::usvs CLI11::CLI11 opencv_imgproc)
 target_compile_options(usvs PRIVATE -Wall -Wextra -Wpedantic)
 target_compile_definitions(usvs PRIVATE USVS_VERSION="${PROJECT_VERSION}")
 target_precompile_headers(usvs PRIVATE ${USVS_PRECOMPILED_HEADERS} <CLI/CLI.hpp>)

@@ -14,6 +14,8 @@
   <depend>nlohmann-json-dev</depend>
   <depend>libgdcm-dev</depend>
   <build_depend>yaml-cpp</build_depend>
+  <build_depend>libspng-dev</build_depend>
+  <build_depend>libturbojpeg0-dev</build_depend>
   <build_depend>zlib</build_depend>
   <build_depend>libcli11-dev</build_depend>
   <exec_depend>python3-matplotlib</exec_depend>

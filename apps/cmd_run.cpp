@@ -116,6 +116,7 @@ int runOverIgtl(const Config& config, const fs::path& dir, const std::string& ig
     } else {
       RunVideo recorder(video, config.servo.rate_hz, config.image, taught.measurement.contour_px, log);
       result = servo(controller, scanner, robot, &recorder, nullptr, timer);
+      recorder.close();
     }
   }
   return writeOutputs(config, dir, taught, result, timer, no_plots);
@@ -181,6 +182,7 @@ void addRunCommand(CLI::App& app, Action& action) {
         } else {
           RunVideo recorder(*video, config.servo.rate_hz, config.image, taught.measurement.contour_px, log);
           result = loop.run(&recorder);
+          recorder.close();
         }
       }
       return writeOutputs(config, dir, taught, result, loop.timer(), *no_plots);

@@ -9,13 +9,13 @@
 #include <vector>
 
 #include <nlohmann/json.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "commands.h"
 #include "usvs/BModeImage.h"
 #include "usvs/ContourInitialisation.h"
 #include "usvs/Error.h"
+#include "usvs/PngFile.h"
 #include "usvs/PolarContour.h"
 #include "usvs/Preprocessing.h"
 #include "usvs/RunLog.h"
@@ -188,11 +188,11 @@ void addSegmentCommand(CLI::App& app, Action& action) {
         csv << "u,v\n";
         for (const Eigen::Vector2d& p : contour.pointsPx()) csv << p.x() << "," << p.y() << "\n";
       }
-      if (!cv::imwrite((dir / "overlay.png").string(), overlay(image, circle, contour, report.ok())))
+      if (!writePngImage((dir / "overlay.png").string(), overlay(image, circle, contour, report.ok())))
         throw InputError("--out " + *out, "a writable folder");
       if (*write_image) {
         const cv::Mat1b scan = image.scan.empty() ? cv::Mat1b(grey.size(), uchar(255)) : image.scan;
-        if (!cv::imwrite((dir / "image.png").string(), grey) || !cv::imwrite((dir / "scan.png").string(), scan))
+        if (!writePngImage((dir / "image.png").string(), grey) || !writePngImage((dir / "scan.png").string(), scan))
           throw InputError("--out " + *out, "a writable folder");
       }
       if (!report.ok()) {

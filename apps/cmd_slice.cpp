@@ -3,19 +3,17 @@
 #include <iostream>
 #include <memory>
 
-#include <opencv2/imgcodecs.hpp>
-
 #include "commands.h"
 #include "usvs/Error.h"
 #include "usvs/GroundTruth.h"
+#include "usvs/PngFile.h"
 #include "usvs/Simulator.h"
 
 namespace usvs::app {
 
 namespace {
 
-/** Refuses, before any work, an output path that cv::imwrite cannot write as a PNG (it
- *  throws on an unknown extension) or whose folder does not exist. */
+/** Refuses, before any work, an output path that is not a .png file in an existing folder. */
 void requirePngPath(const std::string& path, const std::string& option) {
   const std::filesystem::path p = std::filesystem::absolute(path);
   if (p.extension() != ".png" || !std::filesystem::is_directory(p.parent_path()))
@@ -54,12 +52,12 @@ void addSliceCommand(CLI::App& app, Action& action) {
         simulator.slicer().slice(wPp.matrix(), image);
       else
         simulator.slicer().acquire(wPp.matrix(), image);
-      if (!cv::imwrite(*out, image.pixels)) throw InputError("--out " + *out, "a writable .png path");
+      if (!writePngImage(*out, image.pixels)) throw InputError("--out " + *out, "a writable .png path");
       if (!truth->empty()) {
         if (!simulator.object()) throw InputError("--truth " + *truth, "a synthetic volume (volume.source synthetic)");
         cv::Mat1b mask;
         trueSection(*simulator.object(), wPp.matrix(), config.image).coverage.pixels.convertTo(mask, CV_8U, 255.0);
-        if (!cv::imwrite(*truth, mask)) throw InputError("--truth " + *truth, "a writable .png path");
+        if (!writePngImage(*truth, mask)) throw InputError("--truth " + *truth, "a writable .png path");
       }
       return 0;
     };

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 
+import av
 import numpy as np
 import pytest
 import yaml
@@ -93,11 +94,22 @@ def test_object_out_of_the_image_is_lost_with_zero_velocity(usvs, tmp_path):
 
 
 def test_video_of_the_run(usvs, tmp_path):
+    """FFmpeg (PyAV) reads the video: one Motion-JPEG frame per iteration, of the B-scan's size,
+    at the loop's rate, the contours drawn in colour on the grey B-scan."""
     video = tmp_path / "run.avi"
     r = usvs("run", CONFIGS["ellipsoid_exact"], "--out", tmp_path / "out", "--no-plots", "--video", video)
     assert r.returncode == 0, r.stderr
-    data = video.read_bytes()
-    assert data[:4] == b"RIFF" and data[8:12] == b"AVI " and len(data) > 100_000
+    config = yaml.safe_load((tmp_path / "out" / "config.yaml").read_text())
+    with av.open(str(video)) as container:
+        stream = container.streams.video[0]
+        frames = [f.to_ndarray(format="rgb24") for f in container.decode(stream)]
+        assert stream.codec_context.name == "mjpeg"
+        assert stream.average_rate is not None
+        assert float(stream.average_rate) == pytest.approx(config["servo"]["rate_hz"])
+    assert len(frames) == read_summary(tmp_path / "out" / "summary.json")["iterations"]
+    assert frames[0].shape == (config["image"]["height_px"], config["image"]["width_px"], 3)
+    red, green = frames[0][..., 0].astype(int), frames[0][..., 1].astype(int)
+    assert np.count_nonzero(red - green > 100) > 50 and np.count_nonzero(green - red > 100) > 50
 
 
 def test_video_in_a_missing_folder_is_bad_input(usvs, tmp_path):

@@ -10,7 +10,7 @@ cd "$(dirname "$0")/.."
 # libgdcm-tools: GDCM's CMake package checks that its programs are installed.
 DEBIAN_PACKAGES=(build-essential cmake pkg-config libvisp-dev libopencv-dev libeigen3-dev libyaml-cpp-dev
   libgtest-dev libcli11-dev nlohmann-json3-dev zlib1g-dev libgdcm-dev libgdcm-tools libinsighttoolkit5-dev
-  libopenigtlink-dev python3-venv python3-dev)
+  libopenigtlink-dev libspng-dev libturbojpeg0-dev python3-venv python3-dev)
 
 missing=()
 for p in "${DEBIAN_PACKAGES[@]}"; do

@@ -17,11 +17,10 @@
 #include <gdcmReader.h>
 #include <gdcmSequenceOfItems.h>
 #include <gdcmTrace.h>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "usvs/Error.h"
-#include "usvs/VolumeIO.h"
+#include "usvs/PngFile.h"
 
 namespace usvs {
 
@@ -95,8 +94,7 @@ struct GreyFrame {
 };
 
 GreyFrame readPng(const std::string& path) {
-  const cv::Mat image = cv::imdecode(readPngFile(path), cv::IMREAD_UNCHANGED);
-  if (image.empty()) throw InputError(path, "a readable PNG image", "cannot decode it");
+  const cv::Mat image = readPngImage(path);
   cv::Mat eight = image;
   if (image.depth() == CV_16U)
     image.convertTo(eight, CV_8U, 255.0 / 65535.0);  // round(v·255 / (2^16 − 1))

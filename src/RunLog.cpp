@@ -4,10 +4,10 @@
 #include <limits>
 #include <stdexcept>
 
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "usvs/Error.h"
+#include "usvs/PngFile.h"
 
 namespace usvs {
 namespace {
@@ -77,11 +77,7 @@ void CsvRunLog::onIteration(const IterationRecord& r) {
 
 RunVideo::RunVideo(const std::string& path, double rate_hz, const ImageGeometry& image,
                    std::vector<Eigen::Vector2d> desired_px, ServoObserver& next)
-    : writer_(path, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), rate_hz, cv::Size(image.width, image.height)),
-      desired_px_(std::move(desired_px)),
-      next_(next) {
-  if (!writer_.isOpened()) throw InputError("--video " + path, "a writable .avi path");
-}
+    : writer_(path, rate_hz, cv::Size(image.width, image.height)), desired_px_(std::move(desired_px)), next_(next) {}
 
 void RunVideo::onIteration(const IterationRecord& r) {
   next_.onIteration(r);
@@ -126,11 +122,13 @@ nlohmann::json runSummary(const Config& config, const Teaching& teaching, const 
 void writeBScanFigures(const std::string& dir, const Teaching& teaching, const RunResult& result) {
   const std::string figures = dir + "/figures/";
   const auto& desired_px = teaching.measurement.contour_px;
-  cv::imwrite(figures + "desired.png", drawContours(teaching.image, desired_px, desired_px));
-  if (!result.initial_image.pixels.empty())
-    cv::imwrite(figures + "initial.png", drawContours(result.initial_image, result.initial_contour_px, desired_px));
-  if (!result.final_image.pixels.empty())
-    cv::imwrite(figures + "final.png", drawContours(result.final_image, result.final_contour_px, desired_px));
+  auto write = [&](const std::string& name, const BScan& b, const std::vector<Eigen::Vector2d>& contour_px) {
+    if (!writePngImage(figures + name, drawContours(b, contour_px, desired_px)))
+      throw InputError(figures + name, "a writable PNG path");
+  };
+  write("desired.png", teaching.image, desired_px);
+  if (!result.initial_image.pixels.empty()) write("initial.png", result.initial_image, result.initial_contour_px);
+  if (!result.final_image.pixels.empty()) write("final.png", result.final_image, result.final_contour_px);
 }
 
 cv::Point drawPoint(const Eigen::Vector2d& p) {

@@ -4,29 +4,18 @@
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
-#include <fstream>
-#include <iterator>
 #include <sstream>
 #include <vector>
 
-#include <zlib.h>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "ImageFile.h"
 #include "usvs/Error.h"
+#include "usvs/PngFile.h"
 
 namespace fs = std::filesystem;
 
 namespace usvs {
-namespace {
-
-std::uint32_t bigEndian32(const unsigned char* p) {
-  return std::uint32_t(p[0]) << 24 | std::uint32_t(p[1]) << 16 | std::uint32_t(p[2]) << 8 | std::uint32_t(p[3]);
-}
-
-}  // namespace
-
 void checkVolumeSize(const VolumeGeometry& g, double max_bytes, const std::string& where, double bytes_per_voxel) {
   const double bytes = double(g.size.x()) * g.size.y() * g.size.z() * bytes_per_voxel;
   if (bytes > max_bytes) {
@@ -86,26 +75,6 @@ void writeVolumeFile(const std::string& path, const Volume& volume) {
   writeGreyImage(path, grid, volume.data());
 }
 
-std::vector<unsigned char> readPngFile(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path, "a readable PNG image", "cannot open it");
-  std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  static const unsigned char signature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1A, '\n'};
-  auto corrupt = [&](const std::string& what) { throw InputError(path, "a readable PNG image", what); };
-  if (bytes.size() < 8 || !std::equal(signature, signature + 8, bytes.begin())) corrupt("no PNG signature");
-  for (std::size_t at = 8;;) {
-    if (bytes.size() - at < 12) corrupt("truncated: the file ends inside a chunk, before IEND");
-    const std::uint32_t length = bigEndian32(&bytes[at]);
-    if (length > bytes.size() - at - 12) corrupt("truncated: a chunk is longer than the rest of the file");
-    const unsigned char* type = &bytes[at + 4];
-    const uLong crc = crc32(crc32(0L, Z_NULL, 0), type, uInt(length + 4));
-    if (crc != bigEndian32(type + 4 + length))
-      corrupt("chunk " + std::string(type, type + 4) + " has a wrong CRC (the file is damaged)");
-    if (std::equal(type, type + 4, "IEND")) return bytes;
-    at += 12 + std::size_t(length);
-  }
-}
-
 Volume readPngStack(const std::string& folder, const Eigen::Vector2d& pixel_m, double spacing_m,
                     const Eigen::Vector3d& origin_m, double max_bytes) {
   std::error_code ec;
@@ -120,8 +89,7 @@ Volume readPngStack(const std::string& folder, const Eigen::Vector2d& pixel_m, d
   if (files.empty()) throw InputError(folder, "a folder of PNG slices", "no .png file in it");
   std::vector<cv::Mat1b> slices;
   for (const auto& f : files) {
-    const cv::Mat image = cv::imdecode(readPngFile(f.string()), cv::IMREAD_UNCHANGED);
-    if (image.empty()) throw InputError(f.string(), "a readable PNG image", "cannot decode it");
+    const cv::Mat image = readPngImage(f.string());
     if (image.depth() != CV_8U) throw InputError(f.string(), "an 8-bit PNG", "another bit depth");
     cv::Mat1b grey;
     if (image.channels() == 1)

@@ -14,7 +14,7 @@ foreach(test_source ${USVS_TEST_SOURCES})
   get_filename_component(test_name ${test_source} NAME_WE)
   add_executable(${test_name} ${test_source})
   add_dependencies(usvs_unit_tests ${test_name})
-  target_link_libraries(${test_name} PRIVATE usvs::usvs opencv_imgproc opencv_imgcodecs GTest::gtest GTest::gtest_main)
+  target_link_libraries(${test_name} PRIVATE usvs::usvs opencv_imgproc GTest::gtest GTest::gtest_main)
   target_compile_definitions(${test_name} PRIVATE USVS_TEST_VOLUMES="${USVS_TEST_VOLUMES}"
                                                   USVS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   if(NOT DEFINED usvs_pch_owner)
@@ -26,3 +26,6 @@ foreach(test_source ${USVS_TEST_SOURCES})
   gtest_discover_tests(${test_name} DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT
                                                                     "USVS_TEST_DATA=${CMAKE_CURRENT_BINARY_DIR}")
 endforeach()
+# The independent decoder and encoder of the PNG and video tests.
+target_link_libraries(test_mjpeg_avi PRIVATE PkgConfig::TURBOJPEG)
+target_link_libraries(test_png_file PRIVATE ZLIB::ZLIB)

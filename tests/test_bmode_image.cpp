@@ -6,12 +6,12 @@
 #include <filesystem>
 #include <fstream>
 
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "scratch.h"
 #include "usvs/BModeImage.h"
 #include "usvs/Error.h"
+#include "usvs/PngFile.h"
 
 using namespace usvs;
 namespace fs = std::filesystem;
@@ -100,7 +100,7 @@ TEST(BModeImage, ColourPngIsReadAsItsLumaWithColourOverlaysOutOfTheScan) {
     }
   bgr(cv::Rect(20, 30, 8, 6)).setTo(cv::Vec3b(0, 0, 220));  // red Doppler colour
   const std::string path = (dir / "b.png").string();
-  ASSERT_TRUE(cv::imwrite(path, bgr));
+  ASSERT_TRUE(writePngImage(path, bgr));
   const BModeImage image = readBModeImage(path, 0, 0.3e-3);
   cv::Mat1b luma;
   cv::cvtColor(bgr, luma, cv::COLOR_BGR2GRAY);
@@ -123,7 +123,7 @@ TEST(BModeImage, SixteenBitPngIsScaledToEightBits) {
   for (int y = 0; y < wide.rows; ++y)
     for (int x = 0; x < wide.cols; ++x) wide(y, x) = std::uint16_t(257 * ((7 * y + 11 * x) % 256) + (x % 2) * 128);
   const std::string path = (dir / "w.png").string();
-  ASSERT_TRUE(cv::imwrite(path, wide));
+  ASSERT_TRUE(writePngImage(path, wide));
   const BModeImage image = readBModeImage(path, 0, 0.2e-3);
   for (int y = 0; y < wide.rows; ++y)
     for (int x = 0; x < wide.cols; ++x)
@@ -142,7 +142,7 @@ TEST(BModeImage, RefusesFilesThatAreNeitherPngNorDicomAndAFrameAPngHasNot) {
     EXPECT_NE(std::string(e.what()).find("DICM at byte 128"), std::string::npos) << e.what();
   }
   const std::string png = (dir / "b.png").string();
-  ASSERT_TRUE(cv::imwrite(png, cv::Mat1b(32, 32, uchar(90))));
+  ASSERT_TRUE(writePngImage(png, cv::Mat1b(32, 32, uchar(90))));
   try {
     readBModeImage(png, 1, 0.2e-3);
     FAIL() << "accepted --frame 1 of a PNG";
@@ -151,7 +151,7 @@ TEST(BModeImage, RefusesFilesThatAreNeitherPngNorDicomAndAFrameAPngHasNot) {
     EXPECT_NE(std::string(e.what()).find(png), std::string::npos) << e.what();
   }
   const std::string tiny = (dir / "tiny.png").string();
-  ASSERT_TRUE(cv::imwrite(tiny, cv::Mat1b(8, 40, uchar(90))));
+  ASSERT_TRUE(writePngImage(tiny, cv::Mat1b(8, 40, uchar(90))));
   EXPECT_THROW(readBModeImage(tiny, 0, 0.2e-3), InputError);
   EXPECT_THROW(readBModeImage((dir / "missing.dcm").string(), 0, 0.2e-3), InputError);
 }

@@ -7,11 +7,11 @@
 #include <fstream>
 
 #include <Eigen/Geometry>
-#include <opencv2/imgcodecs.hpp>
 
 #include "input_error.h"
 #include "scratch.h"
 #include "usvs/Error.h"
+#include "usvs/PngFile.h"
 #include "usvs/Simulator.h"
 #include "usvs/VolumeIO.h"
 
@@ -154,7 +154,7 @@ TEST(PngStack, RoundTripOfParallelSlices) {
       for (int i = 0; i < g.size.x(); ++i) slice(j, i) = v.at(i, j, k);
     char name[32];
     std::snprintf(name, sizeof name, "scan_%03d.png", k);
-    cv::imwrite((dir / name).string(), slice);
+    writePngImage((dir / name).string(), slice);
   }
   const Volume w = readPngStack(dir.string(), {g.spacing_m.x(), g.spacing_m.y()}, g.spacing_m.z(), g.origin_m, kMax);
   expectSame(v, w);
@@ -162,8 +162,8 @@ TEST(PngStack, RoundTripOfParallelSlices) {
 
 TEST(PngStack, RefusesMismatchedSizesNamingTheFile) {
   const fs::path dir = scratch("mismatch");
-  cv::imwrite((dir / "a.png").string(), cv::Mat1b(10, 12, uchar(5)));
-  cv::imwrite((dir / "b.png").string(), cv::Mat1b(11, 12, uchar(5)));
+  writePngImage((dir / "a.png").string(), cv::Mat1b(10, 12, uchar(5)));
+  writePngImage((dir / "b.png").string(), cv::Mat1b(11, 12, uchar(5)));
   const std::string e = errorOf([&] { readPngStack(dir.string(), {1e-4, 1e-4}, 1e-4, {0, 0, 0}, kMax); });
   EXPECT_NE(e.find("b.png"), std::string::npos) << e;
   EXPECT_NE(e.find("12×10"), std::string::npos) << e;
@@ -181,12 +181,12 @@ TEST(PngStack, RefusesEmptyFolderAndCorruptPng) {
 TEST(PngStructure, AcceptsAValidPngAndRefusesDamagedOnesBeforeDecoding) {
   const fs::path dir = scratch("damaged");
   const fs::path good = dir / "good.png";
-  cv::imwrite(good.string(), cv::Mat1b(12, 10, uchar(7)));
+  writePngImage(good.string(), cv::Mat1b(12, 10, uchar(7)));
   std::ifstream in(good, std::ios::binary);
   const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   const std::vector<unsigned char> read = readPngFile(good.string());
-  EXPECT_EQ(std::string(read.begin(), read.end()), bytes);  // the whole file, for cv::imdecode
-  const cv::Mat decoded = cv::imdecode(read, cv::IMREAD_UNCHANGED);
+  EXPECT_EQ(std::string(read.begin(), read.end()), bytes);  // the whole file, for decodePng
+  const cv::Mat decoded = decodePng(read, good.string());
   ASSERT_EQ(decoded.size(), cv::Size(10, 12));
   EXPECT_EQ(decoded.at<uchar>(5, 5), 7);
   struct Damage {

@@ -9,8 +9,8 @@
 
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
-#include <opencv2/videoio.hpp>
 
+#include "usvs/MjpegAvi.h"
 #include "usvs/ServoSession.h"
 
 namespace usvs {
@@ -48,9 +48,11 @@ class RunVideo : public ServoObserver {
   RunVideo(const std::string& path, double rate_hz, const ImageGeometry& image, std::vector<Eigen::Vector2d> desired_px,
            ServoObserver& next);
   void onIteration(const IterationRecord& r) override;
+  /** Completes the file (MjpegAviWriter::close). \throws InputError when a frame was lost */
+  void close() { writer_.close(); }
 
  private:
-  cv::VideoWriter writer_;
+  MjpegAviWriter writer_;
   std::vector<Eigen::Vector2d> desired_px_;
   ServoObserver& next_;
 };

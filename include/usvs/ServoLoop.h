@@ -1,7 +1,7 @@
 #pragma once
 /** \file ServoLoop.h
  *  The closed loop of the paper on the simulator: teach by showing at probe.desired (s*), then
- *  servo from probe.initial, the probe a free-flying vpSimulatorCamera (SimulatedProbe) moved at
+ *  servo from probe.initial, the probe free-flying (SimulatedProbe, wMp ← wMp exp(v dt)) moved at
  *  servo.rate_hz, the B-scans sliced from the simulator's volume (SimulatedScanner). The control
  *  is the Controller's, which knows nothing of the simulator; the simulator's ground truth goes
  *  to the records (SimulationTruth) and to the result (the Dice of the final section), and with

@@ -1,22 +1,24 @@
 #pragma once
 /** \file SimulatedProbe.h
- *  The simulated robot: a free-flying vpSimulatorCamera holding the probe, which executes
- *  each command servo.latency_frames frames after it was issued, for one period 1/servo.rate_hz,
- *  and stops at once when told to. */
+ *  The simulated robot: a free-flying probe, which executes each command servo.latency_frames
+ *  frames after it was issued, for one period dt = 1/servo.rate_hz, and stops at once when told to:
+ *    wMp ← wMp · exp(v dt),  v the probe-frame velocity screw (vpExponentialMap::direct),
+ *  the integration of ViSP's vpSimulatorCamera in its camera frame. The commands arrive saturated
+ *  (Controller::saturate), so the camera's per-axis saturation has nothing to add, and
+ *  visp_robot, which loads 265 shared libraries (its viewers' Coin, Qt and GStreamer), stays out
+ *  of every usvs process (docs/development.md). */
 #include <deque>
-#include <memory>
+
+#include <visp3/core/vpHomogeneousMatrix.h>
 
 #include "usvs/Config.h"
 #include "usvs/ProbeHolder.h"
-
-class vpSimulatorCamera;
 
 namespace usvs {
 
 class SimulatedProbe : public ProbeHolder {
  public:
   SimulatedProbe(const ServoConfig& servo, const Pose& initial);
-  ~SimulatedProbe() override;
   /** Issues \p v; moves by the command issued latency_frames ago, for one sampling period. */
   void command(int iteration, const Screw& v, const vpHomogeneousMatrix& wMp) override;
   /** Zero velocity now, and drops the commands still in flight. */
@@ -27,7 +29,8 @@ class SimulatedProbe : public ProbeHolder {
 
  private:
   void move(const Screw& v);
-  std::unique_ptr<vpSimulatorCamera> robot_;  // visp_robot stays private to the library
+  double dt_;  ///< the sampling period 1/servo.rate_hz [s]
+  vpHomogeneousMatrix wMp_;
   std::deque<Screw> pending_;
 };
 

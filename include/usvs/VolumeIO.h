@@ -41,13 +41,6 @@ void requireVolumeFileName(const std::string& path, const std::string& option);
  *  .nrrd, .nhdr + .raw, .nii, .nii.gz), atomically: a reader never sees half a volume. */
 void writeVolumeFile(const std::string& path, const Volume& volume);
 
-/** The bytes of the PNG file \p path, for cv::imdecode, once its structure is checked
- *  (signature, then chunks with their CRC-32, ending with IEND), so that a damaged file is
- *  refused with one message naming it before a decoder (libpng, which prints its own
- *  complaints on stderr) sees it. The file is read once.
- *  \throws InputError naming the file and what is wrong. */
-std::vector<unsigned char> readPngFile(const std::string& path);
-
 /** Reads the PNG files of \p folder, sorted by name, as the slices k = 0, 1, ... of a
  *  volume: column → world x, row → world y, slice → world z; colour images are
  *  converted to grey. \p origin_m is the world point of pixel (0, 0) of the first slice.
