@@ -21,6 +21,12 @@ std::uint32_t bigEndian32(const unsigned char* p) {
   return std::uint32_t(p[0]) << 24 | std::uint32_t(p[1]) << 16 | std::uint32_t(p[2]) << 8 | std::uint32_t(p[3]);
 }
 
+/** zlib's fastest level and one row filter: a B-scan's speckle compresses little whatever the
+ *  effort, and libspng's default (level 6, the best of five filters per row) spent half of a
+ *  `usvs segment --write-image` of a 1152 × 864 frame in encoding. */
+constexpr int kCompressionLevel = 1;
+constexpr int kFilters = SPNG_FILTER_CHOICE_UP;
+
 using Context = std::unique_ptr<spng_ctx, decltype(&spng_ctx_free)>;
 
 /** libspng's output format for a PNG of colour type \p colour and \p depth bits, and the
@@ -115,6 +121,8 @@ bool writePngImage(const std::string& path, const cv::Mat& image) {
   if (!file) return false;
   const std::size_t size = samples.total() * samples.elemSize();
   const bool encoded = spng_set_png_file(ctx.get(), file) == 0 && spng_set_ihdr(ctx.get(), &ihdr) == 0 &&
+                       spng_set_option(ctx.get(), SPNG_IMG_COMPRESSION_LEVEL, kCompressionLevel) == 0 &&
+                       spng_set_option(ctx.get(), SPNG_FILTER_CHOICE, kFilters) == 0 &&
                        spng_encode_image(ctx.get(), samples.data, size, SPNG_FMT_PNG, SPNG_ENCODE_FINALIZE) == 0;
   ctx.reset();  // flushes before the file is closed
   return std::fclose(file) == 0 && encoded;
