@@ -20,19 +20,33 @@ constexpr double kMaxMuRatio = 0.9;
 /** Rank: the floor of Var[U | s] in the weights of eq. E_r. */
 constexpr double kRankVarianceFloor = 0.01;
 
-/** P at the pixel nearest to (u, v), which must lie on the image. */
-float nearestPixel(const cv::Mat1f& P, double u, double v) { return P(int(std::lround(v)), int(std::lround(u))); }
-
-/** The mid-rank of \p x among \p sorted [0, 1]: the fraction below it, ties counted half. */
-double midRank(const std::vector<float>& sorted, float x) {
-  const auto lo = std::lower_bound(sorted.begin(), sorted.end(), x);
-  const auto hi = std::upper_bound(lo, sorted.end(), x);
-  return 0.5 * double((lo - sorted.begin()) + (hi - sorted.begin())) / double(sorted.size());
-}
+/** The pixel of P nearest to (u, v), which must lie on the image (u, v ≥ 0). */
+const float* nearestPixel(const cv::Mat1f& P, double u, double v) { return &P(int(v + 0.5), int(u + 0.5)); }
 
 double mean(const std::vector<float>& v) { return std::accumulate(v.begin(), v.end(), 0.0) / double(v.size()); }
 
 }  // namespace
+
+void MidRankTable::build(const std::vector<float>& sorted) {
+  values.clear();
+  mid.clear();
+  below.clear();
+  const double n = double(sorted.size());
+  for (std::size_t lo = 0; lo < sorted.size();) {
+    const std::size_t hi =
+        std::size_t(std::upper_bound(sorted.begin() + lo, sorted.end(), sorted[lo]) - sorted.begin());
+    values.push_back(sorted[lo]);
+    mid.push_back(0.5 * double(lo + hi) / n);
+    below.push_back(double(lo) / n);
+    lo = hi;
+  }
+  below.push_back(1.0);
+}
+
+double MidRankTable::operator()(float x) const {
+  const std::size_t i = std::size_t(std::lower_bound(values.begin(), values.end(), x) - values.begin());
+  return i < values.size() && values[i] == x ? mid[i] : below[i];
+}
 
 EdgeFit::EdgeFit(const EdgeFitParameters& parameters, int harmonics, int samples)
     : parameters_(parameters), h_(harmonics) {
@@ -62,15 +76,16 @@ bool EdgeFit::rankBands(const cv::Mat1f& P, const cv::Mat1b& scan, const Fourier
       for (const int side : {-1, 1}) {
         const double r = data.rho(m) + side * t, u = centre.x() + r * cu, v = centre.y() + r * su;
         if (r <= 0 || u < 0 || v < 0 || u > W || v > H || !inScan(scan, u, v)) continue;
-        (side > 0 ? outside : inside).push_back(nearestPixel(P, u, v));
+        (side > 0 ? outside : inside).push_back(*nearestPixel(P, u, v));
       }
   }
   if (inside.size() < kMinBandSamples || outside.size() < kMinBandSamples) return false;
   data.bright_side = mean(outside) > mean(inside) ? 1 : -1;
   if (data.bright_side < 0) std::swap(data.bright, data.dark);
   std::sort(data.bright.begin(), data.bright.end());
+  data.rank.build(data.bright);
   double p = 0;
-  for (const float x : data.dark) p += midRank(data.bright, x);
+  for (const float x : data.dark) p += data.rank(x);
   p /= double(data.dark.size());
   data.mu_ratio = p / (1 - p);
   if (data.mu_ratio >= kMaxMuRatio) return false;
@@ -101,13 +116,17 @@ void EdgeFit::linearise(const cv::Mat1f& P, const cv::Mat1b& scan, const Eigen::
       return r + t > 0 && u >= 0 && v >= 0 && u < W && v < H && inScan(scan, u, v);
     };
     const bool all_inside = scan.empty() && inside(t_(0)) && inside(t_(K - 1));
-    double num = 0, den = 0;
+    double num = 0, den = 0, U = 0;
+    const float* last = nullptr;  // rank: the pixel U was read at (steps under a pixel meet it again)
     for (int k = 0; k < K; ++k) {
       if (!all_inside && !inside(t_(k))) continue;
       const double u = u0 + t_(k) * cu, v = v0 + t_(k) * su;
       if (parameters_.profile == EdgeProfile::rank) {  // eq. E_r, the profile of rankBands
+        const float* pixel = nearestPixel(P, u, v);
+        if (pixel != last) U = data.rank(*pixel);
+        last = pixel;
         const double w = data.weight(k), dmu = data.dmu(k);
-        num += w * (midRank(data.bright, nearestPixel(P, u, v)) - data.mu(k)) * dmu;
+        num += w * (U - data.mu(k)) * dmu;
         den += w * dmu * dmu;
         continue;
       }

@@ -46,10 +46,23 @@
 
 namespace usvs {
 
+/** F_b of eq. E_r: the mid-rank of a value among a sorted sample (the fraction below it, ties
+ *  counted half), read from the sample's distinct values, so that a lookup searches those (at
+ *  most 256 for an 8-bit image) rather than every sample. */
+struct MidRankTable {
+  std::vector<float> values;  ///< the distinct values, increasing
+  std::vector<double> mid;    ///< the mid-rank of values[i]
+  std::vector<double> below;  ///< the fraction below values[i]; below.back() = 1 (above them all)
+  /** From \p sorted, increasing and not empty. */
+  void build(const std::vector<float>& sorted);
+  double operator()(float x) const;
+};
+
 /** The edge fit's work buffers, one Gauss–Newton step (4N rays, 2h + 1 coefficients). */
 struct EdgeFitData {
   Eigen::VectorXd rho;              ///< ρ(ψ_m) [px], 4N
   std::vector<float> bright, dark;  ///< rank: the bands' samples of P, the bright one sorted
+  MidRankTable rank;                ///< rank: F_b, the mid-ranks among the bright band
   double mu_ratio = 0;              ///< rank: ρ = μ_d / μ_b of eq. E_r
   int bright_side = 1;              ///< rank: +1 when the bright band is outside the curve, −1 inside
   Eigen::VectorXd mu, dmu, weight;  ///< rank: E[U](t_k), ∂E[U]/∂δ and w_k of eq. E_r, one per t_k
