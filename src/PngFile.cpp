@@ -9,6 +9,7 @@
 #include <fstream>
 #include <iterator>
 #include <memory>
+#include <string>
 
 #include <opencv2/imgproc.hpp>
 
@@ -26,6 +27,9 @@ std::uint32_t bigEndian32(const unsigned char* p) {
  *  `usvs segment --write-image` of a 1152 × 864 frame in encoding. */
 constexpr int kCompressionLevel = 1;
 constexpr int kFilters = SPNG_FILTER_CHOICE_UP;
+
+/** The largest image decoded [bytes]: a header may announce any size up to 2^31 − 1 pixels a side. */
+constexpr std::size_t kMaxDecodedBytes = std::size_t(1) << 30;
 
 using Context = std::unique_ptr<spng_ctx, decltype(&spng_ctx_free)>;
 
@@ -91,11 +95,13 @@ cv::Mat decodePng(const std::vector<unsigned char>& bytes, const std::string& pa
   if (int e = spng_set_png_buffer(ctx.get(), bytes.data(), bytes.size())) fail(e);
   if (int e = spng_get_ihdr(ctx.get(), &ihdr)) fail(e);
   const Layout layout = layoutOf(ihdr);
+  std::size_t size = 0;
+  if (int e = spng_decoded_image_size(ctx.get(), layout.format, &size)) fail(e);
+  if (size > kMaxDecodedBytes)
+    throw InputError(path, "a PNG image of at most 1 GiB decoded",
+                     std::to_string(ihdr.width) + "×" + std::to_string(ihdr.height) + " pixels");
   cv::Mat decoded(int(ihdr.height), int(ihdr.width), layout.type);
-  const std::size_t size = decoded.total() * decoded.elemSize();
-  std::size_t expected = 0;
-  if (int e = spng_decoded_image_size(ctx.get(), layout.format, &expected)) fail(e);
-  if (expected != size) fail(SPNG_EINTERNAL);
+  if (decoded.total() * decoded.elemSize() != size) fail(SPNG_EINTERNAL);
   if (int e = spng_decode_image(ctx.get(), decoded.data, size, layout.format, 0)) fail(e);
   return toOpenCvOrder(decoded);
 }
