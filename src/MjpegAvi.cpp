@@ -10,8 +10,9 @@
 namespace usvs {
 namespace {
 
-/** AVI 1.0's size limit that players honour [bytes]. */
-constexpr std::uint64_t kMaxFileBytes = std::uint64_t(1) << 30;
+/** The largest file [bytes]: RIFF's sizes are 32-bit, and readers that take them signed stop at
+ *  2^31 − 1. */
+constexpr std::uint64_t kMaxFileBytes = (std::uint64_t(1) << 31) - 1;
 /** Offsets in the file of the fields close() fills in (the layout of MjpegAviWriter's header). */
 constexpr std::streamoff kRiffSize = 4, kTotalFrames = 48, kAvihBuffer = 60, kStreamLength = 140, kStrhBuffer = 144,
                          kMoviSize = 216, kMoviFourcc = 220;
@@ -103,7 +104,7 @@ void MjpegAviWriter::write(const cv::Mat3b& bgr) {
   const std::uint64_t at = std::uint64_t(out_.tellp());
   const std::uint32_t padded = std::uint32_t(bytes + (bytes & 1));
   if (at + 8 + padded + 16 * (index_.size() + 1) + 8 > kMaxFileBytes) {
-    failure_ = "the AVI 1.0 limit of 1 GiB reached";
+    failure_ = "the AVI limit of 2 GiB reached";
     tjFree(jpeg);
     return;
   }

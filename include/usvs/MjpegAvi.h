@@ -3,8 +3,8 @@
  *  Motion-JPEG in an AVI 1.0 file (RIFF 'AVI ': the hdrl list with one video stream, the movi
  *  list of '00dc' frames, the idx1 index), each frame a baseline JPEG from libjpeg-turbo.
  *  Not OpenCV's videoio: it loads 243 shared libraries (GStreamer, FFmpeg) into every process
- *  (docs/development.md). The sizes of RIFF are 32-bit: a file stops taking frames at 1 GiB,
- *  the AVI 1.0 limit that players honour. */
+ *  (docs/development.md). The sizes of RIFF are 32-bit: a file stops taking frames at 2 GiB
+ *  (no OpenDML extension), and close() reports the frames it lost. */
 #include <cstdint>
 #include <fstream>
 #include <string>
@@ -25,7 +25,7 @@ class MjpegAviWriter {
   ~MjpegAviWriter();
 
   /** Appends the CV_8UC3 BGR frame \p bgr of the writer's size. After a failure (encoding,
-   *  writing, the 1 GiB limit) the frames that follow are dropped and close() reports it. */
+   *  writing, the 2 GiB limit) the frames that follow are dropped and close() reports it. */
   void write(const cv::Mat3b& bgr);
   /** The frame count, the stream length and the chunk sizes written into the headers, and
    *  the index appended: the file is complete.
