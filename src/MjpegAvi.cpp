@@ -79,7 +79,6 @@ MjpegAviWriter::MjpegAviWriter(const std::string& path, double rate_hz, cv::Size
     if (compressor_) tjDestroy(compressor_);
     throw InputError("--video " + path, "a writable .avi path");
   }
-  movi_at_ = std::uint32_t(kMoviFourcc);
 }
 
 MjpegAviWriter::~MjpegAviWriter() {
@@ -119,7 +118,7 @@ void MjpegAviWriter::write(const cv::Mat3b& bgr) {
     failure_ = "writing failed";
     return;
   }
-  index_.push_back({std::uint32_t(at - movi_at_), std::uint32_t(bytes)});
+  index_.push_back({std::uint32_t(at - kMoviFourcc), std::uint32_t(bytes)});
 }
 
 bool MjpegAviWriter::finish() {

@@ -33,8 +33,8 @@ constexpr std::size_t kMaxDecodedBytes = std::size_t(1) << 30;
 
 using Context = std::unique_ptr<spng_ctx, decltype(&spng_ctx_free)>;
 
-/** libspng's output format for a PNG of colour type \p colour and \p depth bits, and the
- *  OpenCV type it decodes to. */
+/** libspng's output format for a PNG of header \p h (colour type, bit depth), and the OpenCV
+ *  type it decodes to. */
 struct Layout {
   int format;
   int type;
@@ -107,6 +107,15 @@ cv::Mat decodePng(const std::vector<unsigned char>& bytes, const std::string& pa
 }
 
 cv::Mat readPngImage(const std::string& path) { return decodePng(readPngFile(path), path); }
+
+cv::Mat1b readGreyPng(const std::string& path) {
+  const cv::Mat image = readPngImage(path);
+  if (image.depth() != CV_8U) throw InputError(path, "an 8-bit PNG", "another bit depth");
+  if (image.channels() == 1) return image;
+  cv::Mat1b grey;
+  cv::cvtColor(image, grey, image.channels() == 4 ? cv::COLOR_BGRA2GRAY : cv::COLOR_BGR2GRAY);
+  return grey;
+}
 
 bool writePngImage(const std::string& path, const cv::Mat& image) {
   const int type = image.type();

@@ -2,8 +2,6 @@
 
 #include <chrono>
 
-#include <opencv2/imgproc.hpp>
-
 #include "usvs/Error.h"
 #include "usvs/PngFile.h"
 
@@ -14,17 +12,12 @@ BScan readDesiredImage(const Config& config, const ImageGeometry& image, const s
   const std::string& path = config.servo.desired_image;
   const std::string expected = "an 8-bit PNG of " + std::to_string(image.width) + "×" + std::to_string(image.height) +
                                " pixels (" + frames + ")";
-  cv::Mat png;
+  cv::Mat1b grey;
   try {
-    png = readPngImage(path);
+    grey = readGreyPng(path);
   } catch (const InputError& e) {
     throw InputError(config.source_file + ": servo.desired_image", expected, e.what());
   }
-  cv::Mat1b grey;
-  if (png.depth() == CV_8U && png.channels() == 1)
-    grey = png;
-  else if (png.depth() == CV_8U)
-    cv::cvtColor(png, grey, png.channels() == 4 ? cv::COLOR_BGRA2GRAY : cv::COLOR_BGR2GRAY);
   if (grey.rows != image.height || grey.cols != image.width)
     throw InputError(config.source_file + ": servo.desired_image", expected, path);
   return BScan(grey, image);

@@ -7,7 +7,7 @@
 #include <sstream>
 #include <vector>
 
-#include <opencv2/imgproc.hpp>
+#include <opencv2/core.hpp>
 
 #include "ImageFile.h"
 #include "usvs/Error.h"
@@ -89,13 +89,7 @@ Volume readPngStack(const std::string& folder, const Eigen::Vector2d& pixel_m, d
   if (files.empty()) throw InputError(folder, "a folder of PNG slices", "no .png file in it");
   std::vector<cv::Mat1b> slices;
   for (const auto& f : files) {
-    const cv::Mat image = readPngImage(f.string());
-    if (image.depth() != CV_8U) throw InputError(f.string(), "an 8-bit PNG", "another bit depth");
-    cv::Mat1b grey;
-    if (image.channels() == 1)
-      grey = image;
-    else
-      cv::cvtColor(image, grey, image.channels() == 4 ? cv::COLOR_BGRA2GRAY : cv::COLOR_BGR2GRAY);
+    const cv::Mat1b grey = readGreyPng(f.string());
     if (!slices.empty() && grey.size() != slices.front().size()) {
       std::ostringstream os;
       os << grey.cols << "×" << grey.rows << " px";

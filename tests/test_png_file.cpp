@@ -108,12 +108,8 @@ TEST(PngFile, RefusesUndecodableBytesNamingTheFile) {
 }
 
 TEST(PngFile, RefusesAHeaderOfMoreThanAGibibyteBeforeAllocatingIt) {
-  const std::vector<unsigned char> png = pngOf(40000, 8, 2, {{1, 2, 3}});  // IHDR says 40000 × 1 ...
-  std::vector<unsigned char> huge = png;
-  const std::uint32_t rows = 40000;  // ... and now 40000 × 40000 RGB: 4.8 GB
-  for (int i = 0; i < 4; ++i) huge[8 + 8 + 4 + i] = (unsigned char)((rows >> (8 * (3 - i))) & 0xFF);
-  const std::uint32_t crc = std::uint32_t(crc32(0L, &huge[12], 17));
-  for (int i = 0; i < 4; ++i) huge[8 + 8 + 13 + i] = (unsigned char)((crc >> (8 * (3 - i))) & 0xFF);
+  // IHDR says 40000 × 40000 RGB, 4.8 GB; the rows' data is short (the size is refused first).
+  const std::vector<unsigned char> huge = pngOf(40000, 8, 2, std::vector<std::vector<unsigned char>>(40000, {1, 2, 3}));
   try {
     decodePng(huge, "huge.png");
     FAIL() << "decoded a 4.8 GB image";

@@ -45,7 +45,6 @@ class MjpegAviWriter {
   cv::Size size_;
   int quality_;
   std::vector<IndexEntry> index_;
-  std::uint32_t movi_at_ = 0;  ///< file offset of the 'movi' fourcc
   std::string failure_;
   bool closed_ = false;
 };

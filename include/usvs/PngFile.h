@@ -27,6 +27,11 @@ cv::Mat decodePng(const std::vector<unsigned char>& bytes, const std::string& pa
 /** decodePng(readPngFile(path), path). */
 cv::Mat readPngImage(const std::string& path);
 
+/** The 8-bit grey levels of the PNG file \p path: grey as stored, colour (with or without alpha)
+ *  as its luma (cv::COLOR_BGR2GRAY).
+ *  \throws InputError naming \p path when it cannot be read or is not 8-bit. */
+cv::Mat1b readGreyPng(const std::string& path);
+
 /** Writes \p image (CV_8UC1 or CV_16UC1 grey, CV_8UC3 BGR) to \p path as a PNG; false when it
  *  cannot be encoded or written (the caller names the option). */
 bool writePngImage(const std::string& path, const cv::Mat& image);
