@@ -4,6 +4,8 @@
 #include <cmath>
 #include <cstdlib>
 #include <numeric>
+#include <stdexcept>
+#include <utility>
 
 #include "Bilinear.h"
 
@@ -15,37 +17,26 @@ namespace {
 constexpr double kEdgeRidge = 1e-4;
 /** Rank (eq. E_r): with fewer samples in a band, or ρ = μ_d / μ_b above kMaxMuRatio (under
  *  0.5 dB of contrast), there is nothing to fit. */
-constexpr std::size_t kMinBandSamples = 50;
+constexpr int kMinBandSamples = 50;
 constexpr double kMaxMuRatio = 0.9;
 /** Rank: the floor of Var[U | s] in the weights of eq. E_r. */
 constexpr double kRankVarianceFloor = 0.01;
 
-/** The pixel of P nearest to (u, v), which must lie on the image (u, v ≥ 0). */
-const float* nearestPixel(const cv::Mat1f& P, double u, double v) { return &P(int(v + 0.5), int(u + 0.5)); }
-
-double mean(const std::vector<float>& v) { return std::accumulate(v.begin(), v.end(), 0.0) / double(v.size()); }
+/** The pixel of \p image nearest to (u, v), which must lie on the image (u, v ≥ 0). */
+template <typename T>
+const T* nearestPixel(const cv::Mat_<T>& image, double u, double v) {
+  return &image(int(v + 0.5), int(u + 0.5));
+}
 
 }  // namespace
 
-void MidRankTable::build(const std::vector<float>& sorted) {
-  values.clear();
-  mid.clear();
-  below.clear();
-  const double n = double(sorted.size());
-  for (std::size_t lo = 0; lo < sorted.size();) {
-    const std::size_t hi =
-        std::size_t(std::upper_bound(sorted.begin() + lo, sorted.end(), sorted[lo]) - sorted.begin());
-    values.push_back(sorted[lo]);
-    mid.push_back(0.5 * double(lo + hi) / n);
-    below.push_back(double(lo) / n);
-    lo = hi;
+void MidRankTable::build(const std::array<int, 256>& count) {
+  const double n = std::accumulate(count.begin(), count.end(), 0.0);
+  double below = 0;
+  for (int g = 0; g < 256; ++g) {
+    mid[g] = (below + 0.5 * count[g]) / n;
+    below += count[g];
   }
-  below.push_back(1.0);
-}
-
-double MidRankTable::operator()(float x) const {
-  const std::size_t i = std::size_t(std::lower_bound(values.begin(), values.end(), x) - values.begin());
-  return i < values.size() && values[i] == x ? mid[i] : below[i];
 }
 
 EdgeFit::EdgeFit(const EdgeFitParameters& parameters, int harmonics, int samples)
@@ -61,32 +52,44 @@ EdgeFit::EdgeFit(const EdgeFitParameters& parameters, int harmonics, int samples
   for (Eigen::VectorXd* v : {&data_.num, &data_.den}) v->resize(4 * samples);
 }
 
-bool EdgeFit::rankBands(const cv::Mat1f& P, const cv::Mat1b& scan, const FourierCurve& curve, EdgeFitData& data) const {
+bool EdgeFit::rankBands(const IntensityMaps& maps, const FourierCurve& curve, EdgeFitData& data) const {
+  const cv::Mat1b& g = maps.grey;
   data.rho.noalias() = curve.dense() * curve.q();
-  const double W = P.cols - 1.0, H = P.rows - 1.0, gap = parameters_.band_px;
+  const double W = g.cols - 1.0, H = g.rows - 1.0, gap = parameters_.band_px;
   const Eigen::MatrixXd& dense = curve.dense();
   const Eigen::Vector2d& centre = curve.centre();
-  std::vector<float>& inside = data.dark;
-  std::vector<float>& outside = data.bright;
-  inside.clear();
-  outside.clear();
+  std::array<int, 256>& inside = data.dark;
+  std::array<int, 256>& outside = data.bright;
+  inside.fill(0);
+  outside.fill(0);
+  int n_in = 0, n_out = 0;
   for (int m = 0; m < int(dense.rows()); ++m) {
     const double cu = dense(m, 1), su = dense(m, h_ + 1);
     for (double t = gap; t <= 2 * gap; t += parameters_.step_px)
       for (const int side : {-1, 1}) {
         const double r = data.rho(m) + side * t, u = centre.x() + r * cu, v = centre.y() + r * su;
-        if (r <= 0 || u < 0 || v < 0 || u > W || v > H || !inScan(scan, u, v)) continue;
-        (side > 0 ? outside : inside).push_back(*nearestPixel(P, u, v));
+        if (r <= 0 || u < 0 || v < 0 || u > W || v > H || !inScan(maps.scan, u, v)) continue;
+        const uchar level = *nearestPixel(g, u, v);
+        if (side > 0) {
+          ++outside[level], ++n_out;
+        } else {
+          ++inside[level], ++n_in;
+        }
       }
   }
-  if (inside.size() < kMinBandSamples || outside.size() < kMinBandSamples) return false;
-  data.bright_side = mean(outside) > mean(inside) ? 1 : -1;
-  if (data.bright_side < 0) std::swap(data.bright, data.dark);
-  std::sort(data.bright.begin(), data.bright.end());
-  data.rank.build(data.bright);
-  double p = 0;
-  for (const float x : data.dark) p += data.rank(x);
-  p /= double(data.dark.size());
+  if (n_in < kMinBandSamples || n_out < kMinBandSamples) return false;
+  // p_in, the mean mid-rank of the inside among the outside: below 1/2 when the outside is the
+  // brighter band; the outside's among the inside is 1 − p_in (mid-ranks count ties half).
+  data.rank.build(outside);
+  double p_in = 0;
+  for (int level = 0; level < 256; ++level) p_in += inside[level] * data.rank(uchar(level));
+  p_in /= n_in;
+  data.bright_side = p_in < 0.5 ? 1 : -1;
+  if (data.bright_side < 0) {
+    std::swap(data.bright, data.dark);
+    data.rank.build(data.bright);
+  }
+  const double p = std::min(p_in, 1 - p_in);
   data.mu_ratio = p / (1 - p);
   if (data.mu_ratio >= kMaxMuRatio) return false;
   const double ratio = data.mu_ratio, side = data.bright_side;
@@ -99,8 +102,10 @@ bool EdgeFit::rankBands(const cv::Mat1f& P, const cv::Mat1b& scan, const Fourier
   return true;
 }
 
-void EdgeFit::linearise(const cv::Mat1f& P, const cv::Mat1b& scan, const Eigen::VectorXd& c_in,
-                        const Eigen::VectorXd& c_out, const FourierCurve& curve, EdgeFitData& data) const {
+void EdgeFit::linearise(const IntensityMaps& maps, const Eigen::VectorXd& c_in, const Eigen::VectorXd& c_out,
+                        const FourierCurve& curve, EdgeFitData& data) const {
+  const cv::Mat1f& P = maps.linear.pixels;
+  const cv::Mat1b& scan = maps.scan;
   const double W = P.cols - 1.0, H = P.rows - 1.0;
   const Eigen::MatrixXd& dense = curve.dense();
   const Eigen::Vector2d& centre = curve.centre();
@@ -117,12 +122,12 @@ void EdgeFit::linearise(const cv::Mat1f& P, const cv::Mat1b& scan, const Eigen::
     };
     const bool all_inside = scan.empty() && inside(t_(0)) && inside(t_(K - 1));
     double num = 0, den = 0, U = 0;
-    const float* last = nullptr;  // rank: the pixel U was read at (steps under a pixel meet it again)
+    const uchar* last = nullptr;  // rank: the pixel U was read at (steps under a pixel meet it again)
     for (int k = 0; k < K; ++k) {
       if (!all_inside && !inside(t_(k))) continue;
       const double u = u0 + t_(k) * cu, v = v0 + t_(k) * su;
       if (parameters_.profile == EdgeProfile::rank) {  // eq. E_r, the profile of rankBands
-        const float* pixel = nearestPixel(P, u, v);
+        const uchar* pixel = nearestPixel(maps.grey, u, v);
         if (pixel != last) U = data.rank(*pixel);
         last = pixel;
         const double w = data.weight(k), dmu = data.dmu(k);
@@ -163,10 +168,10 @@ void EdgeFit::gramOfWeights(EdgeFitData& data) const {
   }
 }
 
-bool EdgeFit::gaussNewtonStep(const cv::Mat1f& P, const cv::Mat1b& scan, const Eigen::VectorXd& c_in,
-                              const Eigen::VectorXd& c_out, const FourierCurve& curve, EdgeFitData& data) const {
+bool EdgeFit::gaussNewtonStep(const IntensityMaps& maps, const Eigen::VectorXd& c_in, const Eigen::VectorXd& c_out,
+                              const FourierCurve& curve, EdgeFitData& data) const {
   data.rho.noalias() = curve.dense() * curve.q();
-  linearise(P, scan, c_in, c_out, curve, data);
+  linearise(maps, c_in, c_out, curve, data);
   gramOfWeights(data);
   const double trace = data.normal.trace();
   if (!(trace > 0)) return false;  // no contrast, or no ray on the image: nothing to fit
@@ -177,11 +182,13 @@ bool EdgeFit::gaussNewtonStep(const cv::Mat1f& P, const cv::Mat1b& scan, const E
   return data.llt.info() == Eigen::Success && data.dq.allFinite();
 }
 
-void EdgeFit::fit(const cv::Mat1f& P, const cv::Mat1b& scan, const Eigen::VectorXd& c_in, const Eigen::VectorXd& c_out,
+void EdgeFit::fit(const IntensityMaps& maps, const Eigen::VectorXd& c_in, const Eigen::VectorXd& c_out,
                   FourierCurve& curve) {
-  if (parameters_.profile == EdgeProfile::rank && !rankBands(P, scan, curve, data_)) return;
+  if (parameters_.profile == EdgeProfile::rank && maps.grey.size() != maps.linear.pixels.size())
+    throw std::invalid_argument("EdgeFit: the rank profile reads the grey levels, IntensityMaps::grey");
+  if (parameters_.profile == EdgeProfile::rank && !rankBands(maps, curve, data_)) return;
   for (int it = 0; it < parameters_.iterations; ++it) {
-    if (!gaussNewtonStep(P, scan, c_in, c_out, curve, data_)) return;
+    if (!gaussNewtonStep(maps, c_in, c_out, curve, data_)) return;
     // At most 1 px RMS of radial motion per step.
     const double rms = FourierCurve::rmsRadial(data_.dq);
     if (rms > 1.0) data_.dq /= rms;

@@ -320,7 +320,7 @@ void PolarContour::fitEdge(const IntensityMaps& maps) {
   // less than the gap of the bands from the curve.
   sampleRho(work_);
   regionMeans(maps, Means::local, work_);
-  edge_fit_.fit(maps.linear.pixels, maps.scan, work_.cin, work_.cout, curve_);
+  edge_fit_.fit(maps, work_.cin, work_.cout, curve_);
 }
 
 ContourReport PolarContour::converge(const IntensityMaps& maps) {

@@ -58,6 +58,7 @@ const IntensityMaps& Preprocessor::intensity(const BScan& image, const cv::Rect&
   ensureSize(maps_.smoothed.pixels, grid);
   maps_.linear.geometry = maps_.smoothed.geometry = image.geometry;
   maps_.smoothed.step = k;
+  maps_.grey = image.pixels;
   maps_.scan = image.scan;
   maps_.region = region == frame ? cv::Rect() : region;
 

@@ -1,9 +1,11 @@
 /** Tests of the edge fit (EdgeFit.h): the rank profile (eq. E_r) finds the edge of a blurred
  *  disc of exponential speckle whatever monotone grey map the image went through, where the erf
  *  profile on the grey levels (eq. E) lands on the dark side. */
+#include <array>
 #include <cmath>
 #include <iostream>
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
@@ -60,7 +62,10 @@ double fittedRadius(const cv::Mat1f& grey, EdgeProfile profile, double start_off
   cv::circle(out, cv::Point(128, 128), int(kRadius + 4), cv::Scalar(0), cv::FILLED);
   const Eigen::VectorXd c_in = Eigen::VectorXd::Constant(kSamples, cv::mean(grey, in)[0]);
   const Eigen::VectorXd c_out = Eigen::VectorXd::Constant(kSamples, cv::mean(grey, out)[0]);
-  EdgeFit(p, kHarmonics, kSamples).fit(grey, cv::Mat1b(), c_in, c_out, curve);
+  IntensityMaps maps;
+  maps.linear.pixels = grey;
+  grey.convertTo(maps.grey, CV_8U);
+  EdgeFit(p, kHarmonics, kSamples).fit(maps, c_in, c_out, curve);
   return curve.q()(0);
 }
 
@@ -85,6 +90,19 @@ TEST(EdgeFit, TheRankProfileFindsTheEdgeWhateverTheGreyMapWhereTheGreyLevelsLand
       const double dark_side = inside < 1 ? -1 : 1;
       EXPECT_GT(dark_side * erf, 1.0) << name << " from " << start << " px";
     }
+  }
+}
+
+TEST(MidRankTable, GivesTheFractionBelowWithTiesCountedHalf) {
+  const std::vector<int> sample = {3, 7, 7, 7, 200, 200, 255, 0, 3, 3};
+  std::array<int, 256> count{};
+  for (const int g : sample) ++count[g];
+  MidRankTable rank;
+  rank.build(count);
+  for (int g = 0; g < 256; ++g) {
+    double below = 0;
+    for (const int x : sample) below += x < g ? 1.0 : x == g ? 0.5 : 0.0;
+    EXPECT_DOUBLE_EQ(rank(uchar(g)), below / double(sample.size())) << "grey level " << g;
   }
 }
 

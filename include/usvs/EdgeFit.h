@@ -19,9 +19,11 @@
  *
  *  With profile rank (eq. E_r) the fit reads the ranks of the samples, not their grey levels, so
  *  that it does not depend on the grey map the scanner applied (log compression, gamma, any
- *  monotone curve). U(x) = F_b(P(x)) ∈ [0, 1] is the mid-rank of P(x), at the pixel nearest to x,
- *  among the samples of the bright band: the band of band_px on the brighter side of the curve,
- *  band_px away from it (beyond the blurred edge), the dark band likewise on the other side.
+ *  monotone curve). U(x) = F_b(g(x)) ∈ [0, 1] is the mid-rank of the grey level g(x) (whose order
+ *  is P's), at the pixel nearest to x, among the samples of the bright band: the band of band_px
+ *  on the brighter side of the curve, band_px away from it (beyond the blurred edge), the dark
+ *  band likewise on the other side; the bright one is that whose samples rank above the other's
+ *  (mean mid-rank of the other among it below 1/2).
  *  Fully developed speckle has an exponential power whose mean across a blurred edge is
  *  μ(t) = μ_b s(t), s = ρ + (1 − ρ) Φ_b(t), ρ = μ_d / μ_b, Φ_b rising towards the bright side;
  *  as P(E(μ_b) < E(μ_b s)) = s / (1 + s) for two exponentials, and a monotone map keeps ranks,
@@ -35,7 +37,7 @@
  *  edge lies where the PSF mixes the two powers half and half, Φ_b = 1/2: not where the grey
  *  levels are half-way (biased towards the dark side by the log, 1 σ of the blur at 15 dB:
  *  docs/real_images.md). */
-#include <vector>
+#include <array>
 
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
@@ -43,35 +45,34 @@
 
 #include "usvs/Config.h"
 #include "usvs/FourierCurve.h"
+#include "usvs/Preprocessing.h"
 
 namespace usvs {
 
-/** F_b of eq. E_r: the mid-rank of a value among a sorted sample (the fraction below it, ties
- *  counted half), read from the sample's distinct values, so that a lookup searches those (at
- *  most 256 for an 8-bit image) rather than every sample. */
+/** F_b of eq. E_r: the mid-rank of each grey level among the bright band's samples (the
+ *  fraction below it, ties counted half), from the band's histogram. P = LUT(g) increases with
+ *  g (Preprocessing.h), so the ranks of the grey levels are those of P. */
 struct MidRankTable {
-  std::vector<float> values;  ///< the distinct values, increasing
-  std::vector<double> mid;    ///< the mid-rank of values[i]
-  std::vector<double> below;  ///< the fraction below values[i]; below.back() = 1 (above them all)
-  /** From \p sorted, increasing and not empty. */
-  void build(const std::vector<float>& sorted);
-  double operator()(float x) const;
+  std::array<double, 256> mid{};  ///< the mid-rank of grey level g
+  /** From the histogram \p count of the bright band's grey levels, not all zero. */
+  void build(const std::array<int, 256>& count);
+  double operator()(uchar g) const { return mid[g]; }
 };
 
 /** The edge fit's work buffers, one Gauss–Newton step (4N rays, 2h + 1 coefficients). */
 struct EdgeFitData {
-  Eigen::VectorXd rho;              ///< ρ(ψ_m) [px], 4N
-  std::vector<float> bright, dark;  ///< rank: the bands' samples of P, the bright one sorted
-  MidRankTable rank;                ///< rank: F_b, the mid-ranks among the bright band
-  double mu_ratio = 0;              ///< rank: ρ = μ_d / μ_b of eq. E_r
-  int bright_side = 1;              ///< rank: +1 when the bright band is outside the curve, −1 inside
-  Eigen::VectorXd mu, dmu, weight;  ///< rank: E[U](t_k), ∂E[U]/∂δ and w_k of eq. E_r, one per t_k
-  Eigen::VectorXd num, den;         ///< per ray: Σ_k w r ∂μ/∂δ, Σ_k w (∂μ/∂δ)², 4N
-  Eigen::VectorXd sums;             ///< the 4h+1 trigonometric sums Σ_m den_m φ_j(ψ_m), j ≤ 2h
-  Eigen::MatrixXd normal;           ///< A = Σ_m den_m φ(ψ_m) φ(ψ_m)ᵀ + ridge, (2h+1)²
-  Eigen::VectorXd rhs;              ///< Σ_m num_m φ(ψ_m), 2h+1
-  Eigen::VectorXd dq;               ///< the step Δq [px], 2h+1
-  Eigen::LLT<Eigen::MatrixXd> llt;  ///< Cholesky factor of normal
+  Eigen::VectorXd rho;                    ///< ρ(ψ_m) [px], 4N
+  std::array<int, 256> bright{}, dark{};  ///< rank: the histograms of the bands' grey levels
+  MidRankTable rank;                      ///< rank: F_b, the mid-ranks among the bright band
+  double mu_ratio = 0;                    ///< rank: ρ = μ_d / μ_b of eq. E_r
+  int bright_side = 1;                    ///< rank: +1 when the bright band is outside the curve, −1 inside
+  Eigen::VectorXd mu, dmu, weight;        ///< rank: E[U](t_k), ∂E[U]/∂δ and w_k of eq. E_r, one per t_k
+  Eigen::VectorXd num, den;               ///< per ray: Σ_k w r ∂μ/∂δ, Σ_k w (∂μ/∂δ)², 4N
+  Eigen::VectorXd sums;                   ///< the 4h+1 trigonometric sums Σ_m den_m φ_j(ψ_m), j ≤ 2h
+  Eigen::MatrixXd normal;                 ///< A = Σ_m den_m φ(ψ_m) φ(ψ_m)ᵀ + ridge, (2h+1)²
+  Eigen::VectorXd rhs;                    ///< Σ_m num_m φ(ψ_m), 2h+1
+  Eigen::VectorXd dq;                     ///< the step Δq [px], 2h+1
+  Eigen::LLT<Eigen::MatrixXd> llt;        ///< Cholesky factor of normal
 };
 
 /** The erf edge least-squares fit (eq. E) of a FourierCurve to the unsmoothed intensity. */
@@ -80,28 +81,27 @@ class EdgeFit {
   /** The profile Φ(t_k/σ_e) of \p parameters for a curve of \p harmonics h and \p samples N. */
   EdgeFit(const EdgeFitParameters& parameters, int harmonics, int samples);
 
-  /** edge_fit.iterations Gauss–Newton steps moving \p curve towards the edges of \p P, with
-   *  the local means \p c_in, \p c_out at the curve's N samples; samples outside the scan
-   *  region \p scan (BScan::scan, empty: all) are left out. Stops early when no ray
-   *  sees a contrast on the image or the normal equations are singular. */
-  void fit(const cv::Mat1f& P, const cv::Mat1b& scan, const Eigen::VectorXd& c_in, const Eigen::VectorXd& c_out,
-           FourierCurve& curve);
+  /** edge_fit.iterations Gauss–Newton steps moving \p curve towards the edges of \p maps
+   *  (erf: of P; rank: of the ranks of g), with the local means \p c_in, \p c_out at the curve's
+   *  N samples; samples outside the scan region (maps.scan, empty: all) are left out. Stops
+   *  early when no ray sees a contrast on the image or the normal equations are singular. */
+  void fit(const IntensityMaps& maps, const Eigen::VectorXd& c_in, const Eigen::VectorXd& c_out, FourierCurve& curve);
 
  private:
   /** The bands of eq. E_r about \p curve into data (bright, dark, mu_ratio, bright_side) and the
    *  profile they give (mu, dmu, weight at the t_k); false when a band holds too few samples or
    *  the two do not differ (ρ ≥ kMaxMuRatio). */
-  bool rankBands(const cv::Mat1f& P, const cv::Mat1b& scan, const FourierCurve& curve, EdgeFitData& data) const;
+  bool rankBands(const IntensityMaps& maps, const FourierCurve& curve, EdgeFitData& data) const;
   /** The linearised residuals of ray m into data.num(m), data.den(m), from the dense
    *  samples data.rho. */
-  void linearise(const cv::Mat1f& P, const cv::Mat1b& scan, const Eigen::VectorXd& c_in, const Eigen::VectorXd& c_out,
+  void linearise(const IntensityMaps& maps, const Eigen::VectorXd& c_in, const Eigen::VectorXd& c_out,
                  const FourierCurve& curve, EdgeFitData& data) const;
   /** A = Σ_m den_m φ(ψ_m) φ(ψ_m)ᵀ over the 4N dense angles into data.normal ((2h+1)², from
    *  the 4h+1 trigonometric sums of data.den rather than the 4N × (2h+1)² products). */
   void gramOfWeights(EdgeFitData& data) const;
   /** One Gauss–Newton step into data.dq; false when there is nothing to fit. */
-  bool gaussNewtonStep(const cv::Mat1f& P, const cv::Mat1b& scan, const Eigen::VectorXd& c_in,
-                       const Eigen::VectorXd& c_out, const FourierCurve& curve, EdgeFitData& data) const;
+  bool gaussNewtonStep(const IntensityMaps& maps, const Eigen::VectorXd& c_in, const Eigen::VectorXd& c_out,
+                       const FourierCurve& curve, EdgeFitData& data) const;
 
   EdgeFitParameters parameters_;
   int h_;

@@ -40,6 +40,7 @@ struct IntensityMaps {
   /** The pixels where P and J hold this frame's values; empty: the whole frame. Outside it
    *  they hold an earlier frame's, or nothing. */
   cv::Rect region;
+  cv::Mat1b grey;  ///< g: the B-scan's grey levels (P = LUT(g), increasing: the ranks of P are those of g)
 
   /** Whether P and J hold this frame's values on the pixels of \p r. */
   bool covers(const cv::Rect& r) const { return region.empty() || (region & r) == r; }
