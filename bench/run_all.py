@@ -535,24 +535,38 @@ def scaling_section(rep, args, config):
 #: 256² and at 1024² over the same field, a cold start from a seed at 256² [ms, median].
 TRACKING_TARGET_MS = {256: 0.3, 1024: 1.0}
 COLD_START_TARGET_MS = 1.0
+#: The config for other scanners' images, whose contour keys (log grey levels, the rank edge fit)
+#: the targets are also measured with, on the same scene.
+REAL_BMODE_CONFIG = ROOT / "config" / "segment" / "real_bmode.yaml"
 
 
-def targets_section(rep, stage_runs, scaling_rows):
-    """The contour's speed against its targets, from the stage runs (256²) and the image sweep."""
+def contour_sets(path: Path) -> list[str]:
+    """The --set overrides of the keys of a config's contour section, as dotted paths."""
+
+    def flat(prefix: str, node: Any) -> list[str]:
+        if isinstance(node, dict):
+            return [s for key, value in node.items() for s in flat("%s.%s" % (prefix, key), value)]
+        return ["%s=%s" % (prefix, json.dumps(node) if isinstance(node, list) else node)]
+
+    return flat("contour", yaml.safe_load(path.read_text())["contour"])
+
+
+def target_rows(label, tracking, runs):
+    """The rows of one contour config: tracking per image width (runs of `usvs bench` at that width),
+    and the cold starts of the 256² runs."""
 
     def least(start, key):
-        return min(reported(r, "cold_start", start, key) for r in stage_runs)
+        return min(reported(r, "cold_start", start, key) for r in runs)
 
     def met(value, target):
         return "yes" if value <= target else "**no**"
 
     rows = []
-    tracking = {r["image"]: r["tracking_ms"] for r in scaling_rows if r["kind"] == "image"}
-    tracking[REF_WIDTH_PX] = min(reported(r, "tracking", "median_ms") for r in stage_runs)
     for width, target in TRACKING_TARGET_MS.items():
         if width in tracking:
             rows.append(
                 [
+                    label,
                     "tracking update",
                     "%d²" % width,
                     "%.3f" % tracking[width],
@@ -561,11 +575,12 @@ def targets_section(rep, stage_runs, scaling_rows):
                 ]
             )
         else:
-            rows.append(["tracking update", "%d²" % width, "not measured (--quick)", "≤ %g" % target, ""])
+            rows.append([label, "tracking update", "%d²" % width, "not measured (--quick)", "≤ %g" % target, ""])
     seed_ms = least("seed", "median_ms")
     rows.append(
         [
-            "cold start from a seed (%d steps)" % stage_runs[0]["cold_start"]["seed"]["steps_median"],
+            label,
+            "cold start from a seed (%d steps)" % runs[0]["cold_start"]["seed"]["steps_median"],
             "%d²" % REF_WIDTH_PX,
             "%.3f" % seed_ms,
             "≤ %g" % COLD_START_TARGET_MS,
@@ -574,13 +589,30 @@ def targets_section(rep, stage_runs, scaling_rows):
     )
     rows.append(
         [
-            "cold start from a far circle (%d steps)" % stage_runs[0]["cold_start"]["far"]["steps_median"],
+            label,
+            "cold start from a far circle (%d steps)" % runs[0]["cold_start"]["far"]["steps_median"],
             "%d²" % REF_WIDTH_PX,
             "%.3f" % least("far", "median_ms"),
             "",
             "",
         ]
     )
+    return rows
+
+
+def targets_section(rep, args, stage_runs, scaling_rows):
+    """The contour's speed against its targets: the config's, from the stage runs (256²) and the
+    image sweep; real_bmode.yaml's contour, from runs of its own."""
+    tracking = {r["image"]: r["tracking_ms"] for r in scaling_rows if r["kind"] == "image"}
+    tracking[REF_WIDTH_PX] = min(reported(r, "tracking", "median_ms") for r in stage_runs)
+    rows = target_rows(args.config.name, tracking, stage_runs)
+    iterations, repeat = (20, 1) if args.quick else (200, 3)
+    widths = [REF_WIDTH_PX] if args.quick else list(TRACKING_TARGET_MS)
+    sets = contour_sets(REAL_BMODE_CONFIG)
+    log("targets: the contour of %s" % REAL_BMODE_CONFIG.name)
+    real = {w: repeated(args, iterations, sets + image_sets(None, w), repeat) for w in widths}
+    real_tracking = {w: min(reported(r, "tracking", "median_ms") for r in runs) for w, runs in real.items()}
+    rows += target_rows("segment/%s's contour" % REAL_BMODE_CONFIG.name, real_tracking, real[REF_WIDTH_PX])
     rep.add(
         "## The contour against its speed targets",
         "",
@@ -589,11 +621,20 @@ def targets_section(rep, stage_runs, scaling_rows):
         "over the same field (0.05 mm pixels). *Cold start*: the preprocessing and the contour's segmentation of "
         "one of %d fresh B-scans at the taught pose, as `usvs segment` times it (`cold_start`), from the circle a "
         "click at the taught section's centroid gives (`seed`), and from a circle 1.75 times the section's "
-        "equivalent radius, off-centre by a fifth of it (`far`, the paper's Fig. 2a)."
-        % (REF_WIDTH_PX, reported(stage_runs[0], "cold_start", "seed", "count")),
+        "equivalent radius, off-centre by a fifth of it (`far`, the paper's Fig. 2a). The second config is the "
+        "same scene with the contour keys of `config/segment/%s` (%s; %d × %d iterations per size), the contour "
+        "for other scanners' images."
+        % (
+            REF_WIDTH_PX,
+            reported(stage_runs[0], "cold_start", "seed", "count"),
+            REAL_BMODE_CONFIG.name,
+            ", ".join("`%s`" % s for s in sets),
+            repeat,
+            iterations,
+        ),
         "",
     )
-    rep.table(["measure", "image", "median ms", "target ms", "met"], rows)
+    rep.table(["contour", "measure", "image", "median ms", "target ms", "met"], rows)
     return rows
 
 
@@ -870,7 +911,7 @@ def main():
     roofs = roofs_section(rep, args, config)
     stage_runs = stages_section(rep, args)
     scaling_rows = scaling_section(rep, args, config)
-    targets_section(rep, stage_runs, scaling_rows)
+    targets_section(rep, args, stage_runs, scaling_rows)
     bounds_section(rep, config, roofs, stage_runs, scaling_rows)
     igtl_section(rep, args)
     if not args.no_segmentation:

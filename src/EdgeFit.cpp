@@ -5,7 +5,6 @@
 #include <cstdlib>
 #include <numeric>
 #include <stdexcept>
-#include <utility>
 
 #include "Bilinear.h"
 
@@ -23,10 +22,7 @@ constexpr double kMaxMuRatio = 0.9;
 constexpr double kRankVarianceFloor = 0.01;
 
 /** The pixel of \p image nearest to (u, v), which must lie on the image (u, v ≥ 0). */
-template <typename T>
-const T* nearestPixel(const cv::Mat_<T>& image, double u, double v) {
-  return &image(int(v + 0.5), int(u + 0.5));
-}
+const uchar* nearestPixel(const cv::Mat1b& image, double u, double v) { return &image(int(v + 0.5), int(u + 0.5)); }
 
 }  // namespace
 
@@ -58,18 +54,19 @@ bool EdgeFit::rankBands(const IntensityMaps& maps, const FourierCurve& curve, Ed
   const double W = g.cols - 1.0, H = g.rows - 1.0, gap = parameters_.band_px;
   const Eigen::MatrixXd& dense = curve.dense();
   const Eigen::Vector2d& centre = curve.centre();
-  std::array<int, 256>& inside = data.dark;
-  std::array<int, 256>& outside = data.bright;
-  inside.fill(0);
-  outside.fill(0);
+  // Local copies: the loop's histogram increments then alias no member or Mat header.
+  std::array<int, 256> inside{}, outside{};
+  const uchar* const levels = g.ptr(0);
+  const std::size_t stride = g.step1();
+  const bool whole_image = maps.scan.empty();
   int n_in = 0, n_out = 0;
   for (int m = 0; m < int(dense.rows()); ++m) {
-    const double cu = dense(m, 1), su = dense(m, h_ + 1);
+    const double cu = dense(m, 1), su = dense(m, h_ + 1), rho = data.rho(m);
     for (double t = gap; t <= 2 * gap; t += parameters_.step_px)
       for (const int side : {-1, 1}) {
-        const double r = data.rho(m) + side * t, u = centre.x() + r * cu, v = centre.y() + r * su;
-        if (r <= 0 || u < 0 || v < 0 || u > W || v > H || !inScan(maps.scan, u, v)) continue;
-        const uchar level = *nearestPixel(g, u, v);
+        const double r = rho + side * t, u = centre.x() + r * cu, v = centre.y() + r * su;
+        if (r <= 0 || u < 0 || v < 0 || u > W || v > H || (!whole_image && !inScan(maps.scan, u, v))) continue;
+        const uchar level = levels[std::size_t(int(v + 0.5)) * stride + std::size_t(int(u + 0.5))];
         if (side > 0) {
           ++outside[level], ++n_out;
         } else {
@@ -85,10 +82,9 @@ bool EdgeFit::rankBands(const IntensityMaps& maps, const FourierCurve& curve, Ed
   for (int level = 0; level < 256; ++level) p_in += inside[level] * data.rank(uchar(level));
   p_in /= n_in;
   data.bright_side = p_in < 0.5 ? 1 : -1;
-  if (data.bright_side < 0) {
-    std::swap(data.bright, data.dark);
-    data.rank.build(data.bright);
-  }
+  data.bright = data.bright_side > 0 ? outside : inside;
+  data.dark = data.bright_side > 0 ? inside : outside;
+  if (data.bright_side < 0) data.rank.build(data.bright);
   const double p = std::min(p_in, 1 - p_in);
   data.mu_ratio = p / (1 - p);
   if (data.mu_ratio >= kMaxMuRatio) return false;
