@@ -143,16 +143,22 @@ def test_bench_report_quick(tmp_path, cache_dir):
     assert "How it grows" in text
 
     header, rows = markdown_table(text, "The contour against its speed targets")
-    assert header == ["measure", "image", "median ms", "target ms", "met"], header
-    assert [(row[0].split(" (")[0], row[1]) for row in rows] == [
+    assert header == ["contour", "measure", "image", "median ms", "target ms", "met"], header
+    measures = [
         ("tracking update", "256²"),
         ("tracking update", "1024²"),
         ("cold start from a seed", "256²"),
         ("cold start from a far circle", "256²"),
+    ]
+    # The config's contour, then real_bmode.yaml's on the same scene.
+    configs = ["egg_simulation.yaml", "segment/real_bmode.yaml's contour"]
+    assert [(row[0], row[1].split(" (")[0], row[2]) for row in rows] == [
+        (config, *measure) for config in configs for measure in measures
     ], rows
-    assert rows[1][2] == "not measured (--quick)", rows
-    for row in (rows[0], rows[2]):
-        assert float(row[2]) > 0 and row[4] == ("yes" if float(row[2]) <= float(row[3].lstrip("≤ ")) else "**no**")
+    for first in (0, 4):
+        assert rows[first + 1][3] == "not measured (--quick)", rows
+        for row in (rows[first], rows[first + 2]):
+            assert float(row[3]) > 0 and row[5] == ("yes" if float(row[3]) <= float(row[4].lstrip("≤ ")) else "**no**")
 
     # The slice's traffic model: at probe.desired the whole B-scan lies in the volume, so it
     # requests 8 voxel bytes per pixel; the distinct lines it falls in are at least its pixels' bytes.
