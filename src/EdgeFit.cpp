@@ -48,32 +48,36 @@ EdgeFit::EdgeFit(const EdgeFitParameters& parameters, int harmonics, int samples
   for (Eigen::VectorXd* v : {&data_.num, &data_.den}) v->resize(4 * samples);
 }
 
-bool EdgeFit::rankBands(const IntensityMaps& maps, const FourierCurve& curve, EdgeFitData& data) const {
+void EdgeFit::bandHistograms(const IntensityMaps& maps, const FourierCurve& curve, const Eigen::VectorXd& rho,
+                             std::array<int, 256>& inside, std::array<int, 256>& outside) const {
   const cv::Mat1b& g = maps.grey;
-  data.rho.noalias() = curve.dense() * curve.q();
   const double W = g.cols - 1.0, H = g.rows - 1.0, gap = parameters_.band_px;
   const Eigen::MatrixXd& dense = curve.dense();
   const Eigen::Vector2d& centre = curve.centre();
-  // Local copies: the loop's histogram increments then alias no member or Mat header.
-  std::array<int, 256> inside{}, outside{};
+  // A local pointer and stride: the increments then alias no Mat header.
   const uchar* const levels = g.ptr(0);
   const std::size_t stride = g.step1();
   const bool whole_image = maps.scan.empty();
-  int n_in = 0, n_out = 0;
+  inside.fill(0);
+  outside.fill(0);
   for (int m = 0; m < int(dense.rows()); ++m) {
-    const double cu = dense(m, 1), su = dense(m, h_ + 1), rho = data.rho(m);
+    const double cu = dense(m, 1), su = dense(m, h_ + 1), rho_m = rho(m);
     for (double t = gap; t <= 2 * gap; t += parameters_.step_px)
       for (const int side : {-1, 1}) {
-        const double r = rho + side * t, u = centre.x() + r * cu, v = centre.y() + r * su;
+        const double r = rho_m + side * t, u = centre.x() + r * cu, v = centre.y() + r * su;
         if (r <= 0 || u < 0 || v < 0 || u > W || v > H || (!whole_image && !inScan(maps.scan, u, v))) continue;
         const uchar level = levels[std::size_t(int(v + 0.5)) * stride + std::size_t(int(u + 0.5))];
-        if (side > 0) {
-          ++outside[level], ++n_out;
-        } else {
-          ++inside[level], ++n_in;
-        }
+        ++(side > 0 ? outside : inside)[level];
       }
   }
+}
+
+bool EdgeFit::rankBands(const IntensityMaps& maps, const FourierCurve& curve, EdgeFitData& data) const {
+  data.rho.noalias() = curve.dense() * curve.q();
+  std::array<int, 256> inside, outside;
+  bandHistograms(maps, curve, data.rho, inside, outside);
+  const int n_in = std::accumulate(inside.begin(), inside.end(), 0);
+  const int n_out = std::accumulate(outside.begin(), outside.end(), 0);
   if (n_in < kMinBandSamples || n_out < kMinBandSamples) return false;
   // p_in, the mean mid-rank of the inside among the outside: below 1/2 when the outside is the
   // brighter band; the outside's among the inside is 1 − p_in (mid-ranks count ties half).
@@ -82,9 +86,7 @@ bool EdgeFit::rankBands(const IntensityMaps& maps, const FourierCurve& curve, Ed
   for (int level = 0; level < 256; ++level) p_in += inside[level] * data.rank(uchar(level));
   p_in /= n_in;
   data.bright_side = p_in < 0.5 ? 1 : -1;
-  data.bright = data.bright_side > 0 ? outside : inside;
-  data.dark = data.bright_side > 0 ? inside : outside;
-  if (data.bright_side < 0) data.rank.build(data.bright);
+  if (data.bright_side < 0) data.rank.build(inside);
   const double p = std::min(p_in, 1 - p_in);
   data.mu_ratio = p / (1 - p);
   if (data.mu_ratio >= kMaxMuRatio) return false;

@@ -61,18 +61,17 @@ struct MidRankTable {
 
 /** The edge fit's work buffers, one Gauss–Newton step (4N rays, 2h + 1 coefficients). */
 struct EdgeFitData {
-  Eigen::VectorXd rho;                    ///< ρ(ψ_m) [px], 4N
-  std::array<int, 256> bright{}, dark{};  ///< rank: the histograms of the bands' grey levels
-  MidRankTable rank;                      ///< rank: F_b, the mid-ranks among the bright band
-  double mu_ratio = 0;                    ///< rank: ρ = μ_d / μ_b of eq. E_r
-  int bright_side = 1;                    ///< rank: +1 when the bright band is outside the curve, −1 inside
-  Eigen::VectorXd mu, dmu, weight;        ///< rank: E[U](t_k), ∂E[U]/∂δ and w_k of eq. E_r, one per t_k
-  Eigen::VectorXd num, den;               ///< per ray: Σ_k w r ∂μ/∂δ, Σ_k w (∂μ/∂δ)², 4N
-  Eigen::VectorXd sums;                   ///< the 4h+1 trigonometric sums Σ_m den_m φ_j(ψ_m), j ≤ 2h
-  Eigen::MatrixXd normal;                 ///< A = Σ_m den_m φ(ψ_m) φ(ψ_m)ᵀ + ridge, (2h+1)²
-  Eigen::VectorXd rhs;                    ///< Σ_m num_m φ(ψ_m), 2h+1
-  Eigen::VectorXd dq;                     ///< the step Δq [px], 2h+1
-  Eigen::LLT<Eigen::MatrixXd> llt;        ///< Cholesky factor of normal
+  Eigen::VectorXd rho;              ///< ρ(ψ_m) [px], 4N
+  MidRankTable rank;                ///< rank: F_b, the mid-ranks among the bright band
+  double mu_ratio = 0;              ///< rank: ρ = μ_d / μ_b of eq. E_r
+  int bright_side = 1;              ///< rank: +1 when the bright band is outside the curve, −1 inside
+  Eigen::VectorXd mu, dmu, weight;  ///< rank: E[U](t_k), ∂E[U]/∂δ and w_k of eq. E_r, one per t_k
+  Eigen::VectorXd num, den;         ///< per ray: Σ_k w r ∂μ/∂δ, Σ_k w (∂μ/∂δ)², 4N
+  Eigen::VectorXd sums;             ///< the 4h+1 trigonometric sums Σ_m den_m φ_j(ψ_m), j ≤ 2h
+  Eigen::MatrixXd normal;           ///< A = Σ_m den_m φ(ψ_m) φ(ψ_m)ᵀ + ridge, (2h+1)²
+  Eigen::VectorXd rhs;              ///< Σ_m num_m φ(ψ_m), 2h+1
+  Eigen::VectorXd dq;               ///< the step Δq [px], 2h+1
+  Eigen::LLT<Eigen::MatrixXd> llt;  ///< Cholesky factor of normal
 };
 
 /** The erf edge least-squares fit (eq. E) of a FourierCurve to the unsmoothed intensity. */
@@ -88,7 +87,11 @@ class EdgeFit {
   void fit(const IntensityMaps& maps, const Eigen::VectorXd& c_in, const Eigen::VectorXd& c_out, FourierCurve& curve);
 
  private:
-  /** The bands of eq. E_r about \p curve into data (bright, dark, mu_ratio, bright_side) and the
+  /** The histograms of the grey levels g over the bands of eq. E_r about \p curve (radii
+   *  \p rho at the 4N dense angles), \p inside and \p outside it, every step_px along each ray. */
+  void bandHistograms(const IntensityMaps& maps, const FourierCurve& curve, const Eigen::VectorXd& rho,
+                      std::array<int, 256>& inside, std::array<int, 256>& outside) const;
+  /** The bands of eq. E_r about \p curve into data (rank, mu_ratio, bright_side) and the
    *  profile they give (mu, dmu, weight at the t_k); false when a band holds too few samples or
    *  the two do not differ (ρ ≥ kMaxMuRatio). */
   bool rankBands(const IntensityMaps& maps, const FourierCurve& curve, EdgeFitData& data) const;
