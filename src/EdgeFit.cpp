@@ -21,8 +21,17 @@ constexpr double kMaxMuRatio = 0.9;
 /** Rank: the floor of Var[U | s] in the weights of eq. E_r. */
 constexpr double kRankVarianceFloor = 0.01;
 
-/** The pixel of \p image nearest to (u, v), which must lie on the image (u, v ≥ 0). */
-const uchar* nearestPixel(const cv::Mat1b& image, double u, double v) { return &image(int(v + 0.5), int(u + 0.5)); }
+/** A frame's grey levels through a raw pointer and stride, so that the stores of a loop that
+ *  reads them alias no cv::Mat header (which would be reloaded at every read). */
+struct GreyLevels {
+  const uchar* levels;
+  std::size_t stride;
+  explicit GreyLevels(const cv::Mat1b& g) : levels(g.ptr(0)), stride(g.step1()) {}
+  /** The pixel nearest to (u, v), which must lie on the image (u, v ≥ 0). */
+  const uchar* nearest(double u, double v) const {
+    return levels + std::size_t(int(v + 0.5)) * stride + std::size_t(int(u + 0.5));
+  }
+};
 
 }  // namespace
 
@@ -54,9 +63,7 @@ void EdgeFit::bandHistograms(const IntensityMaps& maps, const FourierCurve& curv
   const double W = g.cols - 1.0, H = g.rows - 1.0, gap = parameters_.band_px;
   const Eigen::MatrixXd& dense = curve.dense();
   const Eigen::Vector2d& centre = curve.centre();
-  // A local pointer and stride: the increments then alias no Mat header.
-  const uchar* const levels = g.ptr(0);
-  const std::size_t stride = g.step1();
+  const GreyLevels levels(g);
   const bool whole_image = maps.scan.empty();
   inside.fill(0);
   outside.fill(0);
@@ -66,8 +73,7 @@ void EdgeFit::bandHistograms(const IntensityMaps& maps, const FourierCurve& curv
       for (const int side : {-1, 1}) {
         const double r = rho_m + side * t, u = centre.x() + r * cu, v = centre.y() + r * su;
         if (r <= 0 || u < 0 || v < 0 || u > W || v > H || (!whole_image && !inScan(maps.scan, u, v))) continue;
-        const uchar level = levels[std::size_t(int(v + 0.5)) * stride + std::size_t(int(u + 0.5))];
-        ++(side > 0 ? outside : inside)[level];
+        ++(side > 0 ? outside : inside)[*levels.nearest(u, v)];
       }
   }
 }
@@ -107,6 +113,7 @@ void EdgeFit::linearise(const IntensityMaps& maps, const Eigen::VectorXd& c_in, 
   const double W = P.cols - 1.0, H = P.rows - 1.0;
   const Eigen::MatrixXd& dense = curve.dense();
   const Eigen::Vector2d& centre = curve.centre();
+  const GreyLevels levels(maps.grey);
   const int M = int(dense.rows()), K = int(t_.size()), N = curve.samples();
   for (int m = 0; m < M; ++m) {
     const int n = ((m + 2) / 4) % N;  // the contour sample nearest to the ray: its local means
@@ -125,7 +132,7 @@ void EdgeFit::linearise(const IntensityMaps& maps, const Eigen::VectorXd& c_in, 
       if (!all_inside && !inside(t_(k))) continue;
       const double u = u0 + t_(k) * cu, v = v0 + t_(k) * su;
       if (parameters_.profile == EdgeProfile::rank) {  // eq. E_r, the profile of rankBands
-        const uchar* pixel = nearestPixel(maps.grey, u, v);
+        const uchar* pixel = levels.nearest(u, v);
         if (pixel != last) U = data.rank(*pixel);
         last = pixel;
         const double w = data.weight(k), dmu = data.dmu(k);
@@ -182,9 +189,11 @@ bool EdgeFit::gaussNewtonStep(const IntensityMaps& maps, const Eigen::VectorXd& 
 
 void EdgeFit::fit(const IntensityMaps& maps, const Eigen::VectorXd& c_in, const Eigen::VectorXd& c_out,
                   FourierCurve& curve) {
-  if (parameters_.profile == EdgeProfile::rank && maps.grey.size() != maps.linear.pixels.size())
-    throw std::invalid_argument("EdgeFit: the rank profile reads the grey levels, IntensityMaps::grey");
-  if (parameters_.profile == EdgeProfile::rank && !rankBands(maps, curve, data_)) return;
+  if (parameters_.profile == EdgeProfile::rank) {
+    if (maps.grey.size() != maps.linear.pixels.size())
+      throw std::invalid_argument("EdgeFit: the rank profile reads the grey levels, IntensityMaps::grey");
+    if (!rankBands(maps, curve, data_)) return;
+  }
   for (int it = 0; it < parameters_.iterations; ++it) {
     if (!gaussNewtonStep(maps, c_in, c_out, curve, data_)) return;
     // At most 1 px RMS of radial motion per step.
