@@ -196,13 +196,13 @@ double PolarContour::semiImplicitStep(const Eigen::VectorXd& Q) {
 }
 
 cv::Rect PolarContour::reachOf(const Eigen::VectorXd& rho, double margin_px) const {
-  // The bands end gap + band outside the curve; the edge fit reads up to 2σ_e + one step of
-  // its samples either side of curves it moves by up to 1 px RMS per iteration, and with
-  // profile rank its bands up to 2 band_px; bilinear reads a pixel further.
+  // The bands end gap + band outside the curve; the erf edge fit reads P up to 2σ_e + one
+  // step of its samples either side of curves it moves by up to 1 px RMS per iteration (the
+  // rank fit reads only the grey levels, which cover the frame); bilinear reads a pixel further.
   const double gap = 2 * config_.smoothing_px + 1;
-  const double edge = std::max(2 * config_.edge_fit.sigma_px + config_.edge_fit.step_px,
-                               config_.edge_fit.profile == EdgeProfile::rank ? 2 * config_.edge_fit.band_px : 0.0) +
-                      config_.edge_fit.iterations;
+  const double edge = config_.edge_fit.profile == EdgeProfile::rank
+                          ? 0.0
+                          : 2 * config_.edge_fit.sigma_px + config_.edge_fit.step_px + config_.edge_fit.iterations;
   const double out = std::max(gap + config_.band_px, edge) + 2 + margin_px;
   const Eigen::MatrixXd& basis = curve_.basis();
   const Eigen::Vector2d& c = curve_.centre();

@@ -139,10 +139,10 @@ class PolarContour {
    *  (local means). Status not_star_shaped when the curve crosses its own centre. */
   ContourReport track(const IntensityMaps& maps);
 
-  /** The pixels the contour reads (J in the bands, P in the edge fit) while its curve moves
-   *  by at most \p margin_px [px] from where it is: the bounding box of the curve's samples
-   *  pushed out by the reach of its reads and the margin, and of its centre. The region of
-   *  interest of the next frame's maps (Preprocessor::intensity). */
+  /** The pixels of the maps the contour reads (J in the bands, P in the erf edge fit) while
+   *  its curve moves by at most \p margin_px [px] from where it is: the bounding box of the
+   *  curve's samples pushed out by the reach of its reads and the margin, and of its centre.
+   *  The region of interest of the next frame's maps (Preprocessor::intensity). */
   cv::Rect reach(double margin_px) const;
 
   /** A curve's state: its centre and coefficients q (size 2h + 1) [px]. */
