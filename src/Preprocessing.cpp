@@ -1,6 +1,7 @@
 #include "usvs/Preprocessing.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 #include <opencv2/imgproc.hpp>
@@ -27,6 +28,15 @@ void ensureSize(cv::Mat1f& m, cv::Size size) {
 /** \p r grown by \p by on every side, clipped to \p bounds. */
 cv::Rect grown(const cv::Rect& r, int by, const cv::Rect& bounds) {
   return cv::Rect(r.x - by, r.y - by, r.width + 2 * by, r.height + 2 * by) & bounds;
+}
+
+/** \p means[i] = \p scale × the sum of \p sums[k i .. k i + k − 1], for i < \p n. */
+void blockSums(const float* sums, int n, int k, float scale, float* means) {
+  for (int i = 0; i < n; ++i) {
+    float s = 0;
+    for (int x = i * k; x < (i + 1) * k; ++x) s += sums[x];
+    means[i] = s * scale;
+  }
 }
 
 }  // namespace
@@ -75,9 +85,54 @@ const IntensityMaps& Preprocessor::intensity(const BScan& image, const cv::Rect&
   }
   const cv::Rect padded = grown(nodes, taps_ / 2, grid_frame);
   const cv::Rect blocks(padded.x * k, padded.y * k, padded.width * k, padded.height * k);
-  mapLinear(image, k == 1 ? blocks : (region | blocks) & frame);
+  if (k == 1) {
+    mapLinear(image, blocks);
+  } else {
+    blockMeans(image, padded);
+    // The region's pixels right of and below the last whole block (a frame whose size is not
+    // a multiple of k).
+    const cv::Rect right(blocks.br().x, region.y, region.br().x - blocks.br().x, region.height);
+    const cv::Rect below(region.x, blocks.br().y, region.width, region.br().y - blocks.br().y);
+    for (const cv::Rect& rest : {right, below})
+      if (rest.width > 0 && rest.height > 0) mapLinear(image, rest);
+  }
   smooth(image, nodes, padded);
   return maps_;
+}
+
+void Preprocessor::blockMeans(const BScan& image, const cv::Rect& nodes) {
+  const int k = step_, width = nodes.width * k;
+  std::array<float, 256> lut;  // a copy on the stack, which no store to P can alias (no reloads)
+  std::copy_n(lut_.ptr<float>(0), 256, lut.begin());
+  const bool masked = !image.scan.empty();
+  ensureSize(blocks_, maps_.smoothed.pixels.size());
+  if (masked) ensureSize(mask_blocks_, maps_.smoothed.pixels.size());
+  sums_.resize(2 * std::size_t(width));
+  float* const column_P = sums_.data();
+  float* const column_M = column_P + width;
+  // P = LUT(g)·M on a row of the blocks (M: 1 in the scan, 0 outside), added to the sums of
+  // P and M down each column of the blocks.
+  auto mapRow = [&](int row) {
+    const uchar* g = image.pixels.ptr(row) + nodes.x * k;
+    float* P = maps_.linear.pixels.ptr<float>(row) + nodes.x * k;
+    if (!masked) {
+      for (int x = 0; x < width; ++x) column_P[x] += P[x] = lut[g[x]];
+      return;
+    }
+    const uchar* scan = image.scan.ptr(row) + nodes.x * k;
+    for (int x = 0; x < width; ++x) {
+      const float in_scan = scan[x] != 0 ? 1.f : 0.f;
+      column_P[x] += P[x] = in_scan * lut[g[x]];
+      column_M[x] += in_scan;
+    }
+  };
+  const float area = 1.0f / float(k * k);
+  for (int j = nodes.y; j < nodes.br().y; ++j) {
+    std::fill(sums_.begin(), sums_.end(), 0.f);
+    for (int row = j * k; row < (j + 1) * k; ++row) mapRow(row);
+    blockSums(column_P, nodes.width, k, area, blocks_.ptr<float>(j) + nodes.x);
+    if (masked) blockSums(column_M, nodes.width, k, area, mask_blocks_.ptr<float>(j) + nodes.x);
+  }
 }
 
 void Preprocessor::mapLinear(const BScan& image, const cv::Rect& r) {
@@ -96,27 +151,17 @@ void Preprocessor::smooth(const BScan& image, const cv::Rect& nodes, const cv::R
   }
   // Sub-matrices of the whole grid: the filter reads the nodes around `nodes` (padded) and
   // extrapolates only at the grid's own border, so J on `nodes` is that of the whole frame.
-  cv::Mat1f source = maps_.linear.pixels;
-  if (k > 1) {
-    ensureSize(blocks_, maps_.smoothed.pixels.size());
-    cv::Mat1f means = blocks_(padded);
-    cv::resize(maps_.linear.pixels(blocks), means, padded.size(), 0, 0, cv::INTER_AREA);
-    source = blocks_;
-  }
+  const cv::Mat1f& source = k > 1 ? blocks_ : maps_.linear.pixels;
   const cv::Size kernel(taps_, taps_);
   cv::GaussianBlur(source(nodes), J, kernel, sigma_k_, sigma_k_, cv::BORDER_REPLICATE);
   if (image.scan.empty()) return;
-  ensureSize(mask_, image.pixels.size());
   ensureSize(mask_smoothed_, maps_.smoothed.pixels.size());
-  cv::Mat1f mask_pixels = mask_(blocks);
-  image.scan(blocks).convertTo(mask_pixels, CV_32F, 1.0 / 255);
-  cv::Mat1f mask_source = mask_;
-  if (k > 1) {
-    ensureSize(mask_blocks_, maps_.smoothed.pixels.size());
-    cv::Mat1f means = mask_blocks_(padded);
-    cv::resize(mask_pixels, means, padded.size(), 0, 0, cv::INTER_AREA);
-    mask_source = mask_blocks_;
+  if (k == 1) {
+    ensureSize(mask_, image.pixels.size());
+    cv::Mat1f mask_pixels = mask_(blocks);
+    image.scan(blocks).convertTo(mask_pixels, CV_32F, 1.0 / 255);
   }
+  const cv::Mat1f& mask_source = k > 1 ? mask_blocks_ : mask_;
   cv::Mat1f M = mask_smoothed_(nodes);
   cv::GaussianBlur(mask_source(nodes), M, kernel, sigma_k_, sigma_k_, cv::BORDER_REPLICATE);
   for (int j = 0; j < nodes.height; ++j) {

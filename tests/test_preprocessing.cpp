@@ -1,5 +1,6 @@
 // Preprocessor: the maps of a region equal those of the whole frame there; the coarse grid of
-// a wide smoothing keeps the blur and the half-way level of an edge.
+// a wide smoothing keeps the blur and the half-way level of an edge, and its block means are
+// those of P in the scan.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -99,4 +100,43 @@ TEST(Preprocessor, TheCoarseGridOfAWideSmoothingIsTheGaussianOfThePixels) {
     (maps.smoothed.at(mid, v) < half ? lo : hi) = mid;
   }
   EXPECT_NEAR(lo, edge, 0.05);
+}
+
+TEST(Preprocessor, TheBlockMeansOfAWideSmoothingAreThoseOfPInTheScan) {
+  // σ = 9 px (nodes every 4 px) with a fan's edge, on a frame whose size is no multiple of 4,
+  // power intensity: P = LUT(g) in the scan, 0 outside, on every pixel; J on the nodes is
+  // G∗(block means of P) / G∗(block means of M) in the scan, against OpenCV's own area resize
+  // and Gaussian.
+  ContourParameters config;
+  config.smoothing_px = 9;
+  const BScan image = randomScan(301, 257, 5, true);
+  Preprocessor pre(config);
+  const int k = pre.gridStep();
+  ASSERT_EQ(k, 4);
+  const IntensityMaps& maps = pre.intensity(image);
+
+  cv::Mat1f lut(1, 256), P, M;
+  for (int g = 0; g < 256; ++g) lut(0, g) = float(std::pow(10.0, config.dynamic_range_db * (g / 255.0 - 1.0) / 10));
+  cv::LUT(image.pixels, lut, P);
+  P.setTo(0, image.scan == 0);
+  image.scan.convertTo(M, CV_32F, 1.0 / 255);
+  for (int v = 0; v < P.rows; ++v)
+    for (int u = 0; u < P.cols; ++u) ASSERT_EQ(maps.linear.pixels(v, u), P(v, u)) << "P at " << u << ", " << v;
+
+  const cv::Size grid(P.cols / k, P.rows / k);
+  const cv::Rect blocks(0, 0, grid.width * k, grid.height * k);
+  cv::Mat1f P_means, M_means, GP, GM;
+  cv::resize(P(blocks), P_means, grid, 0, 0, cv::INTER_AREA);
+  cv::resize(M(blocks), M_means, grid, 0, 0, cv::INTER_AREA);
+  const double sigma_k = std::sqrt(9.0 * 9.0 - k * k / 12.0) / k;
+  const cv::Size kernel(pre.kernelTaps(), pre.kernelTaps());
+  cv::GaussianBlur(P_means, GP, kernel, sigma_k, sigma_k, cv::BORDER_REPLICATE);
+  cv::GaussianBlur(M_means, GM, kernel, sigma_k, sigma_k, cv::BORDER_REPLICATE);
+  ASSERT_EQ(maps.smoothed.pixels.size(), grid);
+  for (int j = 0; j < grid.height; ++j)
+    for (int i = 0; i < grid.width; ++i) {
+      const float expected = M_means(j, i) > 0 ? GP(j, i) / std::max(GM(j, i), 1e-6f) : 0.f;
+      ASSERT_NEAR(maps.smoothed.pixels(j, i), expected, 1e-5 * std::abs(expected) + 1e-12)
+          << "J at node " << i << ", " << j;
+    }
 }

@@ -8,6 +8,8 @@
  *  The maps can be computed on a region of interest only (the band the tracked contour
  *  reads), and J on a grid coarser than the pixels when the smoothing is wide, so that the
  *  cost of a tracking update does not grow with the frame's size. */
+#include <vector>
+
 #include <opencv2/core.hpp>
 
 #include "usvs/BScan.h"
@@ -77,6 +79,9 @@ class Preprocessor {
  private:
   /** P on the pixels of \p r: the look-up table, zero outside the scan. */
   void mapLinear(const BScan& image, const cv::Rect& r);
+  /** k > 1: P on the pixels of the k × k blocks of \p nodes, and in one pass the blocks' means
+   *  of P and, with a scan region, of M (1 in the scan, 0 outside) on those nodes. */
+  void blockMeans(const BScan& image, const cv::Rect& nodes);
   /** J on the nodes of \p nodes from the block means (k > 1) or P (k = 1) on \p padded ⊇ nodes
    *  grown by the kernel's radius (clipped to the grid). */
   void smooth(const BScan& image, const cv::Rect& nodes, const cv::Rect& padded);
@@ -87,7 +92,8 @@ class Preprocessor {
   double sigma_k_;  ///< σ_k: the Gaussian on the nodes [nodes]
   int taps_;
   cv::Mat1f blocks_;                              ///< k > 1: the means of P over the k × k blocks, on the nodes
-  cv::Mat1f mask_, mask_blocks_, mask_smoothed_;  ///< M, its block means and G∗M, with a scan region only
+  cv::Mat1f mask_, mask_blocks_, mask_smoothed_;  ///< M (k = 1), its block means (k > 1) and G∗M, with a scan region
+  std::vector<float> sums_;                       ///< blockMeans: the column sums of P, then of M, over a row of nodes
 };
 
 /** Contrast [dB] between two mean intensities \p a, \p b of a map made by a Preprocessor
