@@ -89,27 +89,27 @@ FLOORS["default"] = {
     "bright-egg-0.3mm": {"dice": 0.917, "area_percent": 13.8, "centroid_px": 1.48},
 }
 
-#: target not met yet: floor = measured at 2026-12-24 with the rank edge fit (eq. E_r): the log
-#: domain's bias is gone from the medians (docs/real_images.md); what is left is the spread
+#: target not met yet: floor = measured at 2026-12-24 with the rank edge fit (eq. E_r) and its depth
+#: trend removed: the log domain's bias and the attenuation's pull in depth are gone from the medians
+#: (docs/real_images.md); what is left is the spread
 FLOORS["real_bmode"] = {
-    "hypoechoic-ellipse-0.1mm": {"area_percent": 2.2},
-    "hypoechoic-rotated_ellipse-0.1mm": {"centroid_px": 1.15},
+    "hypoechoic-ellipse-0.1mm": {"area_percent": 2.4},
+    "hypoechoic-rotated_ellipse-0.1mm": {"centroid_px": 1.22},
     "hypoechoic-rotated_ellipse-0.3mm": {"dice": 0.969, "area_percent": 3.4},
     "hypoechoic-lobed-0.1mm": {"area_percent": 2.4},
-    "hypoechoic-egg-0.3mm": {"area_percent": 3.9},
+    "hypoechoic-egg-0.3mm": {"area_percent": 4.2},
     "anechoic-ellipse-0.3mm": {"area_percent": 2.7},
-    "anechoic-rotated_ellipse-0.1mm": {"area_percent": 2.9},
-    "anechoic-rotated_ellipse-0.3mm": {"dice": 0.969, "area_percent": 4.4},
-    "anechoic-lobed-0.1mm": {"area_percent": 2.7},
+    "anechoic-rotated_ellipse-0.1mm": {"area_percent": 2.8},
+    "anechoic-rotated_ellipse-0.3mm": {"dice": 0.969, "area_percent": 4.5},
+    "anechoic-lobed-0.1mm": {"area_percent": 2.6},
     "anechoic-egg-0.3mm": {"area_percent": 2.7},
-    "bright-ellipse-0.1mm": {"centroid_px": 1.11},
-    "bright-ellipse-0.3mm": {"dice": 0.962, "area_percent": 4.0},
-    "bright-rotated_ellipse-0.1mm": {"centroid_px": 1.12},
-    "bright-rotated_ellipse-0.3mm": {"area_percent": 2.1},
-    "bright-lobed-0.1mm": {"dice": 0.965, "area_percent": 5.2, "centroid_px": 1.27},
-    "bright-lobed-0.3mm": {"dice": 0.964, "area_percent": 2.6, "centroid_px": 0.69},
-    "bright-egg-0.1mm": {"area_percent": 2.3, "centroid_px": 1.82},
-    "bright-egg-0.3mm": {"dice": 0.958, "area_percent": 6.5, "centroid_px": 0.61},
+    "bright-ellipse-0.1mm": {"centroid_px": 1.17},
+    "bright-ellipse-0.3mm": {"dice": 0.962, "area_percent": 4.2},
+    "bright-rotated_ellipse-0.3mm": {"area_percent": 2.6},
+    "bright-lobed-0.1mm": {"dice": 0.965, "area_percent": 5.2, "centroid_px": 1.38},
+    "bright-lobed-0.3mm": {"dice": 0.964, "area_percent": 2.6, "centroid_px": 0.6},
+    "bright-egg-0.1mm": {"centroid_px": 1.37},
+    "bright-egg-0.3mm": {"dice": 0.96, "area_percent": 6.5},
 }
 
 

@@ -2,7 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdlib>
+#include <cstdint>
 #include <numeric>
 #include <stdexcept>
 
@@ -27,18 +27,63 @@ struct GreyLevels {
   const uchar* levels;
   std::size_t stride;
   explicit GreyLevels(const cv::Mat1b& g) : levels(g.ptr(0)), stride(g.step1()) {}
-  /** The pixel nearest to (u, v), which must lie on the image (u, v ≥ 0). */
-  const uchar* nearest(double u, double v) const {
-    return levels + std::size_t(int(v + 0.5)) * stride + std::size_t(int(u + 0.5));
+  /** The pixel on \p row and \p column, which must lie on the image. */
+  const uchar* at(int row, int column) const { return levels + std::size_t(row) * stride + std::size_t(column); }
+};
+
+/** The sums of a least-squares slope of grey levels g against rows v, each about its mean. */
+struct TrendSums {
+  double n = 0, v = 0, g = 0, vv = 0, gv = 0;
+  void add(double level, double row) { n += 1, v += row, g += level, vv += row * row, gv += level * row; }
+  double covariance() const { return n > 0 ? gv - g * v / n : 0.0; }
+  double variance() const { return n > 0 ? vv - v * v / n : 0.0; }
+};
+
+/** The samples of the bands of eq. E_r about a curve (radii rho at its 4N dense angles):
+ *  band_px wide, band_px away from it on either side, every step_px along each ray, on the image
+ *  and its scan region. */
+struct BandSampler {
+  const IntensityMaps& maps;
+  const FourierCurve& curve;
+  const Eigen::VectorXd& rho;
+  int h;
+  double gap, step;
+
+  /** f(g, v, outside) for each sample: its grey level g, the row v of its pixel and whether it
+   *  lies outside the curve. */
+  template <class F>
+  void forEach(F&& f) const {
+    const cv::Mat1b& g = maps.grey;
+    const double W = g.cols - 1.0, H = g.rows - 1.0;
+    const Eigen::MatrixXd& dense = curve.dense();
+    const Eigen::Vector2d& centre = curve.centre();
+    const GreyLevels levels(g);
+    const bool whole_image = maps.scan.empty();
+    for (int m = 0; m < int(dense.rows()); ++m) {
+      const double cu = dense(m, 1), su = dense(m, h + 1), rho_m = rho(m);
+      for (double t = gap; t <= 2 * gap; t += step)
+        for (const int side : {-1, 1}) {
+          const double r = rho_m + side * t, u = centre.x() + r * cu, v = centre.y() + r * su;
+          if (r <= 0 || u < 0 || v < 0 || u > W || v > H || (!whole_image && !inScan(maps.scan, u, v))) continue;
+          const int row = int(v + 0.5);
+          f(int(*levels.at(row, int(u + 0.5))), row, side > 0);
+        }
+    }
   }
 };
 
 }  // namespace
 
-void MidRankTable::build(const std::array<int, 256>& count) {
+void MidRankTable::setTrend(double s, double v_c, int rows) {
+  shift.resize(std::size_t(rows));
+  for (int v = 0; v < rows; ++v)
+    shift[std::size_t(v)] = int(std::clamp(std::round(s * (v - v_c)), double(-kOffset), double(kOffset)));
+}
+
+void MidRankTable::build(const std::array<int, kLevels>& count) {
   const double n = std::accumulate(count.begin(), count.end(), 0.0);
   double below = 0;
-  for (int g = 0; g < 256; ++g) {
+  for (int g = 0; g < kLevels; ++g) {
     mid[g] = (below + 0.5 * count[g]) / n;
     below += count[g];
   }
@@ -58,30 +103,44 @@ EdgeFit::EdgeFit(const EdgeFitParameters& parameters, int harmonics, int samples
 }
 
 void EdgeFit::bandHistograms(const IntensityMaps& maps, const FourierCurve& curve, const Eigen::VectorXd& rho,
-                             std::array<int, 256>& inside, std::array<int, 256>& outside) const {
-  const cv::Mat1b& g = maps.grey;
-  const double W = g.cols - 1.0, H = g.rows - 1.0, gap = parameters_.band_px;
-  const Eigen::MatrixXd& dense = curve.dense();
-  const Eigen::Vector2d& centre = curve.centre();
-  const GreyLevels levels(g);
-  const bool whole_image = maps.scan.empty();
+                             EdgeFitData& data, std::array<int, MidRankTable::kLevels>& inside,
+                             std::array<int, MidRankTable::kLevels>& outside) const {
+  const BandSampler bands{maps, curve, rho, h_, parameters_.band_px, parameters_.step_px};
+  // The samples packed as g | outside << 8 | v << 9, into a buffer grown to the most a curve
+  // of 4N rays can give.
+  const std::size_t most =
+      2 * std::size_t(curve.dense().rows()) * std::size_t(parameters_.band_px / parameters_.step_px + 2);
+  if (data.band.size() < most) data.band.resize(most);
+  std::uint32_t* packed = data.band.data();
+  std::size_t n = 0;
+  bands.forEach([&](int level, int row, bool outer) {
+    packed[n++] = std::uint32_t(level) | std::uint32_t(outer) << 8 | std::uint32_t(row) << 9;
+  });
+  // s: the slope common to the two bands, each about its own mean.
+  TrendSums in, out;
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::uint32_t p = packed[i];
+    const int level = int(p & 255), row = int(p >> 9);
+    if (p & 256)
+      out.add(level, row);
+    else
+      in.add(level, row);
+  }
+  const double variance = in.variance() + out.variance();
+  const double s = variance > 0 ? (in.covariance() + out.covariance()) / variance : 0.0;
+  data.rank.setTrend(s, curve.centre().y(), maps.grey.rows);
   inside.fill(0);
   outside.fill(0);
-  for (int m = 0; m < int(dense.rows()); ++m) {
-    const double cu = dense(m, 1), su = dense(m, h_ + 1), rho_m = rho(m);
-    for (double t = gap; t <= 2 * gap; t += parameters_.step_px)
-      for (const int side : {-1, 1}) {
-        const double r = rho_m + side * t, u = centre.x() + r * cu, v = centre.y() + r * su;
-        if (r <= 0 || u < 0 || v < 0 || u > W || v > H || (!whole_image && !inScan(maps.scan, u, v))) continue;
-        ++(side > 0 ? outside : inside)[*levels.nearest(u, v)];
-      }
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::uint32_t p = packed[i];
+    ++(p & 256 ? outside : inside)[data.rank.level(uchar(p & 255), int(p >> 9))];
   }
 }
 
 bool EdgeFit::rankBands(const IntensityMaps& maps, const FourierCurve& curve, EdgeFitData& data) const {
   data.rho.noalias() = curve.dense() * curve.q();
-  std::array<int, 256> inside, outside;
-  bandHistograms(maps, curve, data.rho, inside, outside);
+  std::array<int, MidRankTable::kLevels> inside, outside;
+  bandHistograms(maps, curve, data.rho, data, inside, outside);
   const int n_in = std::accumulate(inside.begin(), inside.end(), 0);
   const int n_out = std::accumulate(outside.begin(), outside.end(), 0);
   if (n_in < kMinBandSamples || n_out < kMinBandSamples) return false;
@@ -89,7 +148,7 @@ bool EdgeFit::rankBands(const IntensityMaps& maps, const FourierCurve& curve, Ed
   // brighter band; the outside's among the inside is 1 − p_in (mid-ranks count ties half).
   data.rank.build(outside);
   double p_in = 0;
-  for (int level = 0; level < 256; ++level) p_in += inside[level] * data.rank(uchar(level));
+  for (int level = 0; level < MidRankTable::kLevels; ++level) p_in += inside[level] * data.rank(level);
   p_in /= n_in;
   data.bright_side = p_in < 0.5 ? 1 : -1;
   if (data.bright_side < 0) data.rank.build(inside);
@@ -132,8 +191,9 @@ void EdgeFit::linearise(const IntensityMaps& maps, const Eigen::VectorXd& c_in, 
       if (!all_inside && !inside(t_(k))) continue;
       const double u = u0 + t_(k) * cu, v = v0 + t_(k) * su;
       if (parameters_.profile == EdgeProfile::rank) {  // eq. E_r, the profile of rankBands
-        const uchar* pixel = levels.nearest(u, v);
-        if (pixel != last) U = data.rank(*pixel);
+        const int row = int(v + 0.5);
+        const uchar* pixel = levels.at(row, int(u + 0.5));
+        if (pixel != last) U = data.rank(data.rank.level(*pixel, row));
         last = pixel;
         const double w = data.weight(k), dmu = data.dmu(k);
         num += w * (U - data.mu(k)) * dmu;

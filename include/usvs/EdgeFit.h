@@ -19,11 +19,17 @@
  *
  *  With profile rank (eq. E_r) the fit reads the ranks of the samples, not their grey levels, so
  *  that it does not depend on the grey map the scanner applied (log compression, gamma, any
- *  monotone curve). U(x) = F_b(g(x)) ∈ [0, 1] is the mid-rank of the grey level g(x) (whose order
- *  is P's), at the pixel nearest to x, among the samples of the bright band: the band of band_px
- *  on the brighter side of the curve, band_px away from it (beyond the blurred edge), the dark
- *  band likewise on the other side; the bright one is that whose samples rank above the other's
- *  (mean mid-rank of the other among it below 1/2).
+ *  monotone curve). U(x) = F_b(g(x) − s (v(x) − v_c)) ∈ [0, 1] is the mid-rank of the grey level
+ *  g(x) (whose order is P's) at the pixel nearest to x, less its depth trend, among the samples of
+ *  the bright band: the band of band_px on the brighter side of the curve, band_px away from it
+ *  (beyond the blurred edge), the dark band likewise on the other side; the bright one is that
+ *  whose samples rank above the other's (mean mid-rank of the other among it below 1/2).
+ *  s [grey levels per px] is the least-squares slope of the bands' grey levels against the depth
+ *  v [px], common to the two bands, each about its own mean (v_c: the curve's centre): the
+ *  attenuation a missing or partial TGC leaves, under which a band pooled around the curve ranks
+ *  lower at its bottom than at its top and the fit shifts the curve in depth (0.8–1.3 px on a
+ *  60 px disc at 0.06 dB per px, tests/test_edge_fit.cpp). The corrected levels are rounded to
+ *  whole grey levels.
  *  Fully developed speckle has an exponential power whose mean across a blurred edge is
  *  μ(t) = μ_b s(t), s = ρ + (1 − ρ) Φ_b(t), ρ = μ_d / μ_b, Φ_b rising towards the bright side;
  *  as P(E(μ_b) < E(μ_b s)) = s / (1 + s) for two exponentials, and a monotone map keeps ranks,
@@ -38,6 +44,8 @@
  *  levels are half-way (biased towards the dark side by the log, 1 σ of the blur at 15 dB:
  *  docs/real_images.md). */
 #include <array>
+#include <cstdint>
+#include <vector>
 
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
@@ -49,20 +57,28 @@
 
 namespace usvs {
 
-/** F_b of eq. E_r: the mid-rank of each grey level among the bright band's samples (the
- *  fraction below it, ties counted half), from the band's histogram. P = LUT(g) increases with
- *  g (Preprocessing.h), so the ranks of the grey levels are those of P. */
+/** F_b of eq. E_r: the mid-rank of each level among the bright band's samples (the fraction
+ *  below it, ties counted half), from the band's histogram. P = LUT(g) increases with g
+ *  (Preprocessing.h), so the ranks of the grey levels are those of P. A level is a grey level less
+ *  its depth trend, g − round(s (v − v_c)), plus kOffset (clamped to 0 .. kLevels − 1). */
 struct MidRankTable {
-  std::array<double, 256> mid{};  ///< the mid-rank of grey level g
-  /** From the histogram \p count of the bright band's grey levels, not all zero. */
-  void build(const std::array<int, 256>& count);
-  double operator()(uchar g) const { return mid[g]; }
+  static constexpr int kOffset = 256, kLevels = 768;
+  std::array<double, kLevels> mid{};  ///< the mid-rank of each level
+  std::vector<int> shift;             ///< round(s (v − v_c)) of each row v, clamped to ±kOffset
+  /** The depth trend \p s [grey levels per px] about row \p v_c [px], for rows 0 .. \p rows − 1. */
+  void setTrend(double s, double v_c, int rows);
+  /** The level of grey level \p g on row \p row. */
+  int level(uchar g, int row) const { return kOffset + g - shift[std::size_t(row)]; }
+  /** From the histogram \p count of the bright band's levels, not all zero. */
+  void build(const std::array<int, kLevels>& count);
+  double operator()(int level) const { return mid[std::size_t(level)]; }
 };
 
 /** The edge fit's work buffers, one Gauss–Newton step (4N rays, 2h + 1 coefficients). */
 struct EdgeFitData {
   Eigen::VectorXd rho;              ///< ρ(ψ_m) [px], 4N
   MidRankTable rank;                ///< rank: F_b, the mid-ranks among the bright band
+  std::vector<std::uint32_t> band;  ///< rank: the bands' samples, packed (EdgeFit::bandHistograms)
   double mu_ratio = 0;              ///< rank: ρ = μ_d / μ_b of eq. E_r
   int bright_side = 1;              ///< rank: +1 when the bright band is outside the curve, −1 inside
   Eigen::VectorXd mu, dmu, weight;  ///< rank: E[U](t_k), ∂E[U]/∂δ and w_k of eq. E_r, one per t_k
@@ -87,10 +103,14 @@ class EdgeFit {
   void fit(const IntensityMaps& maps, const Eigen::VectorXd& c_in, const Eigen::VectorXd& c_out, FourierCurve& curve);
 
  private:
-  /** The histograms of the grey levels g over the bands of eq. E_r about \p curve (radii
-   *  \p rho at the 4N dense angles), \p inside and \p outside it, every step_px along each ray. */
+  /** The histograms of the levels (MidRankTable) over the bands of eq. E_r about \p curve
+   *  (radii \p rho at the 4N dense angles), \p inside and \p outside it, every step_px along
+   *  each ray, after the depth trend s of their grey levels into data.rank: the least-squares
+   *  slope against their rows common to the two bands, each about its own mean (0 when the rows
+   *  do not vary). */
   void bandHistograms(const IntensityMaps& maps, const FourierCurve& curve, const Eigen::VectorXd& rho,
-                      std::array<int, 256>& inside, std::array<int, 256>& outside) const;
+                      EdgeFitData& data, std::array<int, MidRankTable::kLevels>& inside,
+                      std::array<int, MidRankTable::kLevels>& outside) const;
   /** The bands of eq. E_r about \p curve into data (rank, mu_ratio, bright_side) and the
    *  profile they give (mu, dmu, weight at the t_k); false when a band holds too few samples or
    *  the two do not differ (ρ ≥ kMaxMuRatio). */
