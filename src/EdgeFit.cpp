@@ -39,38 +39,30 @@ struct TrendSums {
   double variance() const { return n > 0 ? vv - v * v / n : 0.0; }
 };
 
-/** The samples of the bands of eq. E_r about a curve (radii rho at its 4N dense angles):
- *  band_px wide, band_px away from it on either side, every step_px along each ray, on the image
- *  and its scan region. */
-struct BandSampler {
-  const IntensityMaps& maps;
-  const FourierCurve& curve;
-  const Eigen::VectorXd& rho;
-  int h;
-  double gap, step;
+/** A band sample packed as g | outside << 8 | v << 9: its grey level g, whether it lies outside
+ *  the curve, the row v of its pixel. */
+std::uint32_t packSample(int g, bool outside, int row) {
+  return std::uint32_t(g) | std::uint32_t(outside) << 8 | std::uint32_t(row) << 9;
+}
+int sampleLevel(std::uint32_t p) { return int(p & 255); }
+bool sampleOutside(std::uint32_t p) { return (p & 256) != 0; }
+int sampleRow(std::uint32_t p) { return int(p >> 9); }
 
-  /** f(g, v, outside) for each sample: its grey level g, the row v of its pixel and whether it
-   *  lies outside the curve. */
-  template <class F>
-  void forEach(F&& f) const {
-    const cv::Mat1b& g = maps.grey;
-    const double W = g.cols - 1.0, H = g.rows - 1.0;
-    const Eigen::MatrixXd& dense = curve.dense();
-    const Eigen::Vector2d& centre = curve.centre();
-    const GreyLevels levels(g);
-    const bool whole_image = maps.scan.empty();
-    for (int m = 0; m < int(dense.rows()); ++m) {
-      const double cu = dense(m, 1), su = dense(m, h + 1), rho_m = rho(m);
-      for (double t = gap; t <= 2 * gap; t += step)
-        for (const int side : {-1, 1}) {
-          const double r = rho_m + side * t, u = centre.x() + r * cu, v = centre.y() + r * su;
-          if (r <= 0 || u < 0 || v < 0 || u > W || v > H || (!whole_image && !inScan(maps.scan, u, v))) continue;
-          const int row = int(v + 0.5);
-          f(int(*levels.at(row, int(u + 0.5))), row, side > 0);
-        }
-    }
+/** s of eq. E_r [grey levels per px]: the least-squares slope of the grey levels of the \p n
+ *  samples \p band against their rows, common to the two bands, each about its own mean; 0 when
+ *  the rows do not vary. */
+double depthTrend(const std::uint32_t* band, std::size_t n) {
+  TrendSums in, out;
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::uint32_t p = band[i];
+    if (sampleOutside(p))
+      out.add(sampleLevel(p), sampleRow(p));
+    else
+      in.add(sampleLevel(p), sampleRow(p));
   }
-};
+  const double variance = in.variance() + out.variance();
+  return variance > 0 ? (in.covariance() + out.covariance()) / variance : 0.0;
+}
 
 }  // namespace
 
@@ -102,38 +94,42 @@ EdgeFit::EdgeFit(const EdgeFitParameters& parameters, int harmonics, int samples
   for (Eigen::VectorXd* v : {&data_.num, &data_.den}) v->resize(4 * samples);
 }
 
+std::size_t EdgeFit::bandSamples(const IntensityMaps& maps, const FourierCurve& curve, const Eigen::VectorXd& rho,
+                                 std::vector<std::uint32_t>& band) const {
+  const cv::Mat1b& g = maps.grey;
+  const double W = g.cols - 1.0, H = g.rows - 1.0, gap = parameters_.band_px, step = parameters_.step_px;
+  const Eigen::MatrixXd& dense = curve.dense();
+  const Eigen::Vector2d& centre = curve.centre();
+  const GreyLevels levels(g);
+  const bool whole_image = maps.scan.empty();
+  const std::size_t most = 2 * std::size_t(dense.rows()) * std::size_t(gap / step + 2);
+  if (band.size() < most) band.resize(most);
+  std::uint32_t* packed = band.data();
+  std::size_t n = 0;
+  for (int m = 0; m < int(dense.rows()); ++m) {
+    const double cu = dense(m, 1), su = dense(m, h_ + 1), rho_m = rho(m);
+    for (double t = gap; t <= 2 * gap; t += step)
+      for (const int side : {-1, 1}) {
+        const double r = rho_m + side * t, u = centre.x() + r * cu, v = centre.y() + r * su;
+        if (r <= 0 || u < 0 || v < 0 || u > W || v > H || (!whole_image && !inScan(maps.scan, u, v))) continue;
+        const int row = int(v + 0.5);
+        packed[n++] = packSample(*levels.at(row, int(u + 0.5)), side > 0, row);
+      }
+  }
+  return n;
+}
+
 void EdgeFit::bandHistograms(const IntensityMaps& maps, const FourierCurve& curve, const Eigen::VectorXd& rho,
                              EdgeFitData& data, std::array<int, MidRankTable::kLevels>& inside,
                              std::array<int, MidRankTable::kLevels>& outside) const {
-  const BandSampler bands{maps, curve, rho, h_, parameters_.band_px, parameters_.step_px};
-  // The samples packed as g | outside << 8 | v << 9, into a buffer grown to the most a curve
-  // of 4N rays can give.
-  const std::size_t most =
-      2 * std::size_t(curve.dense().rows()) * std::size_t(parameters_.band_px / parameters_.step_px + 2);
-  if (data.band.size() < most) data.band.resize(most);
-  std::uint32_t* packed = data.band.data();
-  std::size_t n = 0;
-  bands.forEach([&](int level, int row, bool outer) {
-    packed[n++] = std::uint32_t(level) | std::uint32_t(outer) << 8 | std::uint32_t(row) << 9;
-  });
-  // s: the slope common to the two bands, each about its own mean.
-  TrendSums in, out;
-  for (std::size_t i = 0; i < n; ++i) {
-    const std::uint32_t p = packed[i];
-    const int level = int(p & 255), row = int(p >> 9);
-    if (p & 256)
-      out.add(level, row);
-    else
-      in.add(level, row);
-  }
-  const double variance = in.variance() + out.variance();
-  const double s = variance > 0 ? (in.covariance() + out.covariance()) / variance : 0.0;
-  data.rank.setTrend(s, curve.centre().y(), maps.grey.rows);
+  const std::size_t n = bandSamples(maps, curve, rho, data.band);
+  const std::uint32_t* band = data.band.data();
+  data.rank.setTrend(depthTrend(band, n), curve.centre().y(), maps.grey.rows);
   inside.fill(0);
   outside.fill(0);
   for (std::size_t i = 0; i < n; ++i) {
-    const std::uint32_t p = packed[i];
-    ++(p & 256 ? outside : inside)[data.rank.level(uchar(p & 255), int(p >> 9))];
+    const std::uint32_t p = band[i];
+    ++(sampleOutside(p) ? outside : inside)[data.rank.level(uchar(sampleLevel(p)), sampleRow(p))];
   }
 }
 

@@ -78,7 +78,7 @@ struct MidRankTable {
 struct EdgeFitData {
   Eigen::VectorXd rho;              ///< ρ(ψ_m) [px], 4N
   MidRankTable rank;                ///< rank: F_b, the mid-ranks among the bright band
-  std::vector<std::uint32_t> band;  ///< rank: the bands' samples, packed (EdgeFit::bandHistograms)
+  std::vector<std::uint32_t> band;  ///< rank: the bands' samples, packed (EdgeFit::bandSamples)
   double mu_ratio = 0;              ///< rank: ρ = μ_d / μ_b of eq. E_r
   int bright_side = 1;              ///< rank: +1 when the bright band is outside the curve, −1 inside
   Eigen::VectorXd mu, dmu, weight;  ///< rank: E[U](t_k), ∂E[U]/∂δ and w_k of eq. E_r, one per t_k
@@ -103,6 +103,11 @@ class EdgeFit {
   void fit(const IntensityMaps& maps, const Eigen::VectorXd& c_in, const Eigen::VectorXd& c_out, FourierCurve& curve);
 
  private:
+  /** The samples of the bands of eq. E_r about \p curve (radii \p rho at the 4N dense angles),
+   *  inside and outside it, every step_px along each ray, on the image and its scan region,
+   *  packed into \p band (grown as needed): how many. */
+  std::size_t bandSamples(const IntensityMaps& maps, const FourierCurve& curve, const Eigen::VectorXd& rho,
+                          std::vector<std::uint32_t>& band) const;
   /** The histograms of the levels (MidRankTable) over the bands of eq. E_r about \p curve
    *  (radii \p rho at the 4N dense angles), \p inside and \p outside it, every step_px along
    *  each ray, after the depth trend s of their grey levels into data.rank: the least-squares
