@@ -49,6 +49,7 @@ double SmoothedMap::at(double u, double v) const {
 
 Preprocessor::Preprocessor(const ContourParameters& config)
     : lut_(1, 256),
+      grey_levels_(config.intensity == IntensityKind::log),
       step_(gridStepFor(config.smoothing_px)),
       sigma_k_(nodeSigma(config.smoothing_px, step_)),
       taps_(config.smoothing_px > 0 ? (cvRound(8 * sigma_k_ + 1) | 1) : 1) {
@@ -137,7 +138,10 @@ void Preprocessor::blockMeans(const BScan& image, const cv::Rect& nodes) {
 
 void Preprocessor::mapLinear(const BScan& image, const cv::Rect& r) {
   cv::Mat1f P = maps_.linear.pixels(r);
-  cv::LUT(image.pixels(r), lut_, P);
+  if (grey_levels_)
+    image.pixels(r).convertTo(P, CV_32F);  // the table is P = g: a conversion, several times faster
+  else
+    cv::LUT(image.pixels(r), lut_, P);
   if (!image.scan.empty()) P.setTo(0, image.scan(r) == 0);
 }
 

@@ -86,7 +86,8 @@ class Preprocessor {
    *  grown by the kernel's radius (clipped to the grid). */
   void smooth(const BScan& image, const cv::Rect& nodes, const cv::Rect& padded);
 
-  cv::Mat1f lut_;  ///< 1 × 256: grey level → linear intensity
+  cv::Mat1f lut_;     ///< 1 × 256: grey level → linear intensity
+  bool grey_levels_;  ///< intensity log: P = g
   IntensityMaps maps_;
   int step_;        ///< k
   double sigma_k_;  ///< σ_k: the Gaussian on the nodes [nodes]
