@@ -31,12 +31,13 @@ struct GreyLevels {
   const uchar* at(int row, int column) const { return levels + std::size_t(row) * stride + std::size_t(column); }
 };
 
-/** The sums of a least-squares slope of grey levels g against rows v, each about its mean. */
+/** The sums of a least-squares slope of grey levels g against rows v, each about its mean
+ *  (integers: exact, and short dependency chains). */
 struct TrendSums {
-  double n = 0, v = 0, g = 0, vv = 0, gv = 0;
-  void add(double level, double row) { n += 1, v += row, g += level, vv += row * row, gv += level * row; }
-  double covariance() const { return n > 0 ? gv - g * v / n : 0.0; }
-  double variance() const { return n > 0 ? vv - v * v / n : 0.0; }
+  std::int64_t n = 0, v = 0, g = 0, vv = 0, gv = 0;
+  void add(std::int64_t level, std::int64_t row) { n += 1, v += row, g += level, vv += row * row, gv += level * row; }
+  double covariance() const { return n > 0 ? double(gv) - double(g) * double(v) / double(n) : 0.0; }
+  double variance() const { return n > 0 ? double(vv) - double(v) * double(v) / double(n) : 0.0; }
 };
 
 /** A band sample packed as g | outside << 8 | v << 9: its grey level g, whether it lies outside
