@@ -109,13 +109,22 @@ std::size_t EdgeFit::bandSamples(const IntensityMaps& maps, const FourierCurve& 
   std::size_t n = 0;
   for (int m = 0; m < int(dense.rows()); ++m) {
     const double cu = dense(m, 1), su = dense(m, h_ + 1), rho_m = rho(m);
-    for (double t = gap; t <= 2 * gap; t += step)
-      for (const int side : {-1, 1}) {
-        const double r = rho_m + side * t, u = centre.x() + r * cu, v = centre.y() + r * su;
-        if (r <= 0 || u < 0 || v < 0 || u > W || v > H || (!whole_image && !inScan(maps.scan, u, v))) continue;
+    auto onImage = [&](double r) {
+      const double u = centre.x() + r * cu, v = centre.y() + r * su;
+      return r > 0 && u >= 0 && v >= 0 && u <= W && v <= H && (whole_image || inScan(maps.scan, u, v));
+    };
+    for (const int side : {-1, 1}) {
+      // A band segment whose ends lie on the image lies on it: no test per sample (without a
+      // scan region, which need not be convex).
+      const bool all_on = whole_image && onImage(rho_m + side * gap) && onImage(rho_m + side * 2 * gap);
+      for (double t = gap; t <= 2 * gap; t += step) {
+        const double r = rho_m + side * t;
+        if (!all_on && !onImage(r)) continue;
+        const double u = centre.x() + r * cu, v = centre.y() + r * su;
         const int row = int(v + 0.5);
         packed[n++] = packSample(*levels.at(row, int(u + 0.5)), side > 0, row);
       }
+    }
   }
   return n;
 }
