@@ -125,6 +125,7 @@ contour:                      # polar Fourier active contour (paper eqs. 4-7) th
   mean_harmonics: 2           # L: the local means c_in, c_out vary along the contour as Fourier series of order L
                               # (absorbs the depth gradient that a partial TGC leaves; 0: constant means)
   capture_harmonics: 3        # cold start: the capture phase (global means, wide capture range) moves only these harmonics
+  capture_mean_harmonics: 2   # cold start: the order of c_out's fit in the capture phase, at most mean_harmonics
   capture_tolerance_mm: 0.02  # cold start: the capture phase stops below this RMS motion
   capture_band_ratio: 0       # cold start: the capture phase's outside band is max(band_mm, this x the curve's
                               # mean radius) wide: 1 reads the wall beyond a seed circle well inside a large object

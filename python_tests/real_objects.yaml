@@ -46,7 +46,7 @@ lv_ed_24:
   seed: [368, 205, 28]
   inner: [368, 205, 34, 40]
   outer: [367, 198, 72, 86]
-  # circle: passes, 100 % of inner covered, 100 % inside (275 steps); point: passes, 100 %, 100 %
+  # circle: passes, 100 % of inner covered, 100 % inside (264 steps); point: passes, 100 %, 100 %
   expected: {circle: pass, point: pass}
 
 lv_es_32:
@@ -58,7 +58,8 @@ lv_es_32:
   seed: [362, 203, 24]
   inner: [362, 203, 27, 33]
   outer: [363, 200, 58, 72]
-  # circle: passes, 100 % of inner covered, 99.7 % inside (228 steps); point: passes, 100 %, 99.7 %
+  # circle: passes, 100 % of inner covered, 96.2 % inside (248 steps: the curve reaches further into the
+  # apex than at mean_harmonics 2, 99.7 %); point: passes, 100 %, 96.2 %
   expected: {circle: pass, point: pass}
 
 la_es_60:
@@ -71,9 +72,10 @@ la_es_60:
   seed: [360, 296, 25]
   inner: [360, 296, 32, 30]
   outer: [356, 294, 70, 62]
-  # circle and point: converged, but 71 % inside: the curve leaks through the faint septum into the
-  # right atrium (100 % of inner covered)
-  expected: {circle: fail, point: fail}
+  # circle: passes, 100 % of inner covered, 99.3 % inside (217 steps); point: passes, 100 %, 99.3 %.
+  # With the local means of order 2 (mean_harmonics 2) the curve leaked through the faint septum into
+  # the right atrium (71 % inside)
+  expected: {circle: pass, point: pass}
 
 lv_ed_76:
   file: color3d_jpeg_baseline.dcm
@@ -84,7 +86,7 @@ lv_ed_76:
   seed: [360, 208, 28]
   inner: [360, 208, 36, 38]
   outer: [360, 205, 76, 90]
-  # circle: passes, 100 % of inner covered, 100 % inside (312 steps); point: passes, 100 %, 100 %
+  # circle: passes, 100 % of inner covered, 100 % inside (457 steps); point: passes, 100 %, 100 %
   expected: {circle: pass, point: pass}
 
 lv_es_86:
@@ -96,5 +98,5 @@ lv_es_86:
   seed: [352, 200, 24]
   inner: [352, 200, 26, 35]
   outer: [352, 195, 58, 72]
-  # circle: passes, 100 % of inner covered, 99.6 % inside (178 steps); point: passes, 100 %, 99.7 %
+  # circle: passes, 99.5 % of inner covered, 99.8 % inside (158 steps); point: passes, 99.6 %, 99.7 %
   expected: {circle: pass, point: pass}

@@ -89,27 +89,28 @@ FLOORS["default"] = {
     "bright-egg-0.3mm": {"dice": 0.917, "area_percent": 13.8, "centroid_px": 1.48},
 }
 
-#: target not met yet: floor = measured at 2026-12-24 with the rank edge fit (eq. E_r) and its depth
-#: trend removed: the log domain's bias and the attenuation's pull in depth are gone from the medians
-#: (docs/real_images.md); what is left is the spread
+#: target not met yet: floor = measured at 2026-12-25 with the rank edge fit (eq. E_r) and its depth
+#: trend removed, and the local means of order 4 (mean_harmonics; the capture's of order 2): the log
+#: domain's bias and the attenuation's pull in depth are gone from the medians (docs/real_images.md);
+#: what is left is the spread
 FLOORS["real_bmode"] = {
-    "hypoechoic-ellipse-0.1mm": {"area_percent": 2.4},
-    "hypoechoic-rotated_ellipse-0.1mm": {"centroid_px": 1.22},
-    "hypoechoic-rotated_ellipse-0.3mm": {"dice": 0.969, "area_percent": 3.4},
+    "hypoechoic-ellipse-0.1mm": {"area_percent": 2.3},
+    "hypoechoic-rotated_ellipse-0.1mm": {"centroid_px": 1.25},
+    "hypoechoic-rotated_ellipse-0.3mm": {"dice": 0.968, "area_percent": 3.5},
     "hypoechoic-lobed-0.1mm": {"area_percent": 2.4},
     "hypoechoic-egg-0.3mm": {"area_percent": 4.2},
-    "anechoic-ellipse-0.3mm": {"area_percent": 2.7},
+    "anechoic-ellipse-0.3mm": {"area_percent": 2.8},
     "anechoic-rotated_ellipse-0.1mm": {"area_percent": 2.8},
     "anechoic-rotated_ellipse-0.3mm": {"dice": 0.969, "area_percent": 4.5},
     "anechoic-lobed-0.1mm": {"area_percent": 2.6},
-    "anechoic-egg-0.3mm": {"area_percent": 2.7},
-    "bright-ellipse-0.1mm": {"centroid_px": 1.17},
-    "bright-ellipse-0.3mm": {"dice": 0.962, "area_percent": 4.2},
+    "anechoic-egg-0.3mm": {"area_percent": 2.8},
+    "bright-ellipse-0.1mm": {"centroid_px": 1.13},
+    "bright-ellipse-0.3mm": {"dice": 0.959, "area_percent": 3.9},
     "bright-rotated_ellipse-0.3mm": {"area_percent": 2.6},
-    "bright-lobed-0.1mm": {"dice": 0.965, "area_percent": 5.2, "centroid_px": 1.38},
-    "bright-lobed-0.3mm": {"dice": 0.964, "area_percent": 2.6, "centroid_px": 0.6},
-    "bright-egg-0.1mm": {"centroid_px": 1.37},
-    "bright-egg-0.3mm": {"dice": 0.96, "area_percent": 6.5},
+    "bright-lobed-0.1mm": {"dice": 0.965, "area_percent": 5.1, "centroid_px": 1.45},
+    "bright-lobed-0.3mm": {"dice": 0.966, "area_percent": 2.6, "centroid_px": 0.57},
+    "bright-egg-0.1mm": {"centroid_px": 1.36},
+    "bright-egg-0.3mm": {"dice": 0.963, "area_percent": 6.0},
 }
 
 

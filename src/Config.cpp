@@ -453,6 +453,7 @@ void describeContour(Archive& ar, ContourConfig& c, double pixel_m) {
   ar.number("step", c.step, closed(1e-3, 100.0));
   ar.length("band_mm", "band_px", c.band_m, closed(0.05, 20.0), pixel_m);
   ar.integer("mean_harmonics", c.mean_harmonics, 0, 16);
+  ar.integer("capture_mean_harmonics", c.capture_mean_harmonics, 0, 16);
   ar.integer("capture_harmonics", c.capture_harmonics, 0, 64);
   ar.length("capture_tolerance_mm", "capture_tolerance_px", c.capture_tolerance_m, kPositive, pixel_m);
   ar.number("capture_band_ratio", c.capture_band_ratio, closed(0.0, 10.0));
@@ -588,6 +589,7 @@ ContourParameters ContourConfig::inPixels(double pixel_m) const {
   p.step = step;
   p.band_px = band_m / pixel_m;
   p.mean_harmonics = mean_harmonics;
+  p.capture_mean_harmonics = capture_mean_harmonics;
   p.capture_harmonics = capture_harmonics;
   p.capture_tolerance_px = capture_tolerance_m / pixel_m;
   p.capture_band_ratio = capture_band_ratio;

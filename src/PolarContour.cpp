@@ -79,10 +79,10 @@ const char* toString(ContourStatus status) {
 PolarContour::PolarContour(const ContourParameters& config)
     : config_(checkedSamples(config)),
       curve_(config.harmonics, config.samples),
-      edge_fit_(config.edge_fit, config.harmonics, config.samples) {
+      edge_fit_(config.edge_fit, config.harmonics, config.samples),
+      local_means_(config.samples, config.mean_harmonics),
+      capture_means_(config.samples, std::min(config.capture_mean_harmonics, config.mean_harmonics)) {
   const int h = config.harmonics, n = config.samples, dim = 2 * h + 1;
-  mean_basis_ = fourierBasis(n, std::min(config.mean_harmonics, (n - 1) / 2), false);
-  mean_projection_ = (mean_basis_.transpose() * mean_basis_).ldlt().solve(mean_basis_.transpose());
   const double sigma_psf = config.psf_sigma_px, sigma_s = config.smoothing_px;
   blur_variance_ = sigma_psf * sigma_psf + sigma_s * sigma_s;
   // C_j = ∫φ_j², K_j from E_int and the area term (eqs. 5–6; see the header).
@@ -102,6 +102,10 @@ PolarContour::PolarContour(const ContourParameters& config)
     v->resize(n);
   work_.Q.resize(dim);
 }
+
+PolarContour::MeanFit::MeanFit(int samples, int order)
+    : basis(fourierBasis(samples, std::min(order, (samples - 1) / 2), false)),
+      projection((basis.transpose() * basis).ldlt().solve(basis.transpose())) {}
 
 void PolarContour::sampleRho(Workspace& work) const { work.rho.noalias() = curve_.basis() * curve_.q(); }
 
@@ -129,11 +133,13 @@ void PolarContour::regionMeans(const IntensityMaps& maps, Means means, Workspace
   }
   fillOutsideScan(work.cin);
   fillOutsideScan(work.cout);
-  if (means == Means::capture)
+  if (means == Means::capture) {
     work.cin.setConstant(w_in > 0 ? sum_in / w_in : 0.0);
-  else
-    work.cin = mean_basis_ * (mean_projection_ * work.cin);
-  work.cout = mean_basis_ * (mean_projection_ * work.cout);
+    capture_means_.apply(work.cout);
+  } else {
+    local_means_.apply(work.cin);
+    local_means_.apply(work.cout);
+  }
 }
 
 double PolarContour::polarity(double c_in, double c_out) const {

@@ -12,6 +12,9 @@ model:
 contour:
   intensity: log              # the grey levels: the log-compressed envelope as the scanner shows it
   max_iterations: 1500        # faint walls (a cine's chambers) move the curve slowly: 300 steps stop them not_converged
+  mean_harmonics: 4           # the local means follow a faint wall along the converged curve (a chamber's septum);
+                              # the capture keeps capture_mean_harmonics (2), so that a small circle in a chamber
+                              # does not follow its trabeculations (docs/real_images.md)
   capture_band_ratio: 1       # a click's circle lies well inside a chamber: the capture reads the wall up to
                               # twice its radius away, not the band_mm beside it (docs/real_images.md)
   edge_fit:

@@ -301,6 +301,7 @@ struct ContourParameters {
   double step = 1.0;                  ///< τ of the semi-implicit step (C/τ + K) q⁺ = (C/τ) q + Q(q)
   double band_px = 8.0;               ///< width of the bands of the region means, and of the edge probe [px]
   int mean_harmonics = 2;             ///< L: harmonics of the angular fit of the local means c_in(θ), c_out(θ)
+  int capture_mean_harmonics = 2;     ///< L_c: of c_out(θ)'s fit in the capture phase, at most L
   int capture_harmonics = 3;          ///< cold start: harmonics the capture phase (global means) moves
   double capture_tolerance_px = 0.1;  ///< cold start: the capture phase stops below this RMS motion [px]
   double capture_band_ratio = 0.0;    ///< cold start: capture band of c_out, max(band_px, this × q0) wide [1]
@@ -341,6 +342,7 @@ struct ContourConfig {
   double step = 1.0;                                ///< τ
   double band_m = 1.6 * 1e-3;                       ///< key band_mm
   int mean_harmonics = 2;                           ///< L
+  int capture_mean_harmonics = 2;                   ///< L_c, of the capture phase's c_out
   int capture_harmonics = 3;                        ///< of the capture phase
   double capture_tolerance_m = 0.02 * 1e-3;         ///< key capture_tolerance_mm
   double capture_band_ratio = 0.0;                  ///< of the capture phase's outside band to the mean radius

@@ -32,7 +32,10 @@
  *    - c_out(θ) over a band of width b outside each ray, least-squares fitted by a Fourier
  *      series of order L (mean_harmonics) along the curve; in the capture phase the band is
  *      max(b, capture_band_ratio · q0) wide (q0 the mean radius), so that a seed circle well
- *      inside a large object (a heart chamber from a click) still reads the wall beyond it;
+ *      inside a large object (a heart chamber from a click) still reads the wall beyond it,
+ *      and the series' order is min(L_c, L) (capture_mean_harmonics): a curve far from the
+ *      boundary must not follow the structures its wide band reads (a chamber's
+ *      trabeculations), where the converged curve's means must follow a faint wall (a septum);
  *    - c_in over the whole interior, a constant, in the capture phase of a cold start: a
  *      wide capture range from a far initial circle; only the first capture_harmonics
  *      move then, so that the curve cannot catch on speckle;
@@ -223,11 +226,19 @@ class PolarContour {
   FourierCurve curve_;  ///< the measured curve: the snake's, then its edge fit
   CurveState snake_;    ///< the snake's state: the curve as the last evolution left it, before the edge fit
   EdgeFit edge_fit_;
-  Eigen::MatrixXd mean_basis_;       ///< N × (2L+1): the Fourier basis of order L of the local means
-  Eigen::MatrixXd mean_projection_;  ///< (2L+1) × N: least-squares coefficients of N values in mean_basis_
-  double blur_variance_;             ///< σ_b² = psf_sigma_px² + smoothing_px² [px²] (eq. B)
-  Eigen::VectorXd c_over_tau_;       ///< C_j/τ
-  Eigen::VectorXd lhs_;              ///< C_j/τ + K_j
+  /** The least-squares fit of N values along the curve by a Fourier series of a given order. */
+  struct MeanFit {
+    Eigen::MatrixXd basis;       ///< N × (2L+1): the Fourier basis of order L
+    Eigen::MatrixXd projection;  ///< (2L+1) × N: least-squares coefficients of N values in basis
+    MeanFit(int samples, int order);
+    /** Replaces \p values by their fit. */
+    void apply(Eigen::VectorXd& values) const { values = basis * (projection * values); }
+  };
+  MeanFit local_means_;         ///< of order L (mean_harmonics): c_in(θ), c_out(θ) after the capture
+  MeanFit capture_means_;       ///< of order min(L_c, L) (capture_mean_harmonics): c_out(θ) in the capture phase
+  double blur_variance_;        ///< σ_b² = psf_sigma_px² + smoothing_px² [px²] (eq. B)
+  Eigen::VectorXd c_over_tau_;  ///< C_j/τ
+  Eigen::VectorXd lhs_;         ///< C_j/τ + K_j
   Workspace work_;
 };
 
