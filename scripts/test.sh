@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The whole test suite: installs what is missing, checks format and lint (scripts/lint.sh),
 # builds (release preset), then runs the C++ unit tests (ctest), the Python regression suite
-# that drives the binary (pytest), the installed package (a consumer project built against
+# that drives the binary (pytest, which lists its 25 longest cases), the installed package (a consumer project built against
 # `cmake --install`, and the installed usvs run outside the source tree), and the unit tests
 # again built with AddressSanitizer and UndefinedBehaviorSanitizer (sanitize preset).
 set -euo pipefail
@@ -12,7 +12,7 @@ status=0
 scripts/lint.sh || status=1
 scripts/build.sh
 ctest --preset release -j"$(nproc)" || status=1
-.venv/bin/python -m pytest python_tests -q -p no:cacheprovider -n "$(nproc)" --dist worksteal || status=1
+.venv/bin/python -m pytest python_tests -q -p no:cacheprovider -n "$(nproc)" --dist worksteal --durations=25 || status=1
 
 echo "usvs: the installed package (examples/consumer, installed usvs)"
 scratch=$(mktemp -d)
