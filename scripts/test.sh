@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
 # The whole test suite: installs what is missing, checks format and lint (scripts/lint.sh),
 # builds (release preset), then runs the C++ unit tests (ctest), the Python regression suite
-# that drives the binary (pytest, which lists its 25 longest cases), the installed package (a consumer project built against
-# `cmake --install`, and the installed usvs run outside the source tree), and the unit tests
-# again built with AddressSanitizer and UndefinedBehaviorSanitizer (sanitize preset).
+# that drives the binary (pytest, which lists its 25 longest cases), the installed package (a
+# consumer project built against `cmake --install`, and the installed usvs run outside the
+# source tree), and the unit tests again built with AddressSanitizer and
+# UndefinedBehaviorSanitizer (sanitize preset).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 root=$PWD
