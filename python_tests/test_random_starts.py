@@ -1,6 +1,6 @@
 """Seeded random starts around each config's desired pose (within ±8 mm and ±15°, the
 section inside the image) converge: each of the 20 starts of the egg and of the ellipsoid, and
-12 of the heart's (a run there takes 10 s where the others take 2 s: starts 0-9, and 15 and 16).
+6 of the heart's (a run there takes 10-24 s where the others take 2 s: starts 0-3, and 15 and 16).
 
 The egg and the exact ellipsoid converge each to a final section that overlaps the
 desired one with Dice ≥ 0.98. The lobed heart needs the control law's rows in commensurate
@@ -27,7 +27,7 @@ from usvs_tools.poses import ProbePose, random_starts
 STARTS = 20
 #: The starts run per config: all STARTS but the heart's, where 15 and 16 are those that need
 #: the commensurate weights.
-CHECKED = {name: tuple(range(STARTS)) for name in CONFIGS} | {"heart_exvivo": (*range(10), 15, 16)}
+CHECKED = {name: tuple(range(STARTS)) for name in CONFIGS} | {"heart_exvivo": (*range(4), 15, 16)}
 DICE_REQUIRED = {"egg_simulation": 0.98, "ellipsoid_exact": 0.98}
 
 

@@ -17,6 +17,11 @@ foreach(test_source ${USVS_TEST_SOURCES})
   target_link_libraries(${test_name} PRIVATE usvs::usvs opencv_imgproc GTest::gtest GTest::gtest_main)
   target_compile_definitions(${test_name} PRIVATE USVS_TEST_VOLUMES="${USVS_TEST_VOLUMES}"
                                                   USVS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  if(USVS_SANITIZE)
+    # UndefinedBehaviorSanitizer checks the library's code, not the tests' own: it doubles their
+    # compile time (docs/development.md). AddressSanitizer checks both.
+    target_compile_options(${test_name} PRIVATE -fno-sanitize=undefined)
+  endif()
   if(NOT DEFINED usvs_pch_owner)
     set(usvs_pch_owner ${test_name})
     target_precompile_headers(${test_name} PRIVATE ${USVS_PRECOMPILED_HEADERS} <gtest/gtest.h> <random>)
