@@ -9,6 +9,12 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 root=$PWD
 scripts/install_deps.sh
+# The sanitizer build runs beside the other stages at the lowest priority, so that it takes only
+# the cores they leave idle (lint, the tails of the builds and of the test runs); in a process
+# group of its own, so that an early exit stops the whole build.
+setsid -w nice -n 19 bash -c 'cmake --preset sanitize && cmake --build --preset sanitize -j"$(nproc)"' > build-sanitize.log 2>&1 &
+sanitize_build=$!
+trap 'kill -- -"$sanitize_build" 2> /dev/null || true' EXIT
 status=0
 scripts/lint.sh || status=1
 scripts/build.sh
@@ -17,7 +23,7 @@ ctest --preset release -j"$(nproc)" || status=1
 
 echo "usvs: the installed package (examples/consumer, installed usvs)"
 scratch=$(mktemp -d)
-trap 'rm -rf "$scratch"' EXIT
+trap 'rm -rf "$scratch"; kill -- -"$sanitize_build" 2> /dev/null || true' EXIT
 prefix=$scratch/prefix
 {
   cmake --install build --prefix "$prefix" &&
@@ -37,8 +43,6 @@ volumes=volume.cache_dir=$root/build/test_volume_cache
     "$prefix/bin/usvs") || status=1
 
 echo "usvs: unit tests under AddressSanitizer and UndefinedBehaviorSanitizer"
-{
-  cmake --preset sanitize && cmake --build --preset sanitize -j"$(nproc)"
-} > build-sanitize.log 2>&1 || { tail -50 build-sanitize.log; exit 1; }
+wait "$sanitize_build" || { tail -50 build-sanitize.log; exit 1; }
 ctest --preset sanitize -j"$(nproc)" || status=1
 exit $status
