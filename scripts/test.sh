@@ -10,9 +10,11 @@ cd "$(dirname "$0")/.."
 root=$PWD
 scripts/install_deps.sh
 # The sanitizer build runs beside the other stages at the lowest priority, so that it takes only
-# the cores they leave idle (lint, the tails of the builds and of the test runs); in a process
-# group of its own, so that an early exit stops the whole build.
-setsid -w nice -n 19 bash -c 'cmake --preset sanitize && cmake --build --preset sanitize -j"$(nproc)"' > build-sanitize.log 2>&1 &
+# the cores they leave idle (lint, the tails of the builds and of the test runs); in a session
+# of its own, so that an early exit stops the whole build. A new session is a new scheduling
+# autogroup, whose own nice value is what the kernel weighs against the other sessions.
+setsid -w nice -n 19 bash -c '{ echo 19 > /proc/self/autogroup; } 2> /dev/null || true
+  cmake --preset sanitize && cmake --build --preset sanitize -j"$(nproc)"' > build-sanitize.log 2>&1 &
 sanitize_build=$!
 trap 'kill -- -"$sanitize_build" 2> /dev/null || true' EXIT
 status=0
