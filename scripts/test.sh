@@ -4,7 +4,7 @@
 # that drives the binary (pytest, which lists its 25 longest cases), the installed package (a
 # consumer project built against `cmake --install`, and the installed usvs run outside the
 # source tree), and the unit tests again built with AddressSanitizer and
-# UndefinedBehaviorSanitizer (sanitize preset).
+# UndefinedBehaviorSanitizer (sanitize preset, built beside the other stages).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 root=$PWD
@@ -16,7 +16,8 @@ scripts/install_deps.sh
 setsid -w nice -n 19 bash -c '{ echo 19 > /proc/self/autogroup; } 2> /dev/null || true
   cmake --preset sanitize && cmake --build --preset sanitize -j"$(nproc)"' > build-sanitize.log 2>&1 &
 sanitize_build=$!
-trap 'kill -- -"$sanitize_build" 2> /dev/null || true' EXIT
+scratch=$(mktemp -d)
+trap 'rm -rf "$scratch"; kill -- -"$sanitize_build" 2> /dev/null || true' EXIT
 status=0
 scripts/lint.sh || status=1
 scripts/build.sh
@@ -24,8 +25,6 @@ ctest --preset release -j"$(nproc)" || status=1
 .venv/bin/python -m pytest python_tests -q -p no:cacheprovider -n "$(nproc)" --dist worksteal --durations=25 || status=1
 
 echo "usvs: the installed package (examples/consumer, installed usvs)"
-scratch=$(mktemp -d)
-trap 'rm -rf "$scratch"; kill -- -"$sanitize_build" 2> /dev/null || true' EXIT
 prefix=$scratch/prefix
 {
   cmake --install build --prefix "$prefix" &&

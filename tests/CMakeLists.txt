@@ -18,8 +18,8 @@ foreach(test_source ${USVS_TEST_SOURCES})
   target_compile_definitions(${test_name} PRIVATE USVS_TEST_VOLUMES="${USVS_TEST_VOLUMES}"
                                                   USVS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   if(USVS_SANITIZE)
-    # UndefinedBehaviorSanitizer checks the library's code, not the tests' own: it doubles their
-    # compile time (docs/development.md). AddressSanitizer checks both.
+    # UndefinedBehaviorSanitizer checks the library's code, not the tests' own: it takes their
+    # compile time to 1.6 times (docs/development.md). AddressSanitizer checks both.
     target_compile_options(${test_name} PRIVATE -fno-sanitize=undefined)
   endif()
   if(NOT DEFINED usvs_pch_owner)
