@@ -15,11 +15,12 @@ fit of the whole curve adds to rather than removes. With --power the same one-pa
 power instead of the ranks, the generator's display undone (oracle_power_area_error): a second
 estimator, to tell the speckle's limit from the rank transform's.
 
-    .venv/bin/python bench/edge_fit_oracle.py [--band-times 1] [--reach-mm 0.28] [--power]
+    .venv/bin/python bench/edge_fit_oracle.py [--band-times 1] [--reach-mm 0.28] [--centre | --power]
 
 prints, per case of python_tests/test_independent_bmode.py (10 images each), the mean signed area
 error, its standard deviation over the images and the worst |error| [%], and the count of cases whose
-worst exceeds the 2 % target. About a minute on one core.
+worst exceeds the 2 % target; with --centre the fit frees the centre's shift too (3 parameters) and
+the last column gives the worst centroid error [px]. About a minute on one core.
 """
 
 from __future__ import annotations
@@ -48,8 +49,12 @@ def mid_ranks(reference: np.ndarray, levels: np.ndarray) -> np.ndarray:
     )
 
 
-def oracle_area_error(image: gen.BModeImage, band_times: float, reach_mm: float, iterations: int = 20) -> float:
-    """s² − 1 of the one-parameter fit of eq. E_r on one image [%]."""
+def oracle_errors(
+    image: gen.BModeImage, band_times: float, reach_mm: float, free_centre: bool, iterations: int = 20
+) -> tuple[float, float]:
+    """The area error s² − 1 [%] and the centroid error [px] of the fit of eq. E_r on one image: of the
+    scale s alone, or with `free_centre` of s and the centre's shift d, δ_m = (s − 1) r(ψ_m) + d · e_m,
+    whose centroid is off by d + (s − 1)(c* − c) (c the polar centre, c* the true centroid)."""
     grey = image.grey.astype(np.int64)
     rows, cols = grey.shape
     p, shape = image.pixel_mm, image.shape
@@ -58,9 +63,10 @@ def oracle_area_error(image: gen.BModeImage, band_times: float, reach_mm: float,
     r_true = shape.radius(psi - shape.rotation_rad) / p
     cos_psi, sin_psi = np.cos(psi)[:, None], np.sin(psi)[:, None]
 
-    def sample(radii: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Grey level and row of the nearest pixel at each radius along its ray, and whether on the image."""
-        u, v = u_c + radii * cos_psi, v_c + radii * sin_psi
+    def sample(radii: np.ndarray, shift: tuple[float, float] = (0.0, 0.0)) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Grey level and row of the nearest pixel at each radius along its ray about the centre shifted
+        by `shift` [px], and whether on the image."""
+        u, v = u_c + shift[0] + radii * cos_psi, v_c + shift[1] + radii * sin_psi
         on = (u >= 0) & (v >= 0) & (u <= cols - 1) & (v <= rows - 1)
         row = np.clip((v + 0.5).astype(int), 0, rows - 1)
         return grey[row, np.clip((u + 0.5).astype(int), 0, cols - 1)], row, on
@@ -96,14 +102,20 @@ def oracle_area_error(image: gen.BModeImage, band_times: float, reach_mm: float,
     dmu = -side * (1.0 - ratio) * dphi / (1.0 + s_mix) ** 2
     weight = 1.0 / (1.0 - 2.0 / (1.0 + s_mix) + 1.0 / (1.0 + 2.0 * s_mix) - mu**2 + VARIANCE_FLOOR)
 
-    scale = 1.0
+    # q = (s, d_u, d_v); ∂δ_m/∂q = (r(ψ_m), cos ψ_m, sin ψ_m), each step at most 1 % and 1 px.
+    q, limit = np.array([1.0, 0.0, 0.0]), np.array([0.01, 1.0, 1.0])
+    free = 3 if free_centre else 1
+    basis = np.stack([r_true, np.cos(psi), np.sin(psi)], axis=1)[:, :free]
     for _ in range(iterations):
-        g, row, on = sample(scale * r_true[:, None] + t[None, :])
+        g, row, on = sample(q[0] * r_true[:, None] + t[None, :], (float(q[1]), float(q[2])))
         residual = (mid_ranks(bright, level(g, row)) - mu) * on
-        jacobian = dmu * r_true[:, None] * on
-        step_s = (weight * jacobian * residual).sum() / (weight * jacobian * jacobian).sum()
-        scale += float(np.clip(step_s, -0.01, 0.01))
-    return 100.0 * (scale * scale - 1.0)
+        per_ray = (weight * dmu * residual).sum(axis=1)  # Σ_k w r ∂μ/∂δ
+        curvature = (weight * dmu * dmu * on).sum(axis=1)  # Σ_k w (∂μ/∂δ)²
+        dq = np.linalg.solve(basis.T @ (curvature[:, None] * basis), basis.T @ per_ray)
+        q[:free] += np.clip(dq, -limit[:free], limit[:free])
+    area, (x_mm, z_mm) = shape.area_centroid_mm()
+    offset = np.array([x_mm - shape.centre_mm[0], z_mm - shape.centre_mm[1]]) / p
+    return 100.0 * (q[0] * q[0] - 1.0), float(np.hypot(*(q[1:] + (q[0] - 1.0) * offset)))
 
 
 def oracle_power_area_error(image: gen.BModeImage, iterations: int = 20) -> float:
@@ -152,27 +164,31 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--band-times", type=float, default=1.0, help="the bands' width in band_mm [1]")
     parser.add_argument("--reach-mm", type=float, default=2 * SIGMA_MM, help="the fit's half-window, 2 σ_e [mm]")
+    parser.add_argument("--centre", action="store_true", help="fit the centre's shift too (3 parameters)")
     parser.add_argument(
         "--power", action="store_true", help="the fit on the power, the generator's display undone (not eq. E_r)"
     )
     args = parser.parse_args()
-    print("%-34s %8s %6s %6s" % ("case", "mean %", "sd %", "worst"))
+    print("%-34s %8s %6s %6s %12s" % ("case", "mean %", "sd %", "worst", "centroid px"))
     missing = 0
     for contrast in gen.CONTRASTS_DB:
         for kind in gen.SHAPES:
             for pixel_mm in PIXELS_MM:
-                errors = np.array(
-                    [
-                        oracle_power_area_error(image)
-                        if args.power
-                        else oracle_area_error(image, args.band_times, args.reach_mm)
-                        for image in (gen.case_image(kind, contrast, pixel_mm, i) for i in range(IMAGES_PER_CASE))
-                    ]
-                )
-                worst = float(np.abs(errors).max())
+                images = [gen.case_image(kind, contrast, pixel_mm, i) for i in range(IMAGES_PER_CASE)]
+                if args.power:
+                    errors = np.array([[oracle_power_area_error(image), math.nan] for image in images])
+                else:
+                    errors = np.array(
+                        [oracle_errors(image, args.band_times, args.reach_mm, args.centre) for image in images]
+                    )
+                area, centroid = errors[:, 0], errors[:, 1]
+                worst = float(np.abs(area).max())
                 missing += worst > AREA_TARGET_PERCENT
                 name = "%s-%s-%gmm" % (contrast, kind, pixel_mm)
-                print("%-34s %+8.2f %6.2f %6.2f" % (name, errors.mean(), errors.std(ddof=1), worst), flush=True)
+                print(
+                    "%-34s %+8.2f %6.2f %6.2f %12.2f" % (name, area.mean(), area.std(ddof=1), worst, centroid.max()),
+                    flush=True,
+                )
     print("cases whose worst area error exceeds %g %%: %d" % (AREA_TARGET_PERCENT, missing))
 
 
