@@ -97,6 +97,10 @@ servo:
     mirror_hops: 0            # after a sweep without a peak, go to the next mirror twin of where the five converged
                               # (the same section, mirrored in a plane of symmetry of the model) and search again;
                               # up to 3 (with a wrong model the way there can lose the object: docs/sixth_feature.md)
+    secant_gain: 0            # beta in 0..1 of a secant (Broyden) correction of L along the sweep, from the five
+                              # features' measured change: where the model's normals are not the object's, the
+                              # features lag behind a sweep along the model's n (SecantUpdate.h); 0: none
+    secant_frames: 10         # K: frames between the two ends of each secant
   convergence:                # converged: every feature error below its tolerance for hold_frames frames
     xg_mm: 0.1
     yg_mm: 0.1

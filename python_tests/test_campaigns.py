@@ -120,6 +120,7 @@ def test_search_cells_are_named_in_the_tables():
     ("features", "extra"),
     [
         ("search_mean", ["--set", "servo.interaction=mean"]),
+        ("search_secant", ["--set", "servo.plane_search.secant_gain=0.3"]),
         ("search_six", ["--set", "servo.features=six", "--set", "servo.plane_search.range_mm=60"]),
     ],
 )

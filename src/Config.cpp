@@ -421,6 +421,8 @@ void describeServo(Archive& ar, ServoConfig& c) {
     ar.number("ncc_drop", t.ncc_drop, closed(0.0, 1.0));
     ar.number("tolerance_mm", t.tolerance_m, kPositive, kMm);
     ar.integer("mirror_hops", t.mirror_hops, 0, 3);
+    ar.number("secant_gain", t.secant_gain, closed(0.0, 1.0));
+    ar.integer("secant_frames", t.secant_frames, 1, 1000);
   });
   ar.choice("teach", c.teach);
   ar.text("desired_image", c.desired_image);

@@ -102,9 +102,13 @@ bool Controller::teach(const BScan& image, const vpHomogeneousMatrix& wMp, std::
   setLaw({config_.servo.interaction, count_});
   dither_ = ElevationDither(config_.model.online, 1.0 / config_.servo.rate_hz);
   search_.reset();
-  if (config_.servo.plane_search.method != PlaneSearchKind::none)
-    search_.emplace(config_.servo.plane_search, std::sqrt(teaching_.measurement.s.a / M_PI), config_.servo.rate_hz,
-                    config_.servo.gain, model_.mirrorPlanes());
+  secant_.reset();
+  const PlaneSearchConfig& search = config_.servo.plane_search;
+  const double ell = std::sqrt(teaching_.measurement.s.a / M_PI);
+  if (search.method != PlaneSearchKind::none) {
+    search_.emplace(search, ell, config_.servo.rate_hz, config_.servo.gain, model_.mirrorPlanes());
+    if (search.secant_gain > 0) secant_.emplace(search.secant_gain, search.secant_frames, ell);
+  }
   status_ = RunStatus::running;
   message_.clear();
   iteration_ = within_ = dropped_ = out_of_order_ = 0;
@@ -150,11 +154,24 @@ void Controller::stop(RunStatus status, std::string message, ControlStep& c) {
   if (stopsAtOnce(status)) c.v = Screw::Zero();
 }
 
-Screw Controller::control(ControlStep& c) {
+void Controller::correct(const ControlStep& c, const vpHomogeneousMatrix& wMp, Eigen::MatrixXd& L) {
+  if (!secant_) return;
+  const SearchPhase phase = search_->phase();
+  if (phase == SearchPhase::approach)
+    secant_->reset();
+  else if (phase == SearchPhase::sweep || phase == SearchPhase::back)
+    secant_->observe(wMp, c.error, L);
+  else
+    secant_->pause();
+  L.topRows(Features::size) += secant_->correction();
+}
+
+Screw Controller::control(ControlStep& c, const vpHomogeneousMatrix& wMp) {
   const SectionMeasurement& m = c.measurement;
-  const Eigen::MatrixXd L = featureRows(m.interaction, count_);
-  s_.build(m.s, L);
   c.error = featureError(m.s, teaching_.measurement.s, count_);
+  Eigen::MatrixXd L = featureRows(m.interaction, count_);
+  correct(c, wMp, L);
+  s_.build(m.s, L);
   c.cond_L = conditionNumber(L);
   const Screw screw = toScrew(task_->computeControlLaw());
   if (!screw.allFinite()) {
@@ -169,8 +186,11 @@ void Controller::search(const BScan& image, const vpHomogeneousMatrix& wMp, Cont
   SearchFrame f;
   f.ncc = c.ncc = speckleCorrelation(image, teaching_.image);
   f.wMp = wMp;
-  if (search_->phase() == SearchPhase::sweep || search_->phase() == SearchPhase::back)  // else step() ignores n
-    f.n = freeMotion(featureRows(c.measurement.interaction, Features::size), search_->ell());
+  if (search_->phase() == SearchPhase::sweep || search_->phase() == SearchPhase::back) {  // else step() ignores n
+    Eigen::MatrixXd L = featureRows(c.measurement.interaction, Features::size);
+    if (secant_) L += secant_->correction();
+    f.n = freeMotion(L, search_->ell());
+  }
   // Two bands from the border: the contour's band would leave the image next.
   f.near_border =
       borderDistance(c.measurement.contour_px, image.geometry) < 2 * config_.contour.band_m / image.geometry.pixel_m;
@@ -244,7 +264,7 @@ ControlStep Controller::step(const Frame& frame, double now_s) {
     c.measure_ms = std::chrono::duration<double, std::milli>(StageTimer::Clock::now() - measure_start).count();
     c.measured = true;
     if (c.measurement.ok()) {
-      c.v = control(c);
+      c.v = control(c, frame.wMp);
       c.fallback_points = model_.fallbackCount();
       if (c.fallback_points > 0 && config_.model.kind == ModelKind::online && status_ == RunStatus::running) {
         c.v(2) += dither_.next(c.measurement.s.a, borderDistance(c.measurement.contour_px, image.geometry));

@@ -211,6 +211,9 @@ struct PlaneSearchConfig {
    *  S3), of those that the normals' model's planes of symmetry give (none for model.kind online);
    *  0: none. */
   int mirror_hops = 0;
+  /** β of the secant correction of L during the sweep (SecantUpdate.h, B1), in 0..1; 0: none. */
+  double secant_gain = 0;
+  int secant_frames = 10;  ///< K of (B1): the frames between the two ends of a secant
 };
 
 /** The number of features of \p set: 5 or 6. */

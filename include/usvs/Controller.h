@@ -23,6 +23,7 @@
 #include "usvs/ImageSource.h"
 #include "usvs/PlaneSearch.h"
 #include "usvs/RunStatus.h"
+#include "usvs/SecantUpdate.h"
 #include "usvs/SectionTracker.h"
 #include "usvs/StageTimer.h"
 #include "usvs/SurfaceNormalModel.h"
@@ -110,7 +111,10 @@ class Controller {
   bool withinTolerance(const Eigen::VectorXd& e) const;
   /** v = −λ L⁺ (s − s*) through vpServo (rows weighted to metres), saturated; zero (and the run
    *  stopped numerical_failure) when not finite. Fills c.error, c.cond_L, c.saturated. */
-  Screw control(ControlStep& c);
+  Screw control(ControlStep& c, const vpHomogeneousMatrix& wMp);
+  /** The search's secant correction (SecantUpdate.h) of the five rows of \p L at \p wMp: observed
+   *  in the sweep and the return to its peak, kept through a hop, reset in an approach. */
+  void correct(const ControlStep& c, const vpHomogeneousMatrix& wMp, Eigen::MatrixXd& L);
   /** Scales the screw down (direction kept) to the linear and angular speed limits. */
   Screw saturate(const Screw& v, bool& saturated) const;
   void stop(RunStatus status, std::string message, ControlStep& c);
@@ -134,6 +138,7 @@ class Controller {
   std::optional<vpServo> task_;  ///< the law; set up anew by setLaw()
   ElevationDither dither_;
   std::optional<PlaneSearch> search_;
+  std::optional<SecantUpdate> secant_;  ///< with the search and servo.plane_search.secant_gain > 0
   RunStatus status_ = RunStatus::running;
   std::string message_;
   int iteration_ = 0, within_ = 0, dropped_ = 0, out_of_order_ = 0;

@@ -6,7 +6,7 @@ and no model.
 --scheduler ADDRESS] [--only egg_simulation:wrong,...] [--features five,six,search,...] [--config-dir DIR]``
 runs, for each cell of :data:`SCENES` × :data:`MODELS` × :data:`FEATURES`, the campaign
 ``DIR/<scene>/<model>`` (five features), ``DIR/<scene>/<model>_six`` or
-``DIR/<scene>/<model>_search`` (``_search_mean``, ``_search_six``) (resumable, as every
+``DIR/<scene>/<model>_search`` (``_search_mean``, ``_search_secant``, ``_search_six``) (resumable, as every
 sweep), then writes ``DIR/table.md``: per cell the runs, the successes, the runs that end at
 the learned plane, the final pose error, the convergence time and the final Dice, and the
 commit each cell's binary was built from (``--commit``, kept in the cell's ``commit.txt``).
@@ -94,14 +94,20 @@ SEARCH = (
     "servo.max_iterations=20000",
 )
 #: The feature sets: five (the paper's), six (and the skew invariant), and the search after five,
-#: after five on L̂ = (L + L*)/2 (not with online normals), or after six, which leave the probe
-#: anywhere along the curve through the plane and so sweep it further (docs/sixth_feature.md).
+#: after five on L̂ = (L + L*)/2 (not with online normals), after five with L̂ corrected along the
+#: sweep by secants (SecantUpdate.h), or after six, which leave the probe anywhere along the curve
+#: through the plane and so sweep it further (docs/sixth_feature.md).
 FEATURES = {
     "five": FeatureSet((), "", "five"),
     "six": FeatureSet(("--set", "servo.features=six"), "_six", "six"),
     "search": FeatureSet(SEARCH, "_search", "five + plane search"),
     "search_mean": FeatureSet(
         (*SEARCH, "--set", "servo.interaction=mean"), "_search_mean", "five on (L + L*)/2 + plane search"
+    ),
+    "search_secant": FeatureSet(
+        (*SEARCH, "--set", "servo.plane_search.secant_gain=0.3"),
+        "_search_secant",
+        "five + plane search, L corrected along the sweep",
     ),
     "search_six": FeatureSet(
         (*SEARCH, "--set", "servo.features=six", "--set", "servo.plane_search.range_mm=60"),
@@ -345,8 +351,9 @@ def parser() -> argparse.ArgumentParser:
         "--features",
         type=_features,
         default=["five"],
-        help="feature sets of the cells: five, six (servo.features), or search, search_mean, search_six "
-        "(five, five on (L + L*)/2, or six, then servo.plane_search)",
+        help="feature sets of the cells: five, six (servo.features), or search, search_mean, search_secant, "
+        "search_six (five, five on (L + L*)/2, five with L corrected along the sweep, or six, then "
+        "servo.plane_search)",
     )
     p.add_argument(
         "--against",
