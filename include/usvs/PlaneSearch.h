@@ -14,7 +14,8 @@
  *
  *  the redundancy formalism of vpServo::secondaryTask with P = I − L̂⁺L̂ (P n = n, so the
  *  sweep does not disturb the five; hence the law from the sweep on is on the five features and
- *  L̂ = L, whatever servo.features and servo.interaction gave the approach: Controller::law()),
+ *  L̂ = L, whatever servo.features and servo.interaction gave the approach: Controller::law(); L + ΔL
+ *  with servo.plane_search.secant_gain, SecantUpdate.h),
  *  records ρ, the normalised cross-correlation of each B-scan
  *  with the taught one, and goes back to where ρ peaked.
  *
