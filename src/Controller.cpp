@@ -169,10 +169,10 @@ void Controller::correct(const ControlStep& c, const vpHomogeneousMatrix& wMp, E
 Screw Controller::control(ControlStep& c, const vpHomogeneousMatrix& wMp) {
   const SectionMeasurement& m = c.measurement;
   c.error = featureError(m.s, teaching_.measurement.s, count_);
-  Eigen::MatrixXd L = featureRows(m.interaction, count_);
-  correct(c, wMp, L);
-  s_.build(m.s, L);
-  c.cond_L = conditionNumber(L);
+  L_hat_ = featureRows(m.interaction, count_);
+  correct(c, wMp, L_hat_);
+  s_.build(m.s, L_hat_);
+  c.cond_L = conditionNumber(L_hat_);
   const Screw screw = toScrew(task_->computeControlLaw());
   if (!screw.allFinite()) {
     stop(RunStatus::numerical_failure,
@@ -186,11 +186,8 @@ void Controller::search(const BScan& image, const vpHomogeneousMatrix& wMp, Cont
   SearchFrame f;
   f.ncc = c.ncc = speckleCorrelation(image, teaching_.image);
   f.wMp = wMp;
-  if (search_->phase() == SearchPhase::sweep || search_->phase() == SearchPhase::back) {  // else step() ignores n
-    Eigen::MatrixXd L = featureRows(c.measurement.interaction, Features::size);
-    if (secant_) L += secant_->correction();
-    f.n = freeMotion(L, search_->ell());
-  }
+  if (search_->phase() == SearchPhase::sweep || search_->phase() == SearchPhase::back)  // else step() ignores n
+    f.n = freeMotion(L_hat_.topRows(Features::size), search_->ell());
   // Two bands from the border: the contour's band would leave the image next.
   f.near_border =
       borderDistance(c.measurement.contour_px, image.geometry) < 2 * config_.contour.band_m / image.geometry.pixel_m;

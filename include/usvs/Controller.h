@@ -110,7 +110,7 @@ class Controller {
  private:
   bool withinTolerance(const Eigen::VectorXd& e) const;
   /** v = −λ L⁺ (s − s*) through vpServo (rows weighted to metres), saturated; zero (and the run
-   *  stopped numerical_failure) when not finite. Fills c.error, c.cond_L, c.saturated. */
+   *  stopped numerical_failure) when not finite. Fills c.error, c.cond_L, c.saturated, and L_hat_. */
   Screw control(ControlStep& c, const vpHomogeneousMatrix& wMp);
   /** The search's secant correction (SecantUpdate.h) of the five rows of \p L at \p wMp: observed
    *  in the sweep and the return to its peak, kept through a hop, reset in an approach. */
@@ -119,7 +119,8 @@ class Controller {
   Screw saturate(const Screw& v, bool& saturated) const;
   void stop(RunStatus status, std::string message, ControlStep& c);
   /** Adds the search's σ̇ n (PlaneSearch.h, S1) to c.v, or during a hop puts its (S3) in place of c.v,
-   *  saturated again; fills c.ncc and the phase. */
+   *  saturated again; fills c.ncc and the phase. n is that of the five rows of L_hat_: called after
+   *  control() in the same frame. */
   void search(const BScan& image, const vpHomogeneousMatrix& wMp, ControlStep& c);
   /** Sets the law to \p law, a new vpServo task. */
   void setLaw(const Law& law);
@@ -139,6 +140,7 @@ class Controller {
   ElevationDither dither_;
   std::optional<PlaneSearch> search_;
   std::optional<SecantUpdate> secant_;  ///< with the search and servo.plane_search.secant_gain > 0
+  Eigen::MatrixXd L_hat_;               ///< this frame's L̂ of the law (count_ × 6, correct()ed): search()'s n
   RunStatus status_ = RunStatus::running;
   std::string message_;
   int iteration_ = 0, within_ = 0, dropped_ = 0, out_of_order_ = 0;
