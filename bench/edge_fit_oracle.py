@@ -49,6 +49,43 @@ def mid_ranks(reference: np.ndarray, levels: np.ndarray) -> np.ndarray:
     )
 
 
+class Rays:
+    """The 4N rays of one image from the true curve's polar centre, the bands' offsets along them and
+    eq. E_r's t_k and erf profile, in pixels, with real_bmode.yaml's lengths."""
+
+    def __init__(self, image: gen.BModeImage) -> None:
+        self.rows, self.cols = image.grey.shape
+        p, self.shape = image.pixel_mm, image.shape
+        self.pixel_mm = p
+        self.u_c, self.v_c = self.shape.centre_mm[0] / p + 0.5 * (self.cols - 1), self.shape.centre_mm[1] / p
+        self.psi = np.arange(RAYS) * (2.0 * math.pi / RAYS)
+        self.r_true = self.shape.radius(self.psi - self.shape.rotation_rad) / p
+        self.gap, self.step, self.sigma = BAND_MM / p, max(STEP_MM / p, MIN_STEP_PX), SIGMA_MM / p
+
+    def sample(
+        self, values: np.ndarray, radii: np.ndarray, shift: tuple[float, float] = (0.0, 0.0)
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """`values` at the nearest pixel of each radius along its ray about the centre shifted by `shift`
+        [px], the pixel's row, and whether it lies on the image."""
+        u = self.u_c + shift[0] + radii * np.cos(self.psi)[:, None]
+        v = self.v_c + shift[1] + radii * np.sin(self.psi)[:, None]
+        on = (u >= 0) & (v >= 0) & (u <= self.cols - 1) & (v <= self.rows - 1)
+        row = np.clip((v + 0.5).astype(int), 0, self.rows - 1)
+        return values[row, np.clip((u + 0.5).astype(int), 0, self.cols - 1)], row, on
+
+    def band_offsets(self, band_times: float) -> np.ndarray:
+        """The bands' distances from the curve, band_mm to (1 + band_times) band_mm [px], one row."""
+        return np.arange(self.gap, (1.0 + band_times) * self.gap + 1e-9, self.step)[None, :]
+
+    def profile(self, reach_mm: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """t_k [px] on ±reach_mm, Φ(t_k/σ_e) and dΦ(t/σ_e)/dt at t_k [1/px]."""
+        reach = math.ceil(reach_mm / self.pixel_mm / self.step - 1e-9)
+        t = np.arange(-reach, reach + 1) * self.step
+        phi = np.array([0.5 * math.erfc(-x / (self.sigma * math.sqrt(2.0))) for x in t])
+        dphi = np.exp(-0.5 * t * t / self.sigma**2) / (self.sigma * math.sqrt(2.0 * math.pi))
+        return t, phi, dphi
+
+
 def oracle_errors(
     image: gen.BModeImage, band_times: float, reach_mm: float, free_centre: bool, iterations: int = 20
 ) -> tuple[float, float]:
@@ -56,25 +93,11 @@ def oracle_errors(
     scale s alone, or with `free_centre` of s and the centre's shift d, δ_m = (s − 1) r(ψ_m) + d · e_m,
     whose centroid is off by d + (s − 1)(c* − c) (c the polar centre, c* the true centroid)."""
     grey = image.grey.astype(np.int64)
-    rows, cols = grey.shape
-    p, shape = image.pixel_mm, image.shape
-    u_c, v_c = shape.centre_mm[0] / p + 0.5 * (cols - 1), shape.centre_mm[1] / p
-    psi = np.arange(RAYS) * (2.0 * math.pi / RAYS)
-    r_true = shape.radius(psi - shape.rotation_rad) / p
-    cos_psi, sin_psi = np.cos(psi)[:, None], np.sin(psi)[:, None]
-
-    def sample(radii: np.ndarray, shift: tuple[float, float] = (0.0, 0.0)) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Grey level and row of the nearest pixel at each radius along its ray about the centre shifted
-        by `shift` [px], and whether on the image."""
-        u, v = u_c + shift[0] + radii * cos_psi, v_c + shift[1] + radii * sin_psi
-        on = (u >= 0) & (v >= 0) & (u <= cols - 1) & (v <= rows - 1)
-        row = np.clip((v + 0.5).astype(int), 0, rows - 1)
-        return grey[row, np.clip((u + 0.5).astype(int), 0, cols - 1)], row, on
-
-    gap, step, sigma = BAND_MM / p, max(STEP_MM / p, MIN_STEP_PX), SIGMA_MM / p
-    offsets = np.arange(gap, (1.0 + band_times) * gap + 1e-9, step)[None, :]
-    g_in, row_in, on_in = sample(r_true[:, None] - offsets)
-    g_out, row_out, on_out = sample(r_true[:, None] + offsets)
+    rays = Rays(image)
+    r_true = rays.r_true
+    offsets = rays.band_offsets(band_times)
+    g_in, row_in, on_in = rays.sample(grey, r_true[:, None] - offsets)
+    g_out, row_out, on_out = rays.sample(grey, r_true[:, None] + offsets)
     g_in, row_in, g_out, row_out = g_in[on_in], row_in[on_in], g_out[on_out], row_out[on_out]
     d_in, d_out = row_in - row_in.mean(), row_out - row_out.mean()
     slope = float(
@@ -83,7 +106,7 @@ def oracle_errors(
     )
 
     def level(g: np.ndarray, row: np.ndarray) -> np.ndarray:
-        return g - np.round(slope * (row - v_c))
+        return g - np.round(slope * (row - rays.v_c))
 
     level_in, level_out = np.sort(level(g_in, row_in)), np.sort(level(g_out, row_out))
     p_in = float(mid_ranks(level_out, level_in).mean())
@@ -92,10 +115,7 @@ def oracle_errors(
     mean_rank = min(p_in, 1.0 - p_in)
     ratio = mean_rank / (1.0 - mean_rank)
 
-    reach = math.ceil(reach_mm / p / step - 1e-9)
-    t = np.arange(-reach, reach + 1) * step
-    phi = np.array([0.5 * math.erfc(-x / (sigma * math.sqrt(2.0))) for x in t])
-    dphi = np.exp(-0.5 * t * t / sigma**2) / (sigma * math.sqrt(2.0 * math.pi))
+    t, phi, dphi = rays.profile(reach_mm)
     side = 1.0 if bright_outside else -1.0
     s_mix = ratio + (1.0 - ratio) * (phi if bright_outside else 1.0 - phi)
     mu = s_mix / (1.0 + s_mix)
@@ -105,16 +125,17 @@ def oracle_errors(
     # q = (s, d_u, d_v); ∂δ_m/∂q = (r(ψ_m), cos ψ_m, sin ψ_m), each step at most 1 % and 1 px.
     q, limit = np.array([1.0, 0.0, 0.0]), np.array([0.01, 1.0, 1.0])
     free = 3 if free_centre else 1
-    basis = np.stack([r_true, np.cos(psi), np.sin(psi)], axis=1)[:, :free]
+    basis = np.stack([r_true, np.cos(rays.psi), np.sin(rays.psi)], axis=1)[:, :free]
     for _ in range(iterations):
-        g, row, on = sample(q[0] * r_true[:, None] + t[None, :], (float(q[1]), float(q[2])))
+        g, row, on = rays.sample(grey, q[0] * r_true[:, None] + t[None, :], (float(q[1]), float(q[2])))
         residual = (mid_ranks(bright, level(g, row)) - mu) * on
         per_ray = (weight * dmu * residual).sum(axis=1)  # Σ_k w r ∂μ/∂δ
         curvature = (weight * dmu * dmu * on).sum(axis=1)  # Σ_k w (∂μ/∂δ)²
         dq = np.linalg.solve(basis.T @ (curvature[:, None] * basis), basis.T @ per_ray)
         q[:free] += np.clip(dq, -limit[:free], limit[:free])
+    shape = image.shape
     area, (x_mm, z_mm) = shape.area_centroid_mm()
-    offset = np.array([x_mm - shape.centre_mm[0], z_mm - shape.centre_mm[1]]) / p
+    offset = np.array([x_mm - shape.centre_mm[0], z_mm - shape.centre_mm[1]]) / image.pixel_mm
     return 100.0 * (q[0] * q[0] - 1.0), float(np.hypot(*(q[1:] + (q[0] - 1.0) * offset)))
 
 
@@ -124,36 +145,21 @@ def oracle_power_area_error(image: gen.BModeImage, iterations: int = 20) -> floa
     μ_b, ρ the bands' mean powers, the score Σ (P/μ − 1) (∂μ/∂δ / μ) r(ψ_m) = 0 on the same rays and t_k."""
     scanner = gen.Scanner()
     power = 10.0 ** (scanner.dynamic_range_db * (image.grey / 255.0) ** (1.0 / scanner.gamma) / 10.0)
-    rows, cols = power.shape
-    p, shape = image.pixel_mm, image.shape
-    u_c, v_c = shape.centre_mm[0] / p + 0.5 * (cols - 1), shape.centre_mm[1] / p
-    psi = np.arange(RAYS) * (2.0 * math.pi / RAYS)
-    r_true = shape.radius(psi - shape.rotation_rad) / p
-    cos_psi, sin_psi = np.cos(psi)[:, None], np.sin(psi)[:, None]
-
-    def sample(radii: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        u, v = u_c + radii * cos_psi, v_c + radii * sin_psi
-        on = (u >= 0) & (v >= 0) & (u <= cols - 1) & (v <= rows - 1)
-        row = np.clip((v + 0.5).astype(int), 0, rows - 1)
-        return power[row, np.clip((u + 0.5).astype(int), 0, cols - 1)], on
-
-    gap, step, sigma = BAND_MM / p, max(STEP_MM / p, MIN_STEP_PX), SIGMA_MM / p
-    offsets = np.arange(gap, 2.0 * gap + 1e-9, step)[None, :]
-    p_in, on_in = sample(r_true[:, None] - offsets)
-    p_out, on_out = sample(r_true[:, None] + offsets)
+    rays = Rays(image)
+    r_true = rays.r_true
+    offsets = rays.band_offsets(1.0)
+    p_in, _, on_in = rays.sample(power, r_true[:, None] - offsets)
+    p_out, _, on_out = rays.sample(power, r_true[:, None] + offsets)
     mean_in, mean_out = float(p_in[on_in].mean()), float(p_out[on_out].mean())
     bright_outside = mean_out > mean_in
     mu_b, ratio = max(mean_in, mean_out), min(mean_in, mean_out) / max(mean_in, mean_out)
-    reach = math.ceil(2 * SIGMA_MM / p / step - 1e-9)
-    t = np.arange(-reach, reach + 1) * step
-    phi = np.array([0.5 * math.erfc(-x / (sigma * math.sqrt(2.0))) for x in t])
-    dphi = np.exp(-0.5 * t * t / sigma**2) / (sigma * math.sqrt(2.0 * math.pi))
+    t, phi, dphi = rays.profile(2 * SIGMA_MM)
     side = 1.0 if bright_outside else -1.0
     mu = mu_b * (ratio + (1.0 - ratio) * (phi if bright_outside else 1.0 - phi))
     dlog_mu = -side * mu_b * (1.0 - ratio) * dphi / mu
     scale = 1.0
     for _ in range(iterations):
-        P, on = sample(scale * r_true[:, None] + t[None, :])
+        P, _, on = rays.sample(power, scale * r_true[:, None] + t[None, :])
         score = ((P / mu - 1.0) * dlog_mu * r_true[:, None] * on).sum()
         information = ((dlog_mu * r_true[:, None]) ** 2 * on).sum()
         scale += float(np.clip(score / information, -0.01, 0.01))
