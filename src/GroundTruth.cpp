@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
 
 #include <opencv2/imgproc.hpp>
 
@@ -10,46 +11,56 @@
 namespace usvs {
 namespace {
 
-/** Pixels that may hold the section: the bounding rectangle of the polygon where the image
- *  plane cuts the object's box (the points where the box's 12 edges cross the plane z = 0 of
- *  the probe frame), grown by one pixel, clipped to the image; empty if the plane misses it. */
-cv::Rect sectionBounds(const ObjectShape& object, const Eigen::Matrix3d& wRp, const Eigen::Vector3d& wtp,
-                       const ImageGeometry& image) {
-  const Eigen::AlignedBox3d box = object.bounds();
-  Eigen::Vector3d pC[8];  // the corners in the probe frame [m]
-  for (int c = 0; c < 8; ++c) pC[c] = wRp.transpose() * (box.corner(Eigen::AlignedBox3d::CornerType(c)) - wtp);
-  double u0 = 1e300, u1 = -1e300, v0 = 1e300, v1 = -1e300;
-  auto cover = [&](const Eigen::Vector3d& pP) {
-    u0 = std::min(u0, image.u(pP.x()));
-    u1 = std::max(u1, image.u(pP.x()));
-    v0 = std::min(v0, image.v(pP.y()));
-    v1 = std::max(v1, image.v(pP.y()));
-  };
-  for (int a = 0; a < 8; ++a) {
-    if (pC[a].z() == 0.0) cover(pC[a]);
-    for (int bit = 1; bit < 8; bit <<= 1) {  // the edges from corner a to the corners one bit above it
-      if (a & bit) continue;
-      const Eigen::Vector3d& pA = pC[a];
-      const Eigen::Vector3d& pB = pC[a | bit];
-      if ((pA.z() < 0.0 && pB.z() > 0.0) || (pA.z() > 0.0 && pB.z() < 0.0))
-        cover(pA + (pB - pA) * (pA.z() / (pA.z() - pB.z())));
-    }
+/** The ellipse where the image plane cuts the object's bounding ellipsoid, on the pixel grid
+ *  (x ↦ u and y ↦ v keep the angle θ): it holds the section. */
+class BoundingEllipse {
+ public:
+  BoundingEllipse(const Ellipse& e, const ImageGeometry& image)
+      : uc_(image.u(e.center.x())), vc_(image.v(e.center.y())), size_(image.width, image.height) {
+    // (Δu, Δv) inside iff a Δu² + 2 b Δu Δv + c Δv² ≤ 1, for the semi-axes A, B in pixels.
+    const double A = e.A / image.pixel_m, B = e.B / image.pixel_m;
+    const double co = std::cos(e.theta), si = std::sin(e.theta);
+    a_ = co * co / (A * A) + si * si / (B * B);
+    b_ = co * si * (1.0 / (A * A) - 1.0 / (B * B));
+    c_ = si * si / (A * A) + co * co / (B * B);
+    hu_ = std::hypot(A * co, B * si);
+    hv_ = std::hypot(A * si, B * co);
   }
-  if (u0 > u1) return {};
-  const cv::Rect all(0, 0, image.width, image.height);
-  const cv::Rect r(cv::Point(int(std::floor(u0)) - 1, int(std::floor(v0)) - 1),
-                   cv::Point(int(std::ceil(u1)) + 2, int(std::ceil(v1)) + 2));
-  return r & all;
-}
 
-/** The coverage of the section on the rectangle \p roi, whose one-pixel rim lies outside it:
- *  each pixel's centre, or the fraction of its s × s sub-pixel centres where \p inside holds
- *  if its 3 × 3 neighbourhood of centres (replicated at the rim) is mixed. */
+  /** Its bounding rectangle grown by one pixel, clipped to the image. */
+  cv::Rect rect() const {
+    const cv::Rect r(cv::Point(int(std::floor(uc_ - hu_)) - 1, int(std::floor(vc_ - hv_)) - 1),
+                     cv::Point(int(std::ceil(uc_ + hu_)) + 2, int(std::ceil(vc_ + hv_)) + 2));
+    return r & cv::Rect(cv::Point(0, 0), size_);
+  }
+
+  /** The columns [first, last) of row v whose pixel centres may lie in the ellipse (one more
+   *  on each side than those that do), within [u0, u1); first ≥ last where there is none. */
+  std::pair<int, int> columns(int v, int u0, int u1) const {
+    const double dv = v - vc_, disc = b_ * b_ * dv * dv - a_ * (c_ * dv * dv - 1.0);
+    if (disc < 0.0) return {u0, u0};
+    const double root = std::sqrt(disc) / a_, mid = uc_ - b_ * dv / a_;
+    return {std::max(u0, int(std::floor(mid - root)) - 1), std::min(u1, int(std::ceil(mid + root)) + 2)};
+  }
+
+ private:
+  double uc_, vc_, a_ = 0, b_ = 0, c_ = 0, hu_ = 0, hv_ = 0;
+  cv::Size size_;
+};
+
+/** The coverage of the section on the bounding rectangle of \p bound, whose one-pixel rim lies
+ *  outside it: each pixel's centre (evaluated only within \p bound), or the fraction of its
+ *  s × s sub-pixel centres where \p inside holds if its 3 × 3 neighbourhood of centres
+ *  (replicated at the rim) is mixed. */
 template <class Inside>
-void coverSection(const cv::Rect& roi, int s, const Inside& inside, FloatImage& coverage) {
+void coverSection(const BoundingEllipse& bound, int s, const Inside& inside, FloatImage& coverage) {
+  const cv::Rect roi = bound.rect();
+  if (roi.empty()) return;
   cv::Mat1b centre(roi.height, roi.width, uchar(0));
-  for (int v = 0; v < roi.height; ++v)
-    for (int u = 0; u < roi.width; ++u) centre(v, u) = inside(roi.x + u, roi.y + v) ? 1 : 0;
+  for (int v = 0; v < roi.height; ++v) {
+    const auto [first, last] = bound.columns(roi.y + v, roi.x, roi.x + roi.width);
+    for (int u = first; u < last; ++u) centre(v, u - roi.x) = inside(u, roi.y + v) ? 1 : 0;
+  }
   // A pixel is mixed where its 3 × 3 neighbourhood (replicated at the rim) is not uniform.
   cv::Mat1b highest, lowest;
   cv::dilate(centre, highest, cv::Mat(), cv::Point(-1, -1), 1, cv::BORDER_REPLICATE);
@@ -80,10 +91,11 @@ TrueSection trueSection(const ObjectShape& object, const vpHomogeneousMatrix& wM
   auto inside = [&](double u, double v) {
     return object.contains(wtp + wRp.col(0) * image.x(u) + wRp.col(1) * image.y(v));
   };
-  // Only the pixels where the object can be: the plane's cut of the object's box contains the
-  // section. Pixel centres first; pixels whose 3×3 neighbourhood is mixed are supersampled.
-  const cv::Rect roi = sectionBounds(object, wRp, wtp, image);
-  if (!roi.empty()) coverSection(roi, std::max(1, supersample), inside, t.coverage);
+  // Only the pixels where the object can be: the plane's cut of the object's bounding ellipsoid
+  // holds the section. Pixel centres first; pixels whose 3×3 neighbourhood is mixed are
+  // supersampled.
+  if (const std::optional<Ellipse> bound = object.boundingEllipsoid().section(wMp))
+    coverSection(BoundingEllipse(*bound, image), std::max(1, supersample), inside, t.coverage);
   if (const Ellipsoid* e = object.ellipsoid()) {
     const auto section = e->section(wMp);
     t.cuts = section.has_value() && cv::sum(t.coverage.pixels)[0] > 0.0;

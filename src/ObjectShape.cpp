@@ -57,6 +57,7 @@ bool EllipsoidShape::symmetricIn(int) const { return true; }
 
 EggShape::EggShape(const Eigen::Vector3d& center_m, const Eigen::Vector3d& semi_axes_m, const Eigen::Matrix3d& wRo,
                    double k)
+    // Inside, (y'/b)² + (z'/c)² < (1 − t²)(1 + k t)² with |t| = |x'/a| < 1, and (1 + k t)² ≤ (1 + |k|)².
     : ObjectShape(center_m, semi_axes_m, wRo, 1.0 + std::abs(k)), k_(k) {}
 
 double EggShape::Fo(const Eigen::Vector3d& oP) const {
@@ -70,6 +71,7 @@ bool EggShape::symmetricIn(int axis) const { return axis != 0; }
 
 LobedShape::LobedShape(const Eigen::Vector3d& center_m, const Eigen::Vector3d& semi_axes_m, const Eigen::Matrix3d& wRo,
                        int lobes, double amplitude)
+    // Re((x + iy)ⁿ) of a unit direction lies in [−1, 1], so r < r_ellipsoid · (1 + amplitude).
     : ObjectShape(center_m, semi_axes_m, wRo, 1.0 + amplitude), lobes_(lobes), amplitude_(amplitude) {}
 
 double LobedShape::Fo(const Eigen::Vector3d& oP) const {

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <random>
+#include <tuple>
 
 #include "usvs/GroundTruth.h"
 
@@ -78,6 +79,77 @@ TEST(GroundTruth, EggAndLobedSectionsAreSampledConsistently) {
     ASSERT_TRUE(fine.cuts) << toString(shape);
     EXPECT_NEAR(coarse.moments.m00 / fine.moments.m00, 1.0, 5e-3) << toString(shape);
     EXPECT_GT(dice(coarse.coverage, fine.coverage), 0.995) << toString(shape);
+  }
+}
+
+TEST(GroundTruth, BoundingEllipsoidHoldsEveryShape) {
+  // Seeded random points of a box around each object: every one inside the object lies inside
+  // its bounding ellipsoid, and some lie near its surface (the bound is not loose; the egg's
+  // scales its three axes by 1 + |k|, where only two need it).
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> U(-1, 1);
+  for (const auto& [shape, k, lobes, amplitude] : {std::tuple{ShapeKind::ellipsoid, 0.0, 3, 0.0},
+                                                   {ShapeKind::egg, 0.3, 3, 0.0},
+                                                   {ShapeKind::egg, -0.45, 3, 0.0},
+                                                   {ShapeKind::lobed, 0.0, 3, 0.25},
+                                                   {ShapeKind::lobed, 0.0, 4, 0.6}}) {
+    ObjectConfig c = ellipsoidConfig();
+    c.shape = shape;
+    c.egg_k = k;
+    c.lobes = lobes;
+    c.lobe_amplitude = amplitude;
+    const auto object = makeObject(c);
+    const Ellipsoid bound = object->boundingEllipsoid();
+    const Eigen::AlignedBox3d box = object->bounds();
+    double highest = -1.0;  // the largest F of the bound at a point of the object
+    for (int n = 0; n < 200000; ++n) {
+      const Eigen::Vector3d wP = box.center() + 0.6 * box.sizes().cwiseProduct(Eigen::Vector3d(U(rng), U(rng), U(rng)));
+      if (!object->contains(wP)) continue;
+      ASSERT_LE(bound.F(wP), 1e-12) << toString(shape) << " k " << k << " lobes " << lobes << " amplitude " << amplitude
+                                    << ": point " << wP.transpose() << " outside the bound";
+      highest = std::max(highest, bound.F(wP));
+    }
+    EXPECT_GT(highest, -0.4) << toString(shape) << " k " << k << " lobes " << lobes << " amplitude " << amplitude;
+  }
+}
+
+TEST(GroundTruth, CoverageIsEveryPixelSupersampledWhereTheSectionIsCut) {
+  // Sections inside the image and cut by its border: the coverage, computed on the pixels
+  // the bound leaves, equals each pixel of the whole image supersampled, to within the
+  // pixels whose 3 × 3 centres miss a thin sliver of the section.
+  const ImageGeometry image;
+  std::mt19937 rng(8);
+  std::uniform_real_distribution<double> U(-1, 1);
+  for (const ShapeKind shape : {ShapeKind::ellipsoid, ShapeKind::egg, ShapeKind::lobed}) {
+    ObjectConfig c = ellipsoidConfig();
+    c.shape = shape;
+    const auto object = makeObject(c);
+    for (int n = 0; n < 6; ++n) {
+      const Pose pose{Eigen::Vector3d(U(rng) * 25e-3, 2e-3 + U(rng) * 25e-3, U(rng) * 5e-3),
+                      Eigen::Vector3d(U(rng), U(rng), U(rng)) * 0.4};
+      const vpHomogeneousMatrix wMp = pose.matrix();
+      const TrueSection t = trueSection(*object, wMp, image, 4);
+      const Eigen::Matrix3d wRp = toEigen(wMp.getRotationMatrix());
+      const Eigen::Vector3d wtp = toEigen(wMp.getTranslationVector());
+      int differing = 0, covered = 0;
+      double largest = 0.0;
+      for (int v = 0; v < image.height; ++v)
+        for (int u = 0; u < image.width; ++u) {
+          int count = 0;
+          for (int a = 0; a < 4; ++a)
+            for (int b = 0; b < 4; ++b) {
+              const double x = image.x(u - 0.5 + (b + 0.5) / 4), y = image.y(v - 0.5 + (a + 0.5) / 4);
+              count += object->contains(wtp + wRp.col(0) * x + wRp.col(1) * y);
+            }
+          const double d = std::abs(t.coverage.pixels(v, u) - count / 16.0);
+          covered += count > 0;
+          differing += d > 0.0;
+          largest = std::max(largest, d);
+        }
+      EXPECT_LE(differing, 2) << toString(shape) << " pose " << pose.t_m.transpose() << " | "
+                              << pose.thetau_rad.transpose() << ": " << covered << " pixels covered";
+      EXPECT_LE(largest, 0.25) << toString(shape) << " pose " << pose.t_m.transpose();
+    }
   }
 }
 

@@ -187,6 +187,32 @@ TEST(Moments, FourierCurveClosedFormEqualsAFinePolygonOfTheCurveUpToOrder3) {
   EXPECT_NEAR(skewInvariant(probe), skewInvariant(closed), 1e-9);  // scale invariant
 }
 
+TEST(FourierCurve, CoverageIsTheSameRegionInsideAndAcrossTheImageBorder) {
+  // The coverage is drawn over the curve's bounding box only. It must be the window of the
+  // same curve's coverage on an image three times as wide, on which the curve lies whole,
+  // to the bit, wherever the image's border cuts the curve, but on the image's rim, where
+  // OpenCV's scan conversion of the clipped polygon moves a sub-pixel or two; and cover the
+  // curve's area.
+  const ImageGeometry g;
+  ImageGeometry wide = g;
+  wide.width = wide.height = 3 * g.width;
+  const Eigen::Vector2d shift(g.width, g.height);
+  const FourierCurve lobed = lobedCurve();
+  const double area = lobed.momentsPx().m00;
+  for (const Eigen::Vector2d& centre : {Eigen::Vector2d(128.0, 140.0), Eigen::Vector2d(20.3, 240.6),
+                                        Eigen::Vector2d(250.0, 10.0), Eigen::Vector2d(-30.2, 128.0)}) {
+    FourierCurve curve = lobed, whole = lobed;
+    curve.set(centre, lobed.q());
+    whole.set(centre + shift, lobed.q());
+    const cv::Mat1f window = whole.coverage(wide).pixels(cv::Rect(g.width, g.height, g.width, g.height));
+    const cv::Mat1f cut = curve.coverage(g).pixels;
+    const cv::Rect inner(1, 1, g.width - 2, g.height - 2);
+    EXPECT_EQ(cv::norm(cut(inner), window(inner), cv::NORM_INF), 0.0) << "centre " << centre.transpose();
+    EXPECT_LE(cv::norm(cut, window, cv::NORM_INF), 0.125) << "centre " << centre.transpose();
+    EXPECT_NEAR(cv::sum(whole.coverage(wide).pixels)[0] / area, 1.0, 0.01) << "centre " << centre.transpose();
+  }
+}
+
 TEST(SkewInvariant, IsInvariantToInPlaneMotionsAndScaleAndZeroWhenCentrallySymmetric) {
   const FourierCurve curve = lobedCurve();
   std::vector<Eigen::Vector2d> xy;

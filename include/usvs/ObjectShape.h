@@ -26,6 +26,10 @@ class ObjectShape {
   Eigen::Vector3d normal(const Eigen::Vector3d& wP) const;
   /** A world-frame box that contains the object [m]. */
   Eigen::AlignedBox3d bounds() const;
+  /** An ellipsoid that contains the object: semi-axes bound_scale·(a, b, c) along its own axes
+   *  about its centre, where bound_scale bounds the shape's radius over the ellipsoid's of
+   *  semi-axes (a, b, c) in every direction. */
+  Ellipsoid boundingEllipsoid() const { return Ellipsoid(center_, axes_ * bound_scale_, wRo_); }
   /** The exact ellipsoid when the object is one, to use closed-form sections. */
   virtual const Ellipsoid* ellipsoid() const { return nullptr; }
   /** Its planes of symmetry (world frame): through its centre, normal to those of its axes x', y',
