@@ -15,6 +15,7 @@
 #include <gdcmImageApplyLookupTable.h>
 #include <gdcmImageReader.h>
 #include <gdcmReader.h>
+#include <gdcmSequenceOfFragments.h>
 #include <gdcmSequenceOfItems.h>
 #include <gdcmTrace.h>
 #include <opencv2/imgproc.hpp>
@@ -205,6 +206,26 @@ class SampleToGrey {
   std::vector<uchar> lut_;
 };
 
+/** The image of frame \p frame alone, as its own 2D image, where the pixel data are
+ *  encapsulated with one fragment per frame (a compressed cine): decoding it decodes that
+ *  frame's fragment only, not the whole cine. Null for other pixel data. */
+gdcm::SmartPointer<gdcm::Image> singleFrame(const gdcm::Image& image, int frame) {
+  const gdcm::DataElement& pixel_data = image.GetDataElement();
+  const gdcm::SequenceOfFragments* fragments = pixel_data.GetSequenceOfFragments();
+  if (!fragments || image.GetNumberOfDimensions() < 3 || fragments->GetNumberOfFragments() != image.GetDimension(2))
+    return nullptr;
+  gdcm::SmartPointer<gdcm::SequenceOfFragments> one = new gdcm::SequenceOfFragments;
+  one->AddFragment(fragments->GetFragment(gdcm::SequenceOfFragments::SizeType(frame)));
+  gdcm::DataElement de(pixel_data.GetTag());
+  de.SetVR(pixel_data.GetVR());
+  de.SetValue(*one);
+  // On the heap: GDCM's codecs may hold the image by a reference-counted pointer.
+  gdcm::SmartPointer<gdcm::Image> single = new gdcm::Image(image);
+  single->SetNumberOfDimensions(2);
+  single->SetDataElement(de);
+  return single;
+}
+
 /** The grey frame `frame` of a decoded GDCM image (palette already applied). */
 GreyFrame dicomFrame(const gdcm::Image& image, int frame, const std::string& path) {
   const unsigned* dims = image.GetDimensions();
@@ -320,14 +341,17 @@ BModeImage readDicom(const std::string& path, int frame, double default_pixel_m)
                                                              path + " has " + std::to_string(result.frame_count) +
                                                              " frame(s))");
 
+  const gdcm::SmartPointer<gdcm::Image> single = singleFrame(stored, frame);
+  const gdcm::Image& image = single ? *single : stored;
+  const int index = single ? 0 : frame;
   GreyFrame grey;
-  if (stored.GetPhotometricInterpretation() == gdcm::PhotometricInterpretation::PALETTE_COLOR) {
+  if (image.GetPhotometricInterpretation() == gdcm::PhotometricInterpretation::PALETTE_COLOR) {
     gdcm::ImageApplyLookupTable palette;
-    palette.SetInput(stored);
+    palette.SetInput(image);
     if (!palette.Apply()) throw InputError(path, "a usable palette (PALETTE COLOR)", "GDCM cannot apply it");
-    grey = dicomFrame(palette.GetOutput(), frame, path);
+    grey = dicomFrame(palette.GetOutput(), index, path);
   } else {
-    grey = dicomFrame(stored, frame, path);
+    grey = dicomFrame(image, index, path);
   }
   const cv::Size size = grey.grey.size();
 
