@@ -85,11 +85,14 @@ def over_igtl(usvs: Path, width: int, frames: int, cache: Path, out: Path) -> tu
     return json.loads(stdout.strip().splitlines()[-1]), summary
 
 
-def measure(usvs: Path, frames: int, cache: Path, scratch: Path, repeat: int = 3) -> list[list[str]]:
-    """One table row per image size: each figure the least over `repeat` rounds [ms] (another
-    process sharing a core slows a run down, never speeds one up), formatted."""
+def measure(
+    usvs: Path, frames: int, cache: Path, scratch: Path, repeat: int = 3, widths: tuple[int, ...] = (256, 1024)
+) -> list[list[str]]:
+    """One table row per image size of `widths` (the first 256): each figure the least over
+    `repeat` rounds [ms] (another process sharing a core slows a run down, never speeds one up),
+    formatted."""
     rows = []
-    for width in (256, 1024):
+    for width in widths:
         figures = []
         for k in range(repeat):
             local = in_process(usvs, width, frames, cache)

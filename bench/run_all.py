@@ -25,7 +25,7 @@ Regenerate the report, on an idle machine, from the repository root:
     python3 -m venv /tmp/venv-bench && /tmp/venv-bench/bin/pip install -r bench/requirements.txt
     /tmp/venv-bench/bin/python bench/run_all.py --usvs build/usvs     # about 3 minutes
 
---quick (few iterations, two sizes) with --no-segmentation needs only numpy and PyYAML (the
+--quick (few iterations, two sizes, OpenIGTLink at 256² only) with --no-segmentation needs only numpy and PyYAML (the
 project's .venv has both); python_tests/test_features_bench.py runs it so, into a scratch file:
 
     .venv/bin/python bench/run_all.py --usvs build/usvs --quick --no-segmentation --out /tmp/RESULTS.md
@@ -796,10 +796,10 @@ def igtl_section(rep, args):
     sys.path.insert(0, str(Path(__file__).resolve().parent))
     import bench_igtl
 
-    frames, repeat = (100, 1) if args.quick else (600, 3)
+    frames, repeat, widths = (50, 1, (256,)) if args.quick else (600, 3, (256, 1024))
     log("OpenIGTLink latency: %d frames per run, %d round(s)" % (frames, repeat))
     with tempfile.TemporaryDirectory() as scratch:
-        rows = bench_igtl.measure(Path(args.usvs), frames, args.cache, Path(scratch), repeat)
+        rows = bench_igtl.measure(Path(args.usvs), frames, args.cache, Path(scratch), repeat, widths)
     rep.add(*bench_igtl.section(rows, frames, repeat))
 
 

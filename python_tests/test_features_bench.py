@@ -160,6 +160,12 @@ def test_bench_report_quick(tmp_path, cache_dir):
         for row in (rows[first], rows[first + 2]):
             assert float(row[3]) > 0 and row[5] == ("yes" if float(row[3]) <= float(row[4].lstrip("≤ ")) else "**no**")
 
+    # --quick: the OpenIGTLink latency at 256² only; every figure a positive time.
+    header, rows = markdown_table(text, "OpenIGTLink latency")
+    assert header[0] == "image" and [row[0] for row in rows] == ["256²"], rows
+    figures = [float(f) for cell in rows[0][1:5] for f in cell.split(" / ")]  # iteration to round trip [ms]
+    assert len(figures) == 7 and all(f > 0 for f in figures), rows
+
     # The slice's traffic model: at probe.desired the whole B-scan lies in the volume, so it
     # requests 8 voxel bytes per pixel; the distinct lines it falls in are at least its pixels' bytes.
     header, rows = markdown_table(text, "What bounds each stage")

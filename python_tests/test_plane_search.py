@@ -84,7 +84,9 @@ def test_no_wrong_plane_is_returned_as_converged(usvs, tmp_path):
 def test_the_mirror_twin_of_where_the_five_converged_leads_to_the_plane(usvs, tmp_path):
     # The same start: after the first sweep, the probe goes to the mirror twin of where the five
     # converged in the model's plane across the elevation (MirrorTwins.h), and sweeps from there.
-    r = usvs("run", DEFAULT_CONFIG, "--no-plots", "--out", tmp_path, *NCC, *HOPS, "--set", "servo.max_iterations=8000")
+    # Sweeps of 12 mm each way, not the config's 20, hold the twin's plane and take 2/3 the time.
+    r = usvs("run", DEFAULT_CONFIG, "--no-plots", "--out", tmp_path, *NCC, *HOPS, "--set", "servo.max_iterations=8000",
+             "--set", "servo.plane_search.range_mm=12")  # fmt: skip
     assert r.returncode == 0, r.stderr
     summary = read_summary(tmp_path / "summary.json")
     assert summary["status"] == "converged", summary["message"]
@@ -98,7 +100,7 @@ def test_the_mirror_twin_of_where_the_five_converged_leads_to_the_plane(usvs, tm
     assert hop.size > 0 and np.all(np.diff(hop) == 1), "one hop, in one piece"
     assert phase[hop[0] - 1] == SWEEP and phase[hop[-1] + 1] == APPROACH  # after a sweep; then the five again
     first = slice(0, hop[0])  # the first sweep: its whole range each way, no B-scan like the taught one
-    assert log["ncc"][first].max() < 0.3 and np.ptp(log["search_sigma"][first]) > 39e-3
+    assert log["ncc"][first].max() < 0.3 and np.ptp(log["search_sigma"][first]) > 23e-3
     assert phase[-1] == DONE
 
 
