@@ -8,6 +8,8 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 root=$PWD
+# Each stage's start, in seconds since this script's (docs/development.md, where the CI's time goes).
+stage() { echo "usvs: [${SECONDS} s] $*"; }
 scripts/install_deps.sh
 # The sanitizer build runs beside the other stages at the lowest priority, so that it takes only
 # the cores they leave idle (lint, the tails of the builds and of the test runs); in a session
@@ -19,12 +21,16 @@ sanitize_build=$!
 scratch=$(mktemp -d)
 trap 'rm -rf "$scratch"; kill -- -"$sanitize_build" 2> /dev/null || true' EXIT
 status=0
+stage lint
 scripts/lint.sh || status=1
+stage build
 scripts/build.sh
+stage ctest
 ctest --preset release -j"$(nproc)" || status=1
+stage pytest
 .venv/bin/python -m pytest python_tests -q -p no:cacheprovider -n "$(nproc)" --dist worksteal --durations=25 || status=1
 
-echo "usvs: the installed package (examples/consumer, installed usvs)"
+stage "the installed package (examples/consumer, installed usvs)"
 prefix=$scratch/prefix
 {
   cmake --install build --prefix "$prefix" &&
@@ -43,7 +49,9 @@ volumes=volume.cache_dir=$root/build/test_volume_cache
     "import sys; from usvs_tools.cli import binary; sys.exit(binary().samefile(sys.argv[1]) is False)" \
     "$prefix/bin/usvs") || status=1
 
-echo "usvs: unit tests under AddressSanitizer and UndefinedBehaviorSanitizer"
+stage "unit tests under AddressSanitizer and UndefinedBehaviorSanitizer: waiting for their build"
 wait "$sanitize_build" || { tail -50 build-sanitize.log; exit 1; }
+stage "unit tests under AddressSanitizer and UndefinedBehaviorSanitizer"
 ctest --preset sanitize -j"$(nproc)" || status=1
+stage done
 exit $status
