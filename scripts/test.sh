@@ -1,10 +1,12 @@
 #!/usr/bin/env bash
 # The whole test suite: installs what is missing, checks format and lint (scripts/lint.sh),
-# builds (release preset), then runs the C++ unit tests (ctest), the Python regression suite
-# that drives the binary (pytest, which lists its 25 longest cases), the installed package (a
-# consumer project built against `cmake --install`, and the installed usvs run outside the
-# source tree), and the unit tests again built with AddressSanitizer and
-# UndefinedBehaviorSanitizer (sanitize preset, built beside the other stages).
+# builds usvs (release preset), then runs the accuracy sweeps among the C++ unit tests (ctest,
+# accuracy preset: they run the code of the others hundreds of times), the Python regression
+# suite that drives the binary (pytest, which lists its 25 longest cases), the installed package
+# (a consumer project built against `cmake --install`, and the installed usvs run outside the
+# source tree), and every other unit test built with AddressSanitizer and
+# UndefinedBehaviorSanitizer (sanitize preset, built beside the other stages). So each unit
+# test runs once; `ctest --preset release` after scripts/build.sh runs them all in Release.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 root=$PWD
@@ -24,9 +26,9 @@ status=0
 stage lint
 scripts/lint.sh || status=1
 stage build
-scripts/build.sh
-stage ctest
-ctest --preset release -j"$(nproc)" || status=1
+scripts/build.sh --build-preset accuracy
+stage "ctest: the accuracy sweeps"
+ctest --preset accuracy -j"$(nproc)" || status=1
 stage pytest
 .venv/bin/python -m pytest python_tests -q -p no:cacheprovider -n "$(nproc)" --dist worksteal --durations=25 || status=1
 
@@ -38,7 +40,7 @@ prefix=$scratch/prefix
     cmake --build "$scratch/consumer" -j"$(nproc)"
 } > build-install.log 2>&1 || { tail -50 build-install.log; exit 1; }
 # From outside the source tree, so that the default config and the figures' Python tools must
-# come from <prefix>/share/usvs; the volume is the one the unit tests cached.
+# come from <prefix>/share/usvs; the volume is the one the tests cached.
 volumes=volume.cache_dir=$root/build/test_volume_cache
 (cd "$scratch" && "$scratch/consumer/usvs_consumer" && "$prefix/bin/usvs" --version &&
   "$prefix/bin/usvs" features --set "$volumes" > features.json &&
