@@ -209,40 +209,29 @@ Moments FourierCurve::momentsProbe(const ImageGeometry& geometry) const {
 FloatImage FourierCurve::coverage(const ImageGeometry& geometry) const {
   // Rasterised on the fine grid of kSuper × kSuper sub-pixels per pixel, only over the pixels of
   // the polygon's bounding box; each pixel is the fraction of its sub-pixels filled.
-  constexpr int kSuper = 4, kShift = 8;
+  constexpr int kSuper = 4, kShift = 8, kPixel = kSuper << kShift;
   FloatImage cov(geometry);
+  std::vector<cv::Point> poly;
   const Eigen::VectorXd r = dense_ * q_;
-  std::vector<Eigen::Vector2d> fine_uv(r.size());  // on the fine grid: pixel centre u at (u + ½)·kSuper − ½
   for (int m = 0; m < r.size(); ++m) {
     const Eigen::Vector2d p = centre_ + r(m) * Eigen::Vector2d(dense_(m, 1), dense_(m, h_ + 1));
-    fine_uv[m] = (p.array() + 0.5) * kSuper - 0.5;
+    // Pixel centre u of the image is at (u + ½)·s − ½ on the fine grid.
+    const double fu = (p.x() + 0.5) * kSuper - 0.5, fv = (p.y() + 0.5) * kSuper - 0.5;
+    poly.emplace_back(int(std::lround(fu * (1 << kShift))), int(std::lround(fv * (1 << kShift))));
   }
-  double u0 = 1e300, u1 = -1e300, v0 = 1e300, v1 = -1e300;
-  for (const Eigen::Vector2d& f : fine_uv) {
-    u0 = std::min(u0, f.x()), u1 = std::max(u1, f.x());
-    v0 = std::min(v0, f.y()), v1 = std::max(v1, f.y());
-  }
-  const cv::Rect roi = cv::Rect(cv::Point(int(std::floor(u0 / kSuper)) - 1, int(std::floor(v0 / kSuper)) - 1),
-                                cv::Point(int(std::ceil(u1 / kSuper)) + 2, int(std::ceil(v1 / kSuper)) + 2)) &
-                       cv::Rect(0, 0, geometry.width, geometry.height);
+  const cv::Rect box = cv::boundingRect(poly);
+  const cv::Point lo(cvFloor(box.x / double(kPixel)) - 1, cvFloor(box.y / double(kPixel)) - 1);
+  const cv::Point hi(cvCeil(box.br().x / double(kPixel)) + 2, cvCeil(box.br().y / double(kPixel)) + 2);
+  const cv::Rect roi = cv::Rect(lo, hi) & cv::Rect(0, 0, geometry.width, geometry.height);
   if (roi.empty()) return cov;
   // The polygon shifted by a whole number of pixels rasterises as it would on the whole grid.
-  std::vector<cv::Point> poly;
-  poly.reserve(fine_uv.size());
-  for (const Eigen::Vector2d& f : fine_uv)
-    poly.emplace_back(int(std::lround((f.x() - roi.x * kSuper) * (1 << kShift))),
-                      int(std::lround((f.y() - roi.y * kSuper) * (1 << kShift))));
+  for (cv::Point& f : poly) f -= roi.tl() * kPixel;
   cv::Mat1b fine(roi.height * kSuper, roi.width * kSuper, uchar(0));
-  cv::fillPoly(fine, std::vector<std::vector<cv::Point>>{poly}, cv::Scalar(1), cv::LINE_8, kShift);
-  for (int v = 0; v < roi.height; ++v)
-    for (int u = 0; u < roi.width; ++u) {
-      int count = 0;
-      for (int a = 0; a < kSuper; ++a) {
-        const uchar* row = fine.ptr<uchar>(v * kSuper + a) + u * kSuper;
-        for (int b = 0; b < kSuper; ++b) count += row[b];
-      }
-      cov.pixels(roi.y + v, roi.x + u) = float(count) / float(kSuper * kSuper);
-    }
+  cv::fillPoly(fine, std::vector<std::vector<cv::Point>>{poly}, cv::Scalar(255), cv::LINE_8, kShift);
+  cv::Mat1f fine_f;
+  fine.convertTo(fine_f, CV_32F, 1.0 / 255.0);
+  cv::Mat1f window = cov.pixels(roi);  // resize writes into it: it has the size and type already
+  cv::resize(fine_f, window, roi.size(), 0, 0, cv::INTER_AREA);
   return cov;
 }
 

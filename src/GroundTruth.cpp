@@ -23,14 +23,14 @@ class BoundingEllipse {
     a_ = co * co / (A * A) + si * si / (B * B);
     b_ = co * si * (1.0 / (A * A) - 1.0 / (B * B));
     c_ = si * si / (A * A) + co * co / (B * B);
-    hu_ = std::hypot(A * co, B * si);
-    hv_ = std::hypot(A * si, B * co);
   }
 
-  /** Its bounding rectangle grown by one pixel, clipped to the image. */
+  /** Its bounding rectangle grown by one pixel, clipped to the image: the half-widths are
+   *  √((Q⁻¹)_uu) = √(c / (ac − b²)) and √((Q⁻¹)_vv) = √(a / (ac − b²)) px. */
   cv::Rect rect() const {
-    const cv::Rect r(cv::Point(int(std::floor(uc_ - hu_)) - 1, int(std::floor(vc_ - hv_)) - 1),
-                     cv::Point(int(std::ceil(uc_ + hu_)) + 2, int(std::ceil(vc_ + hv_)) + 2));
+    const double det = a_ * c_ - b_ * b_, hu = std::sqrt(c_ / det), hv = std::sqrt(a_ / det);
+    const cv::Rect r(cv::Point(int(std::floor(uc_ - hu)) - 1, int(std::floor(vc_ - hv)) - 1),
+                     cv::Point(int(std::ceil(uc_ + hu)) + 2, int(std::ceil(vc_ + hv)) + 2));
     return r & cv::Rect(cv::Point(0, 0), size_);
   }
 
@@ -44,7 +44,7 @@ class BoundingEllipse {
   }
 
  private:
-  double uc_, vc_, a_ = 0, b_ = 0, c_ = 0, hu_ = 0, hv_ = 0;
+  double uc_, vc_, a_ = 0, b_ = 0, c_ = 0;
   cv::Size size_;
 };
 

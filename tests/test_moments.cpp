@@ -204,12 +204,13 @@ TEST(FourierCurve, CoverageIsTheSameRegionInsideAndAcrossTheImageBorder) {
     FourierCurve curve = lobed, whole = lobed;
     curve.set(centre, lobed.q());
     whole.set(centre + shift, lobed.q());
-    const cv::Mat1f window = whole.coverage(wide).pixels(cv::Rect(g.width, g.height, g.width, g.height));
+    const cv::Mat1f all = whole.coverage(wide).pixels;
+    const cv::Mat1f window = all(cv::Rect(g.width, g.height, g.width, g.height));
     const cv::Mat1f cut = curve.coverage(g).pixels;
     const cv::Rect inner(1, 1, g.width - 2, g.height - 2);
     EXPECT_EQ(cv::norm(cut(inner), window(inner), cv::NORM_INF), 0.0) << "centre " << centre.transpose();
     EXPECT_LE(cv::norm(cut, window, cv::NORM_INF), 0.125) << "centre " << centre.transpose();
-    EXPECT_NEAR(cv::sum(whole.coverage(wide).pixels)[0] / area, 1.0, 0.01) << "centre " << centre.transpose();
+    EXPECT_NEAR(cv::sum(all)[0] / area, 1.0, 0.01) << "centre " << centre.transpose();
   }
 }
 
