@@ -98,7 +98,10 @@ add_executable(usvs ${USVS_APP_SOURCES})
 target_link_libraries(usvs PRIVATE usvs::usvs CLI11::CLI11 opencv_imgproc)
 target_compile_options(usvs PRIVATE -Wall -Wextra -Wpedantic)
 target_compile_definitions(usvs PRIVATE USVS_VERSION="${PROJECT_VERSION}")
-target_precompile_headers(usvs PRIVATE ${USVS_PRECOMPILED_HEADERS} <CLI/CLI.hpp>)
+# One translation unit, so that CLI11's header-only code compiles once, not once for each file
+# of apps/ (docs/development.md, where the CI's time goes). Names in their anonymous namespaces
+# must differ.
+set_target_properties(usvs PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 0)
 
 if(USVS_BUILD_TESTS)
   enable_testing()
