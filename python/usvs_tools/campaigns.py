@@ -6,7 +6,8 @@ and no model.
 --scheduler ADDRESS] [--only egg_simulation:wrong,...] [--features five,six,search,...] [--config-dir DIR]``
 runs, for each cell of :data:`SCENES` × :data:`MODELS` × :data:`FEATURES`, the campaign
 ``DIR/<scene>/<model>`` (five features), ``DIR/<scene>/<model>_six`` or
-``DIR/<scene>/<model>_search`` (``_search_mean``, ``_search_secant``, ``_search_six``) (resumable, as every
+``DIR/<scene>/<model>_search`` (``_search_mean``, ``_search_secant``, ``_search_six``,
+``_search_six_secant``) (resumable, as every
 sweep), then writes ``DIR/table.md``: per cell the runs, the successes, the runs that end at
 the learned plane, the final pose error, the convergence time and the final Dice, and the
 commit each cell's binary was built from (``--commit``, kept in the cell's ``commit.txt``).
@@ -93,10 +94,12 @@ SEARCH = (
     "--set",
     "servo.max_iterations=20000",
 )
+#: The secant correction of L̂ along the sweep (SecantUpdate.h), at the gain the heart's cell ran.
+SECANT = "servo.plane_search.secant_gain=0.3"
 #: The feature sets: five (the paper's), six (and the skew invariant), and the search after five,
 #: after five on L̂ = (L + L*)/2 (not with online normals), after five with L̂ corrected along the
 #: sweep by secants (SecantUpdate.h), or after six, which leave the probe anywhere along the curve
-#: through the plane and so sweep it further (docs/sixth_feature.md).
+#: through the plane and so sweep it further, with or without the secants (docs/sixth_feature.md).
 FEATURES = {
     "five": FeatureSet((), "", "five"),
     "six": FeatureSet(("--set", "servo.features=six"), "_six", "six"),
@@ -105,7 +108,7 @@ FEATURES = {
         (*SEARCH, "--set", "servo.interaction=mean"), "_search_mean", "five on (L + L*)/2 + plane search"
     ),
     "search_secant": FeatureSet(
-        (*SEARCH, "--set", "servo.plane_search.secant_gain=0.3"),
+        (*SEARCH, "--set", SECANT),
         "_search_secant",
         "five + plane search, L corrected along the sweep",
     ),
@@ -113,6 +116,11 @@ FEATURES = {
         (*SEARCH, "--set", "servo.features=six", "--set", "servo.plane_search.range_mm=60"),
         "_search_six",
         "six + plane search over 60 mm",
+    ),
+    "search_six_secant": FeatureSet(
+        (*SEARCH, "--set", "servo.features=six", "--set", "servo.plane_search.range_mm=60", "--set", SECANT),
+        "_search_six_secant",
+        "six + plane search over 60 mm, L corrected along the sweep",
     ),
 }
 #: A run ends at the learned plane within this distance [mm] and angle [deg] of probe.desired.
@@ -352,8 +360,8 @@ def parser() -> argparse.ArgumentParser:
         type=_features,
         default=["five"],
         help="feature sets of the cells: five, six (servo.features), or search, search_mean, search_secant, "
-        "search_six (five, five on (L + L*)/2, five with L corrected along the sweep, or six, then "
-        "servo.plane_search)",
+        "search_six, search_six_secant (five, five on (L + L*)/2, five with L corrected along the sweep, "
+        "six, or six with L corrected along the sweep, then servo.plane_search)",
     )
     p.add_argument(
         "--against",
