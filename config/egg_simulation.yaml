@@ -16,8 +16,9 @@ object:                       # the true object (ground truth: imaged; its norma
   lobe_amplitude: 0.25        # lobed only: relative radial modulation, 0..0.6
 
 model:                        # the estimated (pre-operative) ellipsoid behind L's normals
-  kind: ellipsoid             # ellipsoid | online | ground_truth (the simulated object's true normals:
-                              # the exact model, a reference; volume.source synthetic only)
+  kind: ellipsoid             # ellipsoid | refined (this ellipsoid refitted online to the contours) | online |
+                              # ground_truth (the simulated object's true normals: the exact model, a
+                              # reference; volume.source synthetic only)
   center_mm: [1, 39, 0.5]     # fitted roughly: off by about 1 mm
   semi_axes_mm: [21, 12.5, 10.5]
   rotation_deg: [0, 0, 3]
@@ -34,6 +35,12 @@ model:                        # the estimated (pre-operative) ellipsoid behind L
     excitation_mm: 1          # elevation dither added to the command while directions are on the fallback:
                               # from rest to 2x this and back, on the side where the section's area grows
     excitation_hz: 0.5
+  refined:                    # kind refined: the ellipsoid above is the prior of a fit to the contours seen
+    point_sd_mm: 0.3          # scatter of the contour points about the surface
+    centre_sd_mm: 3           # how far off the prior's centre may be
+    axes_sd_pct: 20           # how far off its semi-axes (and so its axes' directions) may be
+    frame_spacing_mm: 0.5     # a frame's contour joins the points this far (RMS) from the last one's plane
+    points_per_frame: 16      # of a joining contour's points
 
 probe:                        # world-frame poses of the probe (origin: middle of the transducer face)
   desired: {position_mm: [0, 12, 3], rotation_deg: [3, -15, 0]}   # taught by showing; off the symmetry planes

@@ -337,6 +337,14 @@ void describeModel(Archive& ar, ModelConfig& c) {
     ar.number("excitation_mm", o.excitation_m, kNonNegative, kMm);
     ar.number("excitation_hz", o.excitation_hz, kPositive);
   });
+  ar.section("refined", [&] {
+    RefinedModelConfig& f = c.refined;
+    ar.number("point_sd_mm", f.point_sd_m, kPositive, kMm);
+    ar.number("centre_sd_mm", f.centre_sd_m, kPositive, kMm);
+    ar.number("axes_sd_pct", f.axes_sd, kPositive, 0.01);
+    ar.number("frame_spacing_mm", f.frame_spacing_m, kPositive, kMm);
+    ar.integer("points_per_frame", f.points_per_frame, 1, 1024);
+  });
 }
 
 template <class Archive>
@@ -536,16 +544,17 @@ std::set<std::string> applyOverrides(YAML::Node root, const std::vector<std::str
 }
 
 void validate(const Config& c, const Reader& r) {
-  if (c.model.kind == ModelKind::ellipsoid)
+  if (c.model.kind == ModelKind::ellipsoid || c.model.kind == ModelKind::refined)
     for (const char* key : {"center_mm", "semi_axes_mm"})
       if (!r.had(std::string("model.") + key))
-        r.fail("model." + std::string(key), "a value: model.kind ellipsoid needs the estimated ellipsoid");
+        r.fail("model." + std::string(key),
+               std::string("a value: model.kind ") + toString(c.model.kind) + " needs the estimated ellipsoid");
   for (int i = 0; i < 3; ++i)
     if (!(c.volume.max_m(i) > c.volume.min_m(i)))
       r.fail("volume.max_mm", "each component greater than volume.min_mm's");
   if (c.model.kind == ModelKind::ground_truth && c.volume.source != VolumeSource::synthetic)
     r.fail("model.kind",
-           std::string("ellipsoid or online with volume.source ") + toString(c.volume.source) +
+           std::string("ellipsoid, refined or online with volume.source ") + toString(c.volume.source) +
                " (ground_truth takes the normals of the simulated object: volume.source synthetic only)",
            toString(c.model.kind));
   if (c.servo.interaction != InteractionKind::current && c.model.kind == ModelKind::online)

@@ -82,8 +82,7 @@ Screw freeMotion(const Eigen::MatrixXd& L, double ell) {
   return d_inv.asDiagonal() * Dn;
 }
 
-PlaneSearch::PlaneSearch(const PlaneSearchConfig& config, double ell, double rate_hz, double gain,
-                         std::vector<MirrorPlane> mirrors)
+PlaneSearch::PlaneSearch(const PlaneSearchConfig& config, double ell, double rate_hz, double gain, MirrorSource mirrors)
     : config_(config), dt_(1.0 / rate_hz), gain_(gain), mirrors_(std::move(mirrors)) {
   D_ << 1, 1, 1, ell, ell, ell;
 }
@@ -114,7 +113,7 @@ void PlaneSearch::advance(const SearchFrame& frame) {
   Screw n = frame.n;
   const Eigen::Matrix<double, 6, 1> Dn = D_.cwiseProduct(n);
   if (!starting_ && Dn.dot(D_.cwiseProduct(n_)) < 0) n = -n;  // keep the sign along the curve
-  if (starting_ && twins_.empty()) twins_ = mirrorTwins(frame.wMp, mirrors_);
+  if (starting_ && !first_start_) first_start_ = frame.wMp;
   if (!starting_) {
     const vpColVector xi = vpExponentialMap::inverse(last_wMp_.inverse() * frame.wMp, 1.0);  // (S2)
     double d_sigma = 0;
@@ -241,6 +240,7 @@ void PlaneSearch::sweep(const SearchFrame& frame) {
 }
 
 void PlaneSearch::endWithoutPeak() {
+  if (hops_ == 0 && first_start_ && mirrors_) twins_ = mirrorTwins(*first_start_, mirrors_());
   if (hops_ < std::min(config_.mirror_hops, int(twins_.size()))) {
     ++hops_;
     hop_start_ = path_.size() - 1;

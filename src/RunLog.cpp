@@ -4,6 +4,8 @@
 #include <limits>
 #include <stdexcept>
 
+#include <visp3/core/vpMath.h>
+#include <visp3/core/vpThetaUVector.h>
 #include <opencv2/imgproc.hpp>
 
 #include "usvs/Error.h"
@@ -116,6 +118,13 @@ nlohmann::json runSummary(const Config& config, const Teaching& teaching, const 
   if (const auto& p = result.plane_search)
     j["plane_search"] = {{"phase", toString(p->phase)},  {"found", p->found}, {"best_ncc", number(p->best_ncc)},
                          {"swept_mm", 1e3 * p->swept_m}, {"legs", p->legs},   {"hops", p->hops}};
+  if (const auto& m = result.refined_model) {
+    const vpThetaUVector tu(homogeneous(m->estimate.wRo, Eigen::Vector3d::Zero()).getRotationMatrix());
+    j["refined_model"] = {{"center_mm", toVector(1e3 * m->estimate.center_m)},
+                          {"semi_axes_mm", toVector(1e3 * m->estimate.semi_axes_m)},
+                          {"rotation_deg", {vpMath::deg(tu[0]), vpMath::deg(tu[1]), vpMath::deg(tu[2])}},
+                          {"points", m->points}};
+  }
   return j;
 }
 

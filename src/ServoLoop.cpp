@@ -5,6 +5,7 @@
 #include "usvs/Error.h"
 #include "usvs/ObjectShape.h"
 #include "usvs/OnlineNormalModel.h"
+#include "usvs/RefinedEllipsoidModel.h"
 #include "usvs/SimulatedProbe.h"
 #include "usvs/SimulatedScanner.h"
 #include "usvs/SimulationTruth.h"
@@ -18,6 +19,8 @@ std::unique_ptr<SurfaceNormalModel> makeNormalModel(const ModelConfig& config, c
       throw std::invalid_argument("model.kind ground_truth needs a simulated object (volume.source synthetic)");
     return std::make_unique<TrueSurfaceNormals>(*object);
   }
+  if (config.kind == ModelKind::refined)
+    return std::make_unique<RefinedEllipsoidModel>(EllipsoidParameters::of(config), config.refined);
   return std::make_unique<EllipsoidNormalModel>(makeModelEllipsoid(config));
 }
 

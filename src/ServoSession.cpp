@@ -4,6 +4,7 @@
 
 #include "usvs/Error.h"
 #include "usvs/PngFile.h"
+#include "usvs/RefinedEllipsoidModel.h"
 
 namespace usvs {
 
@@ -107,6 +108,8 @@ RunResult servo(Controller& controller, ImageSource& source, ProbeHolder& holder
   if (const PlaneSearch* search = controller.planeSearch())
     result.plane_search = RunResult::PlaneSearchOutcome{search->phase(),       search->found(), search->bestNcc(),
                                                         search->sweptLength(), search->legs(),  search->hops()};
+  if (const auto* refined = dynamic_cast<const RefinedEllipsoidModel*>(&controller.model()))
+    result.refined_model = RunResult::RefinedModelOutcome{refined->estimate(), refined->pointCount()};
   if (!stopped) holder.stop(result.iterations, result.status, result.message);
   return result;
 }

@@ -116,7 +116,7 @@ struct NoPeakSearch {
   }();
   MirrorPlane plane{{0.0, 0.04, 0.0}, Eigen::Vector3d::UnitZ()};
   double ell = 0.01, dt = 0.04;
-  PlaneSearch search{config, ell, 1 / dt, ServoConfig().gain, {plane}};
+  PlaneSearch search{config, ell, 1 / dt, ServoConfig().gain, [this] { return std::vector<MirrorPlane>{plane}; }};
   vpHomogeneousMatrix wMp = eggDesired();
   vpHomogeneousMatrix twin = mirrored(wMp, plane);
   bool near_border = false;
@@ -164,6 +164,19 @@ TEST(MirrorTwins, ThePlaneSearchGoesToTheTwinWhenASweepFindsNoPeakAndGivesUpAfte
   EXPECT_EQ(s.search.phase(), SearchPhase::done);  // one plane, one twin: none left
   EXPECT_FALSE(s.search.found());
   EXPECT_EQ(s.search.step(s.frame()), Screw::Zero());
+}
+
+TEST(MirrorTwins, ThePlaneSearchTakesTheModelsPlanesOfSymmetryAtItsFirstHop) {
+  NoPeakSearch s;
+  s.search.start();
+  s.stepWhile(SearchPhase::sweep, 10);
+  s.plane.point_m.z() += 2e-3;  // a model refitted during the sweep (model.kind refined)
+  s.twin = mirrored(eggDesired(), s.plane);
+  s.stepWhile(SearchPhase::sweep);
+  ASSERT_EQ(s.search.phase(), SearchPhase::hop);
+  s.stepWhile(SearchPhase::hop, 200000);
+  ASSERT_EQ(s.search.phase(), SearchPhase::approach);
+  EXPECT_LE(distance(s.wMp, s.twin, s.ell), 10 * s.config.tolerance_m) << "twin " << test::poseText(s.twin);
 }
 
 TEST(MirrorTwins, AHopCutShortRetracesItsWayToTheSweptPoseNearestTheTwinAndEndsTheSearchWhenCutShortAgain) {

@@ -24,7 +24,7 @@ namespace usvs {
  *  enums; ChoiceNames<E>::names spells the values in the enum's order, as the YAML files do.
  *  @{ */
 enum class ShapeKind { ellipsoid, egg, lobed };                         ///< object.shape
-enum class ModelKind { ellipsoid, online, ground_truth };               ///< model.kind
+enum class ModelKind { ellipsoid, online, ground_truth, refined };      ///< model.kind
 enum class VolumeSource { synthetic, png_stack, mhd, file, sequence };  ///< volume.source
 enum class InteractionKind { current, desired, mean };                  ///< servo.interaction
 enum class DropKind { black, frozen };                                  ///< faults.drop_kind
@@ -45,7 +45,7 @@ struct ChoiceNames<ShapeKind> {
 };
 template <>
 struct ChoiceNames<ModelKind> {
-  static constexpr std::array<const char*, 3> names{"ellipsoid", "online", "ground_truth"};
+  static constexpr std::array<const char*, 4> names{"ellipsoid", "online", "ground_truth", "refined"};
 };
 template <>
 struct ChoiceNames<VolumeSource> {
@@ -127,16 +127,28 @@ struct OnlineModelConfig {
   double excitation_hz = 0.5;    ///< its frequency
 };
 
+/** The ellipsoid refined online (EllipsoidFit.h: the deviations of (R1); RefinedEllipsoidModel.h:
+ *  which contour points it takes). */
+struct RefinedModelConfig {
+  double point_sd_m = 0.3e-3;       ///< σ_P [m]: the contour points' scatter about the surface
+  double centre_sd_m = 3e-3;        ///< σ_c [m]: how far off the model's centre may be
+  double axes_sd = 0.2;             ///< key axes_sd_pct: how far off its semi-axes (and so its axes) may be
+  double frame_spacing_m = 0.5e-3;  ///< a frame's contour joins this far [m] (RMS) from the last one's plane
+  int points_per_frame = 16;        ///< of a joining contour's points
+};
+
 /** Where the interaction matrix takes its surface normals from. */
 struct ModelConfig {
   /** ellipsoid (the estimated ellipsoid below) | online (estimated from the loop's own contours,
    *  OnlineNormalModel.h) | ground_truth (the simulated object's true normals, TrueSurfaceNormals:
-   *  the exact model, a reference for the others; volume.source synthetic only). */
+   *  the exact model, a reference for the others; volume.source synthetic only) | refined (the
+   *  estimated ellipsoid below refitted online to the loop's contours, RefinedEllipsoidModel.h). */
   ModelKind kind = ModelKind::ellipsoid;
   Eigen::Vector3d center_m{0.0, 0.040, 0.0};               ///< key center_mm
   Eigen::Vector3d semi_axes_m{0.020, 0.012, 0.010};        ///< key semi_axes_mm
   Eigen::Vector3d rotation_rad = Eigen::Vector3d::Zero();  ///< key rotation_deg
   OnlineModelConfig online;                                ///< kind online only
+  RefinedModelConfig refined;                              ///< kind refined only
 };
 
 /** Desired (teach-by-showing) and initial probe poses in the world frame. */

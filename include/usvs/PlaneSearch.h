@@ -42,6 +42,8 @@
  *  back.
  */
 #include <array>
+#include <functional>
+#include <optional>
 #include <vector>
 
 #include <visp3/core/vpHomogeneousMatrix.h>
@@ -96,10 +98,13 @@ struct SearchFrame {
  *  range, and back to that pass's peak. */
 class PlaneSearch {
  public:
+  /** The planes of symmetry of the normals' model (SurfaceNormalModel::mirrorPlanes), asked for at
+   *  the first hop: a model refined online knows more of the object by then. */
+  using MirrorSource = std::function<std::vector<MirrorPlane>()>;
+
   /** \param ell ℓ [m] \param rate_hz the frames' rate (servo.rate_hz) \param gain λ of (S3) [1/s]
-   *  \param mirrors the planes of symmetry of the normals' model (SurfaceNormalModel::mirrorPlanes) */
-  PlaneSearch(const PlaneSearchConfig& config, double ell, double rate_hz, double gain,
-              std::vector<MirrorPlane> mirrors = {});
+   *  \param mirrors the model's planes of symmetry; none when empty */
+  PlaneSearch(const PlaneSearchConfig& config, double ell, double rate_hz, double gain, MirrorSource mirrors = {});
 
   /** Begins the sweep at the next frame (σ = 0 there), first along +n. */
   void start();
@@ -155,8 +160,9 @@ class PlaneSearch {
   Eigen::Matrix<double, 6, 1> D_;  ///< the diagonal of D
   double dt_;                      ///< the frames' period [s]
   double gain_;                    ///< λ of (S3) [1/s]
-  std::vector<MirrorPlane> mirrors_;
-  std::vector<vpHomogeneousMatrix> twins_;  ///< mirrorTwins() of where the five first converged
+  MirrorSource mirrors_;
+  std::optional<vpHomogeneousMatrix> first_start_;  ///< where the five first converged
+  std::vector<vpHomogeneousMatrix> twins_;          ///< mirrorTwins() of first_start_, at the first hop
   int hops_ = 0;
   bool hop_cut_short_ = false;
   SearchPhase phase_ = SearchPhase::approach;

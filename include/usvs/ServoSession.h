@@ -3,6 +3,7 @@
  *  One servo run of a taught Controller between its drivers: frames from an ImageSource,
  *  commands to a ProbeHolder, each iteration to the observers (the log, the video), until the
  *  controller stops. What the run ended with is gathered here, not in the controller. */
+#include <cstddef>
 #include <limits>
 #include <optional>
 #include <string>
@@ -11,6 +12,7 @@
 #include <Eigen/Core>
 
 #include "usvs/Controller.h"
+#include "usvs/EllipsoidFit.h"
 #include "usvs/GroundTruth.h"
 #include "usvs/ImageSource.h"
 #include "usvs/ProbeHolder.h"
@@ -80,6 +82,12 @@ struct RunResult {
     int legs = 0, hops = 0;
   };
   std::optional<PlaneSearchOutcome> plane_search;
+  /** model.kind refined: the ellipsoid's last estimate and the contour points it was fitted to. */
+  struct RefinedModelOutcome {
+    EllipsoidParameters estimate;
+    std::size_t points = 0;
+  };
+  std::optional<RefinedModelOutcome> refined_model;
 };
 
 /** servo.desired_image, the saved desired B-scan that teaching by showing can learn s* from

@@ -7,7 +7,7 @@ and no model.
 runs, for each cell of :data:`SCENES` × :data:`MODELS` × :data:`FEATURES`, the campaign
 ``DIR/<scene>/<model>`` (five features), ``DIR/<scene>/<model>_six`` or
 ``DIR/<scene>/<model>_search`` (``_search_mean``, ``_search_secant``, ``_search_six``,
-``_search_six_secant``) (resumable, as every
+``_search_six_secant``, ``_search_six_refined``) (resumable, as every
 sweep), then writes ``DIR/table.md``: per cell the runs, the successes, the runs that end at
 the learned plane, the final pose error, the convergence time and the final Dice, and the
 commit each cell's binary was built from (``--commit``, kept in the cell's ``commit.txt``).
@@ -96,10 +96,13 @@ SEARCH = (
 )
 #: The secant correction of L̂ along the sweep (SecantUpdate.h), at the gain the heart's cell ran.
 SECANT = "servo.plane_search.secant_gain=0.3"
+#: The cell's model ellipsoid as the prior of one refitted to the contours (RefinedEllipsoidModel.h).
+REFINED = "model.kind=refined"
 #: The feature sets: five (the paper's), six (and the skew invariant), and the search after five,
 #: after five on L̂ = (L + L*)/2 (not with online normals), after five with L̂ corrected along the
 #: sweep by secants (SecantUpdate.h), or after six, which leave the probe anywhere along the curve
-#: through the plane and so sweep it further, with or without the secants (docs/sixth_feature.md).
+#: through the plane and so sweep it further, with the secants or with the cell's model refined
+#: online (docs/sixth_feature.md).
 FEATURES = {
     "five": FeatureSet((), "", "five"),
     "six": FeatureSet(("--set", "servo.features=six"), "_six", "six"),
@@ -121,6 +124,11 @@ FEATURES = {
         (*SEARCH, "--set", "servo.features=six", "--set", "servo.plane_search.range_mm=60", "--set", SECANT),
         "_search_six_secant",
         "six + plane search over 60 mm, L corrected along the sweep",
+    ),
+    "search_six_refined": FeatureSet(
+        (*SEARCH, "--set", "servo.features=six", "--set", "servo.plane_search.range_mm=60", "--set", REFINED),
+        "_search_six_refined",
+        "six + plane search over 60 mm, the model refined online",
     ),
 }
 #: A run ends at the learned plane within this distance [mm] and angle [deg] of probe.desired.
@@ -360,8 +368,9 @@ def parser() -> argparse.ArgumentParser:
         type=_features,
         default=["five"],
         help="feature sets of the cells: five, six (servo.features), or search, search_mean, search_secant, "
-        "search_six, search_six_secant (five, five on (L + L*)/2, five with L corrected along the sweep, "
-        "six, or six with L corrected along the sweep, then servo.plane_search)",
+        "search_six, search_six_secant, search_six_refined (five, five on (L + L*)/2, five with L corrected "
+        "along the sweep, six, six with L corrected along the sweep, or six with the model refined online "
+        "(model.kind refined), then servo.plane_search)",
     )
     p.add_argument(
         "--against",

@@ -159,7 +159,7 @@ class Campaign:
     noise_gray: tuple[float, ...]  # frame_noise_gray levels to draw from
     gains: tuple[float, ...]  # servo gains to draw from
     desired: ProbePose  # probe.desired of the effective config
-    model: Ellipsoid | None  # the config's model ellipsoid (None: model.kind online)
+    model: Ellipsoid | None  # the config's model ellipsoid, or the prior of kind refined (None: online)
     runs_dir: str  # DIR/runs
     keep_logs: bool = True
 
@@ -563,7 +563,7 @@ def effective_config(config: Path, sets: tuple[str, ...]) -> dict[str, Any]:
 
 def _base_model(config: dict[str, Any], ranges: Ranges) -> Ellipsoid | None:
     model = config["model"]
-    if model["kind"] == "ellipsoid":
+    if model["kind"] in ("ellipsoid", "refined"):
         return Ellipsoid(_vec3(model["center_mm"]), _vec3(model["semi_axes_mm"]), _vec3(model["rotation_deg"]))
     if ranges.model_axes_pct or ranges.model_centre_mm or ranges.model_rotation_deg:
         raise UsageError(f"model.kind is {model['kind']}: there is no model ellipsoid to perturb")

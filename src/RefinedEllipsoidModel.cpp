@@ -1,0 +1,37 @@
+#include "usvs/RefinedEllipsoidModel.h"
+
+#include <cmath>
+
+namespace usvs {
+
+RefinedEllipsoidModel::RefinedEllipsoidModel(const EllipsoidParameters& prior, const RefinedModelConfig& config)
+    : fit_(prior, config), config_(config), estimate_(prior), current_(prior.ellipsoid()) {}
+
+Eigen::Vector3d RefinedEllipsoidModel::normal(const Eigen::Vector3d& wP, std::size_t index) const {
+  return current_.normal(wP, index);
+}
+
+void RefinedEllipsoidModel::update(const std::vector<Eigen::Vector2d>& contour_xy, const vpHomogeneousMatrix& wMp) {
+  if (contour_xy.empty()) return;
+  const Eigen::Matrix4d M = Eigen::Map<const Eigen::Matrix<double, 4, 4, Eigen::RowMajor>>(wMp.data);
+  auto world = [&](const Eigen::Vector2d& xy) -> Eigen::Vector3d {
+    return M.topLeftCorner<3, 2>() * xy + M.topRightCorner<3, 1>();
+  };
+  if (last_) {
+    // RMS distance of the contour's points to the plane z = 0 of the last frame that joined.
+    const Eigen::Matrix4d L = Eigen::Map<const Eigen::Matrix<double, 4, 4, Eigen::RowMajor>>(last_->data);
+    const Eigen::Vector3d n = L.block<3, 1>(0, 2), o = L.topRightCorner<3, 1>();
+    double sum = 0;
+    for (const Eigen::Vector2d& xy : contour_xy) sum += std::pow(n.dot(world(xy) - o), 2);
+    if (std::sqrt(sum / double(contour_xy.size())) < config_.frame_spacing_m) return;
+  }
+  last_ = wMp;
+  const std::size_t stride = std::max<std::size_t>(1, contour_xy.size() / std::size_t(config_.points_per_frame));
+  for (std::size_t i = 0; i < contour_xy.size(); i += stride) points_.push_back(world(contour_xy[i]));
+  if (points_.size() - fitted_ < std::max<std::size_t>(std::size_t(config_.points_per_frame), fitted_ / 10)) return;
+  estimate_ = fit_.fit(points_, estimate_);
+  current_ = EllipsoidNormalModel(estimate_.ellipsoid());
+  fitted_ = points_.size();
+}
+
+}  // namespace usvs
