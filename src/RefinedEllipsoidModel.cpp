@@ -1,6 +1,9 @@
 #include "usvs/RefinedEllipsoidModel.h"
 
+#include <algorithm>
 #include <cmath>
+
+#include "usvs/Pose.h"
 
 namespace usvs {
 
@@ -13,14 +16,10 @@ Eigen::Vector3d RefinedEllipsoidModel::normal(const Eigen::Vector3d& wP, std::si
 
 void RefinedEllipsoidModel::update(const std::vector<Eigen::Vector2d>& contour_xy, const vpHomogeneousMatrix& wMp) {
   if (contour_xy.empty()) return;
-  const Eigen::Matrix4d M = Eigen::Map<const Eigen::Matrix<double, 4, 4, Eigen::RowMajor>>(wMp.data);
-  auto world = [&](const Eigen::Vector2d& xy) -> Eigen::Vector3d {
-    return M.topLeftCorner<3, 2>() * xy + M.topRightCorner<3, 1>();
-  };
+  auto world = [&](const Eigen::Vector2d& xy) { return transformPoint(wMp, Eigen::Vector3d(xy.x(), xy.y(), 0)); };
   if (last_) {
     // RMS distance of the contour's points to the plane z = 0 of the last frame that joined.
-    const Eigen::Matrix4d L = Eigen::Map<const Eigen::Matrix<double, 4, 4, Eigen::RowMajor>>(last_->data);
-    const Eigen::Vector3d n = L.block<3, 1>(0, 2), o = L.topRightCorner<3, 1>();
+    const Eigen::Vector3d n = toEigen(last_->getRotationMatrix()).col(2), o = toEigen(last_->getTranslationVector());
     double sum = 0;
     for (const Eigen::Vector2d& xy : contour_xy) sum += std::pow(n.dot(world(xy) - o), 2);
     if (std::sqrt(sum / double(contour_xy.size())) < config_.frame_spacing_m) return;

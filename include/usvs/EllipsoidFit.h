@@ -50,8 +50,6 @@ class EllipsoidFit {
   /** The minimum of (R1) over \p points [m, world frame], started from \p start. */
   EllipsoidParameters fit(const std::vector<Eigen::Vector3d>& points, const EllipsoidParameters& start) const;
 
-  const EllipsoidParameters& prior() const { return prior_; }
-
   /** d of (R2) [m] for the ellipsoid of centre \p center_m and matrix \p Q [1/m²]. */
   static double distance(const Eigen::Vector3d& center_m, const Eigen::Matrix3d& Q, const Eigen::Vector3d& P);
 
