@@ -106,7 +106,8 @@ bool Controller::teach(const BScan& image, const vpHomogeneousMatrix& wMp, std::
   const PlaneSearchConfig& search = config_.servo.plane_search;
   const double ell = std::sqrt(teaching_.measurement.s.a / M_PI);
   if (search.method != PlaneSearchKind::none) {
-    search_.emplace(search, ell, config_.servo.rate_hz, config_.servo.gain, [this] { return model_.mirrorPlanes(); });
+    search_.emplace(search, ell, config_.servo.rate_hz, config_.servo.gain,
+                    [&model = model_] { return model.mirrorPlanes(); });
     if (search.secant_gain > 0) secant_.emplace(search.secant_gain, search.secant_frames, ell);
   }
   status_ = RunStatus::running;
