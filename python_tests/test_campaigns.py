@@ -137,6 +137,19 @@ def test_search_cells_are_named_in_the_tables():
             "search_six_refined",
             ["--set", "servo.features=six", "--set", "servo.plane_search.range_mm=60", "--set", "model.kind=refined"],
         ),
+        (
+            "search_six_refined_secant",
+            [
+                "--set",
+                "servo.features=six",
+                "--set",
+                "servo.plane_search.range_mm=60",
+                "--set",
+                "model.kind=refined",
+                "--set",
+                "servo.plane_search.secant_gain=0.3",
+            ],
+        ),
     ],
 )
 def test_the_search_after_mean_or_six_adds_its_sets_to_the_search(tmp_path, features, extra):

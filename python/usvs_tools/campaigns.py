@@ -7,7 +7,7 @@ and no model.
 runs, for each cell of :data:`SCENES` × :data:`MODELS` × :data:`FEATURES`, the campaign
 ``DIR/<scene>/<model>`` (five features), ``DIR/<scene>/<model>_six`` or
 ``DIR/<scene>/<model>_search`` (``_search_mean``, ``_search_secant``, ``_search_six``,
-``_search_six_secant``, ``_search_six_refined``) (resumable, as every
+``_search_six_secant``, ``_search_six_refined``, ``_search_six_refined_secant``) (resumable, as every
 sweep), then writes ``DIR/table.md``: per cell the runs, the successes, the runs that end at
 the learned plane, the final pose error, the convergence time and the final Dice, and the
 commit each cell's binary was built from (``--commit``, kept in the cell's ``commit.txt``).
@@ -129,6 +129,12 @@ FEATURES = {
         (*SEARCH, "--set", "servo.features=six", "--set", "servo.plane_search.range_mm=60", "--set", REFINED),
         "_search_six_refined",
         "six + plane search over 60 mm, the model refined online",
+    ),
+    "search_six_refined_secant": FeatureSet(
+        (*SEARCH, "--set", "servo.features=six", "--set", "servo.plane_search.range_mm=60", "--set", REFINED)
+        + ("--set", SECANT),
+        "_search_six_refined_secant",
+        "six + plane search over 60 mm, the model refined online, L corrected along the sweep",
     ),
 }
 #: A run ends at the learned plane within this distance [mm] and angle [deg] of probe.desired.
@@ -368,9 +374,9 @@ def parser() -> argparse.ArgumentParser:
         type=_features,
         default=["five"],
         help="feature sets of the cells: five, six (servo.features), or search, search_mean, search_secant, "
-        "search_six, search_six_secant, search_six_refined (five, five on (L + L*)/2, five with L corrected "
-        "along the sweep, six, six with L corrected along the sweep, or six with the model refined online "
-        "(model.kind refined), then servo.plane_search)",
+        "search_six, search_six_secant, search_six_refined, search_six_refined_secant (five, five on "
+        "(L + L*)/2, five with L corrected along the sweep, six, six with L corrected along the sweep, six "
+        "with the model refined online (model.kind refined), or both, then servo.plane_search)",
     )
     p.add_argument(
         "--against",
