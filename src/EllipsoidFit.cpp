@@ -3,7 +3,6 @@
 #include <cmath>
 #include <stdexcept>
 
-#include <visp3/core/vpRotationMatrix.h>
 #include <Eigen/Eigenvalues>
 #include <unsupported/Eigen/LevenbergMarquardt>
 
@@ -68,8 +67,7 @@ struct Objective : Eigen::DenseFunctor<double> {
 }  // namespace
 
 EllipsoidParameters EllipsoidParameters::of(const ModelConfig& config) {
-  const Eigen::Vector3d& tu = config.rotation_rad;
-  return {config.center_m, config.semi_axes_m, toEigen(vpRotationMatrix(vpThetaUVector(tu.x(), tu.y(), tu.z())))};
+  return {config.center_m, config.semi_axes_m, rotationOf(config.rotation_rad)};
 }
 
 EllipsoidParameters EllipsoidParameters::of(const Eigen::Vector3d& center_m, const Eigen::Matrix3d& Q,
@@ -93,15 +91,11 @@ EllipsoidParameters EllipsoidParameters::of(const Eigen::Vector3d& center_m, con
   return e;
 }
 
-Eigen::Matrix3d EllipsoidParameters::Q() const {
-  return wRo * semi_axes_m.cwiseInverse().cwiseAbs2().asDiagonal() * wRo.transpose();
-}
-
 EllipsoidFit::EllipsoidFit(const EllipsoidParameters& prior, const RefinedModelConfig& config)
     : prior_(prior), config_(config) {
   if (!(config.point_sd_m > 0 && config.centre_sd_m > 0 && config.axes_sd > 0))
     throw std::invalid_argument("EllipsoidFit: every deviation must be > 0");
-  const Eigen::Matrix3d Q0 = prior.Q();
+  const Eigen::Matrix3d Q0 = prior.ellipsoid().Q();
   root_ = function(Q0, [](double l) { return std::sqrt(l); });
   inverse_root_ = function(Q0, [](double l) { return 1.0 / std::sqrt(l); });
 }
@@ -125,7 +119,8 @@ Eigen::Matrix3d EllipsoidFit::Q(const Unknowns& x) const {
 EllipsoidFit::Unknowns EllipsoidFit::unknowns(const EllipsoidParameters& e) const {
   Unknowns x;
   x.head<3>() = (e.center_m - prior_.center_m) / config_.centre_sd_m;
-  const Eigen::Matrix3d S = function(inverse_root_ * e.Q() * inverse_root_, [](double l) { return std::log(l); });
+  const Eigen::Matrix3d S =
+      function(inverse_root_ * e.ellipsoid().Q() * inverse_root_, [](double l) { return std::log(l); });
   x.tail<6>() = triangle(S) / (2 * std::log1p(config_.axes_sd));
   return x;
 }

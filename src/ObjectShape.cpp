@@ -3,16 +3,7 @@
 #include <cmath>
 #include <complex>
 
-#include <visp3/core/vpRotationMatrix.h>
-
 namespace usvs {
-namespace {
-
-Eigen::Matrix3d rotationOf(const Eigen::Vector3d& thetau) {
-  return toEigen(vpRotationMatrix(vpThetaUVector(thetau.x(), thetau.y(), thetau.z())));
-}
-
-}  // namespace
 
 ObjectShape::ObjectShape(const Eigen::Vector3d& center_m, const Eigen::Vector3d& semi_axes_m,
                          const Eigen::Matrix3d& wRo, double bound_scale)

@@ -58,6 +58,10 @@ Eigen::Matrix3d toEigen(const vpRotationMatrix& R) {
   return m;
 }
 
+Eigen::Matrix3d rotationOf(const Eigen::Vector3d& thetau_rad) {
+  return toEigen(vpRotationMatrix(vpThetaUVector(thetau_rad.x(), thetau_rad.y(), thetau_rad.z())));
+}
+
 Screw toScrew(const vpColVector& v) {
   Screw s;
   for (int i = 0; i < 6; ++i) s(i) = v[i];

@@ -61,15 +61,15 @@ TEST(EllipsoidFit, DistanceIsAlongTheRayFromTheCentreExactOnASphere) {
   const EllipsoidParameters sphere{Eigen::Vector3d(0, 0.04, 0), Eigen::Vector3d::Constant(0.01),
                                    Eigen::Matrix3d::Identity()};
   for (const double r : {0.004, 0.01, 0.013})
-    EXPECT_NEAR(
-        EllipsoidFit::distance(sphere.center_m, sphere.Q(), sphere.center_m + r * Eigen::Vector3d(1, 2, -2) / 3),
-        r - 0.01, 1e-15);
+    EXPECT_NEAR(EllipsoidFit::distance(sphere.center_m, sphere.ellipsoid().Q(),
+                                       sphere.center_m + r * Eigen::Vector3d(1, 2, -2) / 3),
+                r - 0.01, 1e-15);
   const EllipsoidParameters e = truth();
   for (int k = 0; k < 8; ++k) {  // on the surface, along its own axes' directions
     const Eigen::Vector3d u =
         Eigen::Vector3d(std::cos(k), std::sin(k) * std::cos(2 * k), std::sin(k) * std::sin(2 * k));
     const Eigen::Vector3d P = e.center_m + e.wRo * e.semi_axes_m.cwiseProduct(u);
-    EXPECT_NEAR(EllipsoidFit::distance(e.center_m, e.Q(), P), 0.0, 1e-15) << "k " << k;
+    EXPECT_NEAR(EllipsoidFit::distance(e.center_m, e.ellipsoid().Q(), P), 0.0, 1e-15) << "k " << k;
   }
 }
 
@@ -96,7 +96,7 @@ TEST(EllipsoidFit, RecoversTheEllipsoidFromExactSectionsFromAWrongPrior) {
   const EllipsoidParameters e = fit.fit(points, wrongPrior());
   double worst = 0;
   for (const Eigen::Vector3d& P : points)
-    worst = std::max(worst, std::abs(EllipsoidFit::distance(e.center_m, e.Q(), P)));
+    worst = std::max(worst, std::abs(EllipsoidFit::distance(e.center_m, e.ellipsoid().Q(), P)));
   EXPECT_LE(worst, 0.05e-3) << "poses (t, θu):\n" << poses.str();
   EXPECT_LE((e.center_m - truth().center_m).norm(), 0.1e-3) << poses.str();
   EXPECT_LE((e.semi_axes_m.cwiseQuotient(truth().semi_axes_m).array() - 1).abs().maxCoeff(), 0.01)

@@ -36,8 +36,6 @@ struct EllipsoidParameters {
   /** Of c and Q, its axes in the order and sense nearest to \p like's (a rotation). */
   static EllipsoidParameters of(const Eigen::Vector3d& center_m, const Eigen::Matrix3d& Q,
                                 const EllipsoidParameters& like);
-  /** Q = R diag(1/a², 1/b², 1/c²) Rᵀ [1/m²]. */
-  Eigen::Matrix3d Q() const;
   Ellipsoid ellipsoid() const { return Ellipsoid(center_m, semi_axes_m, wRo); }
 };
 

@@ -31,6 +31,8 @@ Pose parsePose(const std::string& text, const std::string& argument);
 /** Converts between Eigen and ViSP 3-vectors / rotations. */
 Eigen::Vector3d toEigen(const vpTranslationVector& t);
 Eigen::Matrix3d toEigen(const vpRotationMatrix& R);
+/** The rotation of the θu vector \p thetau_rad [rad] (ViSP's vpThetaUVector). */
+Eigen::Matrix3d rotationOf(const Eigen::Vector3d& thetau_rad);
 /** The screw of ViSP's 6-vector (vx, vy, vz, ωx, ωy, ωz) \p v, and back; \p v must have 6 rows. */
 Screw toScrew(const vpColVector& v);
 vpColVector toColVector(const Screw& v);
